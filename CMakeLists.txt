@@ -1,0 +1,86 @@
+cmake_minimum_required(VERSION 3.21)
+project(mnav VERSION 0.1.0 LANGUAGES C CXX
+        DESCRIPTION "Multi-robot navigation: DeepMNavigate, local DRL, ORCA, NH-ORCA")
+
+# Options exist only for the top-level build, so an embedding project is not
+# flooded with ours (RVO2, Box2D habit).
+if(PROJECT_IS_TOP_LEVEL)
+  option(MNAV_BUILD_TESTS "Build the test suite" ON)
+  option(MNAV_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
+  option(MNAV_BUILD_APPS "Build the mnav command-line tool" ON)
+  if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+    set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+  endif()
+  find_program(MNAV_CCACHE ccache)
+  if(MNAV_CCACHE)
+    set(CMAKE_CXX_COMPILER_LAUNCHER ${MNAV_CCACHE})
+  endif()
+else()
+  set(MNAV_BUILD_TESTS OFF)
+  set(MNAV_BUILD_BENCHMARKS OFF)
+  set(MNAV_BUILD_APPS OFF)
+endif()
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+# Hidden by default: only what carries MNAV_*_API is exported.
+set(CMAKE_CXX_VISIBILITY_PRESET hidden)
+set(CMAKE_VISIBILITY_INLINES_HIDDEN ON)
+
+include(GNUInstallDirs)
+include(GenerateExportHeader)
+include(CMakePackageConfigHelpers)
+set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+
+# Same seed, same binary -> same bits: no contraction of a*b+c into FMA,
+# never -ffast-math.
+set(MNAV_WARNINGS -Wall -Wextra -Wpedantic -Wshadow=local -Wno-unused-parameter)
+set(MNAV_FP_FLAGS -ffp-contract=off -fno-fast-math)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(fcl REQUIRED)
+find_package(CGAL REQUIRED)
+find_package(yaml-cpp REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+find_package(Threads REQUIRED)
+
+include(cmake/MnavPlugin.cmake)
+
+add_subdirectory(core)
+add_subdirectory(baselines)
+
+if(MNAV_BUILD_APPS)
+  add_subdirectory(apps)
+endif()
+if(MNAV_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(MNAV_BUILD_BENCHMARKS)
+  add_subdirectory(benchmarks)
+endif()
+
+# ---- install: headers, targets, package config --------------------------------
+install(DIRECTORY core/include/ baselines/include/ plugins/include/
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(FILES ${PROJECT_BINARY_DIR}/include/mnav/core/export.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mnav/core)
+install(FILES ${PROJECT_BINARY_DIR}/include/mnav/baselines/export.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mnav/baselines)
+install(EXPORT mnavTargets NAMESPACE mnav::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mnav)
+configure_package_config_file(cmake/mnavConfig.cmake.in
+        ${PROJECT_BINARY_DIR}/mnavConfig.cmake
+        INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mnav)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/mnavConfigVersion.cmake
+        COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/mnavConfig.cmake
+              ${PROJECT_BINARY_DIR}/mnavConfigVersion.cmake
+              cmake/MnavPlugin.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mnav)

@@ -1,0 +1,15 @@
+# The `mnav` command-line tool.
+file(READ ${PROJECT_SOURCE_DIR}/scenarios/default.yaml MNAV_DEFAULT_SCENARIO)
+configure_file(mnav/default_scenario.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/gen/default_scenario.hpp @ONLY)
+
+add_executable(mnav
+  mnav/main.cpp
+  mnav/cli.cpp
+  mnav/cmd_run.cpp
+  mnav/cmd_bench.cpp
+  mnav/cmd_info.cpp)
+target_include_directories(mnav PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen ${CMAKE_CURRENT_SOURCE_DIR}/mnav)
+target_compile_options(mnav PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})
+target_link_libraries(mnav PRIVATE mnav_core mnav_baselines)
+set_target_properties(mnav PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+install(TARGETS mnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

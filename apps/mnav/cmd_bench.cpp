@@ -1,0 +1,210 @@
+// mnav bench: policies x families x agent counts x seeds, with tables shaped
+// like the paper's Tables II and III.
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <map>
+#include <mutex>
+#include <sstream>
+#include <thread>
+#include <tuple>
+
+#include "cli.hpp"
+#include "mnav/core/error.hpp"
+#include "mnav/core/io.hpp"
+#include "mnav/core/parallel.hpp"
+#include "mnav/core/simulation.hpp"
+
+namespace mnav::app {
+
+namespace {
+
+struct Job {
+  std::string policy, family;
+  int agents = 0;
+  std::uint64_t seed = 0;
+  Metrics m;
+  double wall = 0.0;  // s
+  double step_ms = 0.0;
+};
+
+std::string fmt(double v, int prec = 3) {
+  if (!std::isfinite(v)) return "-";
+  char b[48];
+  std::snprintf(b, sizeof b, "%.*f", prec, v);
+  return b;
+}
+
+// Mean over the values that exist (extra time and speed are undefined when
+// no agent of a seed arrived).
+double mean(const std::vector<double>& v) {
+  double s = 0.0;
+  std::size_t n = 0;
+  for (double x : v)
+    if (std::isfinite(x)) s += x, ++n;
+  return n ? s / static_cast<double>(n) : NAN;
+}
+
+struct Cell {
+  double success, collision, stuck, extra, speed, makespan, step_ms;
+};
+
+}  // namespace
+
+int cmd_bench(const std::vector<std::string>& argv) {
+  Args a(argv, {"--no-progress"}, {"--seeds", "--first-seed", "--threads", "--out"},
+         {"--policies", "--families", "--agents", "--param"});
+  if (!a.positional().empty()) throw Error("", a.positional()[0], "unexpected argument");
+  std::vector<std::string> policies = a.list("--policies");
+  if (policies.empty()) policies = {"straight"};
+  for (const auto& p : policies) registries().policies.at(p, "--policies");
+  std::vector<std::string> families = a.list("--families");
+  if (families.empty()) families = scenario_families();
+  std::vector<int> counts;
+  for (const auto& c : a.list("--agents")) {
+    char* end = nullptr;
+    const long v = std::strtol(c.c_str(), &end, 10);
+    if (c.empty() || *end != '\0' || v < 1 || v > 100000) throw Error("", "--agents", "bad agent count '" + c + "'");
+    counts.push_back(static_cast<int>(v));
+  }
+  const int seeds = static_cast<int>(a.get_int("--seeds", 5, 1, 100000));
+  const auto first = static_cast<std::uint64_t>(a.get_int("--first-seed", 0, 0, 1LL << 62));
+  const auto threads = static_cast<std::size_t>(
+      a.get_int("--threads", std::max(1u, std::thread::hardware_concurrency()), 1, 256));
+  const auto params = a.params();
+  const auto out = a.get("--out");
+
+  std::vector<Job> jobs;
+  for (const auto& f : families) {
+    const std::vector<int> ns = counts.empty() ? paper_agent_counts(f) : counts;
+    for (int n : ns)
+      for (const auto& p : policies)
+        for (int k = 0; k < seeds; ++k) jobs.push_back({p, f, n, first + static_cast<std::uint64_t>(k), {}, 0.0, 0.0});
+  }
+  // Generate every scenario up front so bad arguments fail before any run.
+  std::map<std::tuple<std::string, int, std::uint64_t>, Scenario> scenes;
+  for (const auto& j : jobs) {
+    auto key = std::make_tuple(j.family, j.agents, j.seed);
+    if (!scenes.count(key)) scenes.emplace(key, generate_scenario(j.family, j.agents, j.seed));
+  }
+
+  // Episodes in parallel, one thread each: results land in their own slot,
+  // so the tables do not depend on the thread count.
+  const bool progress = !a.has("--no-progress") && isatty(STDERR_FILENO);
+  std::atomic<std::size_t> done{0};
+  std::mutex print;
+  const auto t0 = std::chrono::steady_clock::now();
+  ThreadPool pool(threads);
+  std::vector<std::size_t> order(jobs.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = k;
+  // Interleave so that every worker gets a mix of small and large jobs.
+  pool.parallel_for(threads, [&](std::size_t b, std::size_t e) {
+    for (std::size_t w = b; w < e; ++w) {
+      for (std::size_t k = w; k < jobs.size(); k += threads) {
+        Job& j = jobs[k];
+        RunOptions opt;
+        opt.policy = j.policy;
+        opt.params = params;
+        opt.seed = j.seed;
+        const auto s0 = std::chrono::steady_clock::now();
+        Simulation sim(scenes.at({j.family, j.agents, j.seed}), registries(), opt);
+        sim.run();
+        j.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
+        j.m = compute_metrics(sim.scene());
+        j.step_ms = j.m.steps ? 1e3 * j.wall / static_cast<double>(j.m.steps) : 0.0;
+        const std::size_t d = ++done;
+        if (progress) {
+          std::lock_guard<std::mutex> lk(print);
+          const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+          std::fprintf(stderr, "\r[%zu/%zu] %s %s-%d seed %llu  %.0fs elapsed, ~%.0fs left   ", d, jobs.size(),
+                       j.policy.c_str(), j.family.c_str(), j.agents, static_cast<unsigned long long>(j.seed), el,
+                       el / static_cast<double>(d) * static_cast<double>(jobs.size() - d));
+        }
+      }
+    }
+  });
+  if (progress) std::fprintf(stderr, "\n");
+
+  // Aggregate per (family, agents, policy).
+  std::map<std::tuple<std::string, int, std::string>, std::vector<const Job*>> groups;
+  for (const auto& j : jobs) groups[{j.family, j.agents, j.policy}].push_back(&j);
+  auto cell = [&](const std::string& f, int n, const std::string& p) {
+    std::vector<double> s, c, st, ex, sp, mk, ms;
+    for (const Job* j : groups.at({f, n, p})) {
+      s.push_back(j->m.success_rate);
+      c.push_back(j->m.collision_rate);
+      st.push_back(j->m.stuck_rate);
+      ex.push_back(j->m.extra_time);
+      sp.push_back(j->m.average_speed);
+      mk.push_back(j->m.makespan);
+      ms.push_back(j->step_ms);
+    }
+    return Cell{mean(s), mean(c), mean(st), mean(ex), mean(sp), mean(mk), mean(ms)};
+  };
+
+  std::ostringstream md;
+  md << "Means over " << seeds << " seed(s) (" << first << ".." << first + seeds - 1 << ").\n";
+  for (const auto& f : families) {
+    const std::vector<int> ns = counts.empty() ? paper_agent_counts(f) : counts;
+    md << "\n### " << f << "\n\n| Metrics | Methods |";
+    for (int n : ns) md << " " << n << " |";
+    md << "\n|---|---|";
+    for (std::size_t k = 0; k < ns.size(); ++k) md << "---|";
+    md << "\n";
+    struct Row {
+      const char* name;
+      std::string (*show)(const Cell&);
+    };
+    const Row rows[] = {
+        {"Success Rate", [](const Cell& c) { return fmt(c.success); }},
+        {"Stuck/Collision Rate", [](const Cell& c) { return fmt(c.stuck) + "/" + fmt(c.collision); }},
+        {"Extra Time (s)", [](const Cell& c) { return fmt(c.extra, 2); }},
+        {"Average Speed (m/s)", [](const Cell& c) { return fmt(c.speed); }},
+    };
+    for (const auto& row : rows) {
+      bool first_row = true;
+      for (const auto& p : policies) {
+        md << "| " << (first_row ? row.name : "") << " | " << p << " |";
+        for (int n : ns) md << " " << row.show(cell(f, n, p)) << " |";
+        md << "\n";
+        first_row = false;
+      }
+    }
+  }
+  std::fputs(md.str().c_str(), stdout);
+
+  if (out) {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    fs::create_directories(*out, ec);
+    if (ec) throw Error(*out, "--out", "cannot create directory: " + ec.message());
+    std::ostringstream ep;
+    ep << "policy,family,agents,seed,success_rate,collision_rate,stuck_rate,extra_time,average_speed,makespan,"
+          "steps,wall_s,ms_per_step\n";
+    for (const auto& j : jobs)
+      ep << j.policy << "," << j.family << "," << j.agents << "," << j.seed << "," << fmt(j.m.success_rate, 6)
+         << "," << fmt(j.m.collision_rate, 6) << "," << fmt(j.m.stuck_rate, 6) << "," << fmt(j.m.extra_time, 6)
+         << "," << fmt(j.m.average_speed, 6) << "," << fmt(j.m.makespan, 6) << "," << j.m.steps << ","
+         << fmt(j.wall, 4) << "," << fmt(j.step_ms, 4) << "\n";
+    std::ostringstream su;
+    su << "policy,family,agents,seeds,success_rate,collision_rate,stuck_rate,extra_time,average_speed,makespan,"
+          "ms_per_step\n";
+    for (const auto& [key, js] : groups) {
+      const auto& [f, n, p] = key;
+      const Cell c = cell(f, n, p);
+      su << p << "," << f << "," << n << "," << js.size() << "," << fmt(c.success, 6) << ","
+         << fmt(c.collision, 6) << "," << fmt(c.stuck, 6) << "," << fmt(c.extra, 6) << "," << fmt(c.speed, 6)
+         << "," << fmt(c.makespan, 6) << "," << fmt(c.step_ms, 4) << "\n";
+    }
+    write_file_atomic(*out + "/episodes.csv", ep.str());
+    write_file_atomic(*out + "/summary.csv", su.str());
+    write_file_atomic(*out + "/tables.md", md.str());
+  }
+  return 0;
+}
+
+}  // namespace mnav::app

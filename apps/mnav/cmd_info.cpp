@@ -1,0 +1,66 @@
+// mnav scenario / mnav plugins
+#include <cstdio>
+
+#include "cli.hpp"
+#include "mnav/core/error.hpp"
+#include "mnav/core/scenario.hpp"
+
+namespace mnav::app {
+
+int cmd_scenario(const std::vector<std::string>& argv) {
+  Args a(argv, {}, {"--agents", "--seed", "--policy"}, {"--param"});
+  if (a.positional().size() != 1)
+    throw Error("", "FAMILY", "mnav scenario needs one family: circle, corridor, room, random, evacuation");
+  const std::string family = a.positional()[0];
+  paper_agent_counts(family);  // unknown family -> error listing them
+  if (!a.has("--agents")) throw Error("", "--agents", "missing (number of agents)");
+  const int n = static_cast<int>(a.get_int("--agents", 0, 1, 100000));
+  const auto seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, (1LL << 62)));
+  Scenario s = generate_scenario(family, n, seed);
+  if (auto p = a.get("--policy")) {
+    registries().policies.at(*p, "--policy");
+    s.policy = PolicySpec{*p, a.params()};
+  }
+  std::fputs(to_yaml(s).c_str(), stdout);
+  return 0;
+}
+
+namespace {
+
+template <class T>
+void list(const Registry<T>& reg, const char* heading) {
+  std::printf("%s:\n", heading);
+  const auto entries = reg.entries();
+  if (entries.empty()) std::printf("  (none)\n");
+  for (const auto* e : entries) {
+    std::printf("  %-14s %s  [%s]\n", e->name.c_str(), e->description.c_str(), e->origin.c_str());
+    for (const auto& p : e->params) {
+      std::string range;
+      if (p.type == ParamType::Int || p.type == ParamType::Double) {
+        char b[96];
+        std::snprintf(b, sizeof b, " in [%g, %g]", p.min, p.max);
+        range = b;
+      } else if (!p.choices.empty()) {
+        range = " one of {";
+        for (std::size_t k = 0; k < p.choices.size(); ++k) range += (k ? ", " : "") + p.choices[k];
+        range += "}";
+      }
+      std::printf("      %-18s %-6s default %s%s%s  %s\n", p.name.c_str(), to_string(p.type),
+                  to_string(p.default_value).c_str(), range.c_str(),
+                  p.unit.empty() ? "" : (" " + p.unit).c_str(), p.description.c_str());
+    }
+  }
+}
+
+}  // namespace
+
+int cmd_plugins(const std::vector<std::string>& argv) {
+  Args a(argv, {}, {}, {});
+  if (!a.positional().empty()) throw Error("", a.positional()[0], "unexpected argument");
+  list(registries().policies, "policies");
+  list(registries().maps, "map encoders");
+  list(registries().sensors, "sensors");
+  return 0;
+}
+
+}  // namespace mnav::app

@@ -1,0 +1,102 @@
+// mnav run / mnav compare
+#include <cstdio>
+#include <filesystem>
+
+#include "cli.hpp"
+#include "default_scenario.hpp"
+#include "mnav/core/error.hpp"
+#include "mnav/core/io.hpp"
+#include "mnav/core/simulation.hpp"
+
+namespace mnav::app {
+
+namespace {
+
+// Creates DIR (and parents); refuses a path that exists and is not a directory.
+void prepare_out_dir(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) throw Error(dir, "--out", "exists and is not a directory");
+  fs::create_directories(dir, ec);
+  if (ec) throw Error(dir, "--out", "cannot create directory: " + ec.message());
+}
+
+void write_outputs(const std::string& dir, const Simulation& sim, const Scenario& sc, const Metrics& m) {
+  prepare_out_dir(dir);
+  const std::string label = sim.policy_label();
+  write_file_atomic(dir + "/metrics.json", to_json(m, sc.name, label, sim.seed()));
+  write_file_atomic(dir + "/trajectories.csv", trajectory_csv(sim.trajectory()));
+  char title[256];
+  std::snprintf(title, sizeof title, "%s | %s | success %.2f  collision %.2f  stuck %.2f", sc.name.c_str(),
+                label.c_str(), m.success_rate, m.collision_rate, m.stuck_rate);
+  write_trajectory_png(dir + "/trajectories.png", sim.scene(), sim.trajectory(), title);
+}
+
+Scenario load_or_default(const Args& a) {
+  if (a.positional().size() > 1) throw Error("", a.positional()[1], "unexpected argument (one scenario file)");
+  if (a.positional().empty()) {
+    Scenario s = parse_scenario(kDefaultScenario, kDefaultScenarioName);
+    return s;
+  }
+  return load_scenario(a.positional()[0]);
+}
+
+}  // namespace
+
+int cmd_run(const std::vector<std::string>& argv) {
+  Args a(argv, {}, {"--policy", "--seed", "--out", "--threads"}, {"--param"});
+  if (a.positional().empty()) throw Error("", "SCENARIO", "mnav run needs a scenario file");
+  Scenario sc = load_or_default(a);
+  RunOptions opt;
+  opt.policy = a.get("--policy");
+  opt.params = a.params();
+  if (a.has("--seed")) opt.seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, (1LL << 62)));
+  opt.threads = static_cast<std::size_t>(a.get_int("--threads", 1, 1, 256));
+  const auto out = a.get("--out");
+  opt.record = out.has_value();
+  Simulation sim(sc, registries(), opt);
+  sim.run();
+  const Metrics m = compute_metrics(sim.scene());
+  std::fputs(metrics_table(m, sc.name, sim.policy_label(), sim.seed()).c_str(), stdout);
+  if (out) write_outputs(*out, sim, sc, m);
+  return 0;
+}
+
+int cmd_compare(const std::vector<std::string>& argv) {
+  Args a(argv, {}, {"--seed", "--out", "--threads"}, {"--policies"});
+  Scenario sc = load_or_default(a);
+  std::vector<std::string> policies = a.list("--policies");
+  if (policies.empty())
+    for (const auto* e : registries().policies.entries()) policies.push_back(e->name);
+  const auto out = a.get("--out");
+  std::printf("Comparing %zu policies on %s (%zu agents, %zu obstacles)\n\n", policies.size(),
+              sc.name.c_str(), sc.agents.size(), sc.obstacles.size());
+  std::printf("| policy | success | collision | stuck | extra time (s) | avg speed (m/s) | makespan (s) |\n");
+  std::printf("|---|---|---|---|---|---|---|\n");
+  for (const auto& p : policies) {
+    registries().policies.at(p, "--policies");
+    RunOptions opt;
+    opt.policy = p;
+    if (a.has("--seed")) opt.seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, (1LL << 62)));
+    opt.threads = static_cast<std::size_t>(a.get_int("--threads", 1, 1, 256));
+    opt.record = out.has_value();
+    Simulation sim(sc, registries(), opt);
+    sim.run();
+    const Metrics m = compute_metrics(sim.scene());
+    auto f = [](double v) {
+      char b[32];
+      if (!std::isfinite(v)) return std::string("-");
+      std::snprintf(b, sizeof b, "%.3f", v);
+      return std::string(b);
+    };
+    std::printf("| %s | %s | %s | %s | %s | %s | %s |\n", p.c_str(), f(m.success_rate).c_str(),
+                f(m.collision_rate).c_str(), f(m.stuck_rate).c_str(), f(m.extra_time).c_str(),
+                f(m.average_speed).c_str(), f(m.makespan).c_str());
+    std::fflush(stdout);
+    if (out) write_outputs(*out + "/" + p, sim, sc, m);
+  }
+  if (out) std::printf("\nper-policy metrics.json, trajectories.csv and trajectories.png in %s/\n", out->c_str());
+  return 0;
+}
+
+}  // namespace mnav::app

@@ -1,0 +1,21 @@
+# mnav_add_plugin(<target> SOURCES <src>...)
+#
+# Builds a policy/map/sensor plugin as a MODULE library that mnav loads with
+# --plugin FILE or from a directory on MNAV_PLUGIN_PATH. The plugin links the
+# public mnav::core target; its one exported entry point comes from
+# MNAV_PLUGIN(...) in <mnav/plugin/plugin.hpp>.
+function(mnav_add_plugin target)
+  cmake_parse_arguments(ARG "" "" "SOURCES;LINKS" ${ARGN})
+  add_library(${target} MODULE ${ARG_SOURCES})
+  if(TARGET mnav::core)
+    target_link_libraries(${target} PRIVATE mnav::core ${ARG_LINKS})
+  else()
+    target_link_libraries(${target} PRIVATE mnav_core ${ARG_LINKS})
+  endif()
+  set_target_properties(${target} PROPERTIES
+    PREFIX ""
+    CXX_VISIBILITY_PRESET hidden
+    VISIBILITY_INLINES_HIDDEN ON
+    CXX_STANDARD 20
+    CXX_STANDARD_REQUIRED ON)
+endfunction()

@@ -1,0 +1,32 @@
+// A small fixed-size worker pool with static partitioning. Work items write
+// only their own output slots, so results are identical at any thread count.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <memory>
+
+#include "mnav/core/export.hpp"
+
+namespace mnav {
+
+class MNAV_CORE_API ThreadPool {
+ public:
+  /// `threads` >= 1 workers including the calling thread.
+  explicit ThreadPool(std::size_t threads = 1);
+  ~ThreadPool();
+  ThreadPool(const ThreadPool&) = delete;
+  ThreadPool& operator=(const ThreadPool&) = delete;
+
+  std::size_t size() const;
+
+  /// Calls fn(begin, end) on disjoint contiguous ranges covering [0, n) and
+  /// returns when all are done. The first exception thrown is rethrown here.
+  void parallel_for(std::size_t n, const std::function<void(std::size_t, std::size_t)>& fn);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace mnav

@@ -1,0 +1,68 @@
+// Declared, validated parameters for registry entries (OMPL's declareParam
+// habit): every entry lists its parameters with type, default, range and
+// unit, so configuration can be checked, listed by `mnav plugins`, and swept.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <map>
+#include <string>
+#include <variant>
+#include <vector>
+
+#include "mnav/core/export.hpp"
+
+namespace mnav {
+
+enum class ParamType : std::uint8_t { Bool, Int, Double, String };
+
+using ParamValue = std::variant<bool, std::int64_t, double, std::string>;
+
+/// One declared parameter.
+struct MNAV_CORE_API ParamSpec {
+  std::string name;
+  ParamType type = ParamType::Double;
+  ParamValue default_value = 0.0;
+  double min = -std::numeric_limits<double>::infinity();  ///< inclusive, Int/Double
+  double max = std::numeric_limits<double>::infinity();   ///< inclusive, Int/Double
+  std::string unit;                 ///< e.g. "m", "s", "rad/s", "" for none
+  std::string description;
+  std::vector<std::string> choices; ///< String: allowed values; empty = any
+
+  static ParamSpec real(std::string name, double def, double lo, double hi,
+                        std::string unit, std::string description);
+  static ParamSpec integer(std::string name, std::int64_t def, std::int64_t lo,
+                           std::int64_t hi, std::string description);
+  static ParamSpec boolean(std::string name, bool def, std::string description);
+  static ParamSpec text(std::string name, std::string def, std::vector<std::string> choices,
+                        std::string description);
+};
+
+MNAV_CORE_API const char* to_string(ParamType t);
+MNAV_CORE_API std::string to_string(const ParamValue& v);
+
+/// Values for a declared parameter list: every declared name has a value
+/// (given or default). Reading an undeclared name or the wrong type throws.
+class MNAV_CORE_API Params {
+ public:
+  Params() = default;
+
+  /// Validates `given` (name -> text) against `specs`. Unknown names, values
+  /// that do not parse, NaN/inf and out-of-range values throw mnav::Error
+  /// with `field_prefix` + name as the field.
+  static Params resolve(const std::vector<ParamSpec>& specs,
+                        const std::map<std::string, std::string>& given,
+                        const std::string& field_prefix = "params.");
+
+  double get_double(const std::string& name) const;
+  std::int64_t get_int(const std::string& name) const;
+  bool get_bool(const std::string& name) const;
+  const std::string& get_string(const std::string& name) const;
+  const std::map<std::string, ParamValue>& values() const { return values_; }
+
+ private:
+  const ParamValue& at(const std::string& name) const;
+  std::map<std::string, ParamValue> values_;
+};
+
+}  // namespace mnav

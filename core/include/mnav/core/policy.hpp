@@ -1,0 +1,79 @@
+// The policy interface: what a navigation policy plugin implements.
+#pragma once
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "mnav/core/export.hpp"
+#include "mnav/core/scene.hpp"
+#include "mnav/core/types.hpp"
+
+namespace mnav {
+
+class ThreadPool;
+
+/// Read-only view handed to a policy in the act phase.
+struct StepContext {
+  const Scene& scene;
+  /// Worker pool for data-parallel work inside act(); use parallel_for with
+  /// per-agent output slots so results do not depend on the thread count.
+  ThreadPool& pool;
+  /// Seed of this episode for this policy group (policy-owned randomness
+  /// derives from it, e.g. through mnav::Rng).
+  std::uint64_t seed;
+};
+
+/// A navigation policy drives a group of agents. All agents that share a
+/// policy type and parameters form one group and are handed to one instance
+/// in one batched call per step (a CNN runs one forward per step, never one
+/// per agent).
+///
+/// Contract: act() reads only the scene state of this step and writes only
+/// `actions` (one per entry of `agents`, same order). It must not depend on
+/// the order in which groups are called.
+class MNAV_CORE_API Policy {
+ public:
+  virtual ~Policy();
+
+  /// Called once before the first step of an episode with the group's agents.
+  virtual void reset(const Scene& scene, std::span<const AgentId> agents, std::uint64_t seed);
+
+  /// Writes one action per agent. Inactive agents may be included; their
+  /// actions are ignored.
+  virtual void act(const StepContext& ctx, std::span<const AgentId> agents,
+                   std::span<Action> actions) = 0;
+};
+
+/// A sensor turns the scene into a fixed-size float observation per agent.
+class MNAV_CORE_API Sensor {
+ public:
+  virtual ~Sensor();
+  /// Floats per agent.
+  virtual std::size_t size() const = 0;
+  virtual void reset(const Scene& scene, std::span<const AgentId> agents);
+  /// Writes agents.size() x size() floats, row-major.
+  virtual void observe(const Scene& scene, std::span<const AgentId> agents,
+                       std::span<float> out) = 0;
+};
+
+/// A map encoder rasterises the scene for one agent into an h x w grid of
+/// small integer codes, kept sparse (non-zero cells only).
+struct SparseMap {
+  std::uint32_t cells = 0;  ///< h = w
+  std::uint32_t channels = 1;
+  /// (channel * cells + row) * cells + col, ascending, with its value.
+  std::vector<std::pair<std::uint32_t, float>> entries;
+};
+
+class MNAV_CORE_API MapEncoder {
+ public:
+  virtual ~MapEncoder();
+  virtual std::uint32_t cells() const = 0;
+  virtual std::uint32_t channels() const { return 1; }
+  virtual void encode(const Scene& scene, AgentId agent, SparseMap& out) = 0;
+};
+
+}  // namespace mnav

@@ -1,0 +1,82 @@
+// Scenario files (YAML; schema in docs/scenario-format.md) and the paper's
+// five benchmark families.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "mnav/core/export.hpp"
+#include "mnav/core/scene.hpp"
+#include "mnav/core/types.hpp"
+
+namespace mnav {
+
+/// A policy by registry name with parameter values as text; validated
+/// against the registry's declared parameters when the simulation is built.
+struct PolicySpec {
+  std::string type = "straight";
+  std::map<std::string, std::string> params;
+  bool operator==(const PolicySpec&) const = default;
+};
+
+struct AgentSpec {
+  Vec2 start;
+  double theta = 0.0;  ///< rad, initial heading
+  Vec2 goal;
+  AgentParams params;
+  std::optional<PolicySpec> policy;  ///< overrides the scenario's policy
+};
+
+struct Scenario {
+  std::string name = "scenario";
+  std::string source;  ///< file it came from ("" for generated), used in errors
+  SceneConfig config;
+  AgentParams robot;   ///< defaults for every agent
+  std::vector<AgentSpec> agents;
+  std::vector<Polygon> obstacles;  ///< normalised, CCW
+  PolicySpec policy;
+  std::uint64_t seed = 0;
+};
+
+/// Limits that keep absurd files from exhausting the machine.
+struct ScenarioLimits {
+  std::size_t max_agents = 100000;
+  std::size_t max_obstacles = 100000;
+  std::size_t max_vertices = 1000000;  ///< summed over obstacles
+  double max_coordinate = 1.0e6;       ///< m
+  double max_steps = 1.0e8;            ///< time_limit / dt
+  std::size_t max_file_bytes = 64u << 20;
+};
+
+/// Parses YAML text. `source` names the file in error messages. Throws
+/// mnav::Error naming the field for syntax errors, missing, mistyped or
+/// unknown fields, non-finite or out-of-range numbers, invalid polygons,
+/// overlapping starts and starts or goals inside obstacles.
+MNAV_CORE_API Scenario parse_scenario(const std::string& yaml, const std::string& source,
+                                      const ScenarioLimits& limits = {});
+/// Reads and parses a file.
+MNAV_CORE_API Scenario load_scenario(const std::string& path, const ScenarioLimits& limits = {});
+/// Checks a scenario built in code the same way parse_scenario checks files.
+MNAV_CORE_API void validate_scenario(const Scenario& s, const ScenarioLimits& limits = {});
+/// Writes YAML that parse_scenario reads back to the same Scenario
+/// (numbers printed with 17 significant digits).
+MNAV_CORE_API std::string to_yaml(const Scenario& s);
+
+/// Builds the Scene of a scenario (no policies).
+MNAV_CORE_API Scene make_scene(const Scenario& s);
+
+// ---- the paper's benchmark families (geometry in docs/scenarios.md) -------
+
+/// Names: circle, corridor, room, random, evacuation.
+MNAV_CORE_API const std::vector<std::string>& scenario_families();
+/// The paper's agent counts for a family (Tables II and III).
+MNAV_CORE_API std::vector<int> paper_agent_counts(const std::string& family);
+/// Generates a family member. Same (family, agents, seed) -> same scenario.
+/// Throws mnav::Error for an unknown family or an unsupported agent count.
+MNAV_CORE_API Scenario generate_scenario(const std::string& family, int agents,
+                                         std::uint64_t seed);
+
+}  // namespace mnav

@@ -1,0 +1,132 @@
+// The scene: disc agents in structure-of-arrays, static polygon obstacles,
+// the integrator and the collision/termination check.
+//
+// A Scene knows nothing about policies or sensors; mnav::Simulation drives
+// the three-phase step (sense, act, integrate) on top of it.
+#pragma once
+
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "mnav/core/export.hpp"
+#include "mnav/core/types.hpp"
+
+namespace mnav {
+
+/// Physical description of one agent.
+struct AgentParams {
+  double radius = 0.12;       ///< m, > 0
+  double max_speed = 1.0;     ///< m/s, > 0
+  double max_angular = 1.0;   ///< rad/s, > 0 (differential only)
+  Kinematics kinematics = Kinematics::Differential;
+};
+
+/// A simple polygon, counter-clockwise, no repeated or collinear consecutive
+/// vertices (see normalize_polygon in geometry.hpp).
+using Polygon = std::vector<Vec2>;
+
+struct SceneConfig {
+  double dt = 0.1;              ///< s, integration step
+  double time_limit = 100.0;    ///< s; agents still active then become Stuck
+  double goal_tolerance = 0.1;  ///< m; arrived when |p - g| < goal_tolerance
+};
+
+/// What one step changed.
+struct StepReport {
+  std::uint32_t arrived = 0;   ///< agents that arrived in this step
+  std::uint32_t collided = 0;  ///< agents that collided in this step
+  std::uint32_t stuck = 0;     ///< agents that became stuck in this step
+  std::uint32_t active = 0;    ///< agents still active after the step
+};
+
+/// Agents and obstacles. Agent state is stored as flat arrays indexed by
+/// AgentId (the MuJoCo mjData habit), so policies read contiguous batches.
+class MNAV_CORE_API Scene {
+ public:
+  explicit Scene(SceneConfig config = {});
+  ~Scene();
+  Scene(Scene&&) noexcept;
+  Scene& operator=(Scene&&) noexcept;
+  Scene(const Scene&) = delete;
+  Scene& operator=(const Scene&) = delete;
+
+  /// Adds an agent at `start` with heading `theta` (rad) and goal `goal`.
+  AgentId add_agent(const AgentParams& params, Vec2 start, double theta, Vec2 goal);
+  /// Adds a static obstacle. The polygon must already be normalised
+  /// (normalize_polygon); obstacles may not be added after the first step.
+  void add_obstacle(Polygon polygon);
+
+  const SceneConfig& config() const { return config_; }
+  std::size_t num_agents() const { return px_.size(); }
+  double time() const { return time_; }
+  std::uint64_t steps() const { return steps_; }
+  bool done() const { return active_count_ == 0; }
+  std::size_t active_count() const { return active_count_; }
+
+  // ---- agent state, each array (num_agents) --------------------------------
+  std::span<const double> px() const { return px_; }          ///< m
+  std::span<const double> py() const { return py_; }          ///< m
+  std::span<const double> theta() const { return theta_; }    ///< rad, (-pi, pi]
+  std::span<const double> v() const { return v_; }            ///< m/s, last forward speed
+  std::span<const double> w() const { return w_; }            ///< rad/s, last turn rate
+  std::span<const double> vx() const { return vx_; }          ///< m/s, last world velocity
+  std::span<const double> vy() const { return vy_; }
+  std::span<const double> goal_x() const { return gx_; }
+  std::span<const double> goal_y() const { return gy_; }
+  std::span<const AgentStatus> status() const { return status_; }
+
+  Vec2 position(AgentId i) const { return {px_[i], py_[i]}; }
+  Vec2 velocity(AgentId i) const { return {vx_[i], vy_[i]}; }
+  Vec2 goal(AgentId i) const { return {gx_[i], gy_[i]}; }
+  Vec2 start(AgentId i) const { return {sx_[i], sy_[i]}; }
+  const AgentParams& params(AgentId i) const { return params_[i]; }
+  double radius(AgentId i) const { return params_[i].radius; }
+  AgentStatus status(AgentId i) const { return status_[i]; }
+  /// Time at which the agent stopped being active (arrived, collided, stuck); -1 while active.
+  double end_time(AgentId i) const { return end_time_[i]; }
+  /// Distance travelled so far, m.
+  double path_length(AgentId i) const { return path_length_[i]; }
+
+  const std::vector<Polygon>& obstacles() const { return obstacles_; }
+
+  /// Integrates one step with `actions` (num_agents entries; entries of
+  /// inactive agents are ignored), then checks collisions, arrivals and the
+  /// time limit. Commands are clipped to each agent's limits; NaN commands
+  /// are treated as zero. Differential agents move along the exact arc.
+  StepReport step(std::span<const Action> actions);
+
+  /// Pairs (i, j), i < j, of agent discs that overlap or touch, and pairs
+  /// (i, k) of agent i touching obstacle k, at the current state, through
+  /// FCL's broadphase and narrowphase. Sorted.
+  struct Contacts {
+    std::vector<std::pair<AgentId, AgentId>> agent_agent;
+    std::vector<std::pair<AgentId, std::uint32_t>> agent_obstacle;
+  };
+  Contacts contacts() const;
+
+  /// Order-independent 64-bit hash of the complete agent state (bit patterns
+  /// of positions, headings, velocities and statuses) and the clock.
+  std::uint64_t state_hash() const;
+
+ private:
+  void ensure_collision_world() const;
+
+  SceneConfig config_;
+  double time_ = 0.0;
+  std::uint64_t steps_ = 0;
+  std::size_t active_count_ = 0;
+
+  std::vector<double> px_, py_, theta_, v_, w_, vx_, vy_;  // (nagent)
+  std::vector<double> sx_, sy_, gx_, gy_;                  // (nagent)
+  std::vector<double> end_time_, path_length_;             // (nagent)
+  std::vector<AgentParams> params_;                        // (nagent)
+  std::vector<AgentStatus> status_;                        // (nagent)
+  std::vector<Polygon> obstacles_;
+
+  struct CollisionWorld;  // FCL lives behind this
+  mutable std::unique_ptr<CollisionWorld> collision_;
+};
+
+}  // namespace mnav

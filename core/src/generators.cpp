@@ -1,0 +1,255 @@
+// The paper's five benchmark families. Geometry and its reasons are in
+// docs/scenarios.md; keep the two in step.
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "mnav/core/error.hpp"
+#include "mnav/core/geometry.hpp"
+#include "mnav/core/rng.hpp"
+#include "mnav/core/scenario.hpp"
+
+namespace mnav {
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Axis-aligned rectangle [x0, x1] x [y0, y1], CCW.
+Polygon rect(double x0, double y0, double x1, double y1) {
+  return {{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}};
+}
+
+// Rectangle of size w x h centred at c, rotated by a.
+Polygon box(Vec2 c, double w, double h, double a) {
+  const double ca = std::cos(a), sa = std::sin(a);
+  Polygon p;
+  for (auto [u, v] : {std::pair{-0.5, -0.5}, {0.5, -0.5}, {0.5, 0.5}, {-0.5, 0.5}}) {
+    const double x = u * w, y = v * h;
+    p.push_back({c.x + ca * x - sa * y, c.y + sa * x + ca * y});
+  }
+  return p;
+}
+
+// Four walls of thickness t enclosing the open box [x0, x1] x [y0, y1].
+void enclose(Scenario& s, double x0, double y0, double x1, double y1, double t) {
+  s.obstacles.push_back(rect(x0 - t, y0 - t, x1 + t, y0));  // bottom
+  s.obstacles.push_back(rect(x0 - t, y1, x1 + t, y1 + t));  // top
+  s.obstacles.push_back(rect(x0 - t, y0, x0, y1));          // left
+  s.obstacles.push_back(rect(x1, y0, x1 + t, y1));          // right
+}
+
+void add_agent(Scenario& s, Vec2 start, double theta, Vec2 goal) {
+  AgentSpec a;
+  a.start = start;
+  a.theta = wrap_angle(theta);
+  a.goal = goal;
+  a.params = s.robot;
+  s.agents.push_back(a);
+}
+
+void check_count(const std::string& family, int n, int lo, int hi) {
+  if (n < lo || n > hi)
+    throw Error("", "--agents", family + " supports " + std::to_string(lo) + " to " +
+                                    std::to_string(hi) + " agents, got " + std::to_string(n));
+}
+
+Scenario base(const std::string& family, int n, std::uint64_t seed) {
+  Scenario s;
+  s.name = family + "-" + std::to_string(n) + "-s" + std::to_string(seed);
+  s.seed = seed;
+  s.config.dt = 0.1;
+  s.config.goal_tolerance = 0.1;
+  s.robot = AgentParams{};  // R = 0.12 m, 1 m/s, 1 rad/s, differential
+  s.policy.type = "straight";
+  return s;
+}
+
+Scenario circle(int n, std::uint64_t seed) {
+  check_count("circle", n, 2, 1000);
+  Scenario s = base("circle", n, seed);
+  // The paper: 8 m up to 70 agents, 12 m for 80-90; beyond, keep 0.84 m of
+  // arc per agent (the spacing of 90 agents on 12 m).
+  const double radius = n <= 70 ? 8.0 : std::max(12.0, n * 0.84 / (2.0 * kPi));
+  s.config.time_limit = 10.0 * radius;
+  Rng rng(seed, 1);
+  const double phase = seed == 0 ? 0.0 : rng.uniform(0.0, 2.0 * kPi / n);
+  for (int k = 0; k < n; ++k) {
+    const double a = phase + 2.0 * kPi * k / n;
+    const Vec2 p{radius * std::cos(a), radius * std::sin(a)};
+    add_agent(s, p, a + kPi, -p);
+  }
+  return s;
+}
+
+Scenario corridor(int n, std::uint64_t seed) {
+  check_count("corridor", n, 2, 40);
+  Scenario s = base("corridor", n, seed);
+  s.config.time_limit = 100.0;
+  // Hall [-7, 7] x [-3.5, 3.5]; a 2 m thick wall at x in [-1, 1] with two
+  // 0.7 m corridors centred at y = +-1.5.
+  enclose(s, -7.0, -3.5, 7.0, 3.5, 0.2);
+  const double half = 0.35;
+  s.obstacles.push_back(rect(-1.0, -3.5, 1.0, -1.5 - half));
+  s.obstacles.push_back(rect(-1.0, -1.5 + half, 1.0, 1.5 - half));
+  s.obstacles.push_back(rect(-1.0, 1.5 + half, 1.0, 3.5));
+  Rng rng(seed, 2);
+  const int left = (n + 1) / 2, right = n - left;
+  // Slots in 5 rows 0.6 m apart, columns 0.6 m apart from x = -3.5 outward;
+  // each group fills the mirror image of the other's slots.
+  auto slot = [](int k) { return Vec2{-3.5 - 0.6 * (k / 5), -1.2 + 0.6 * (k % 5)}; };
+  auto jitter = [&] { return Vec2{rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1)}; };
+  std::vector<Vec2> a_start, b_start;
+  for (int k = 0; k < left; ++k) a_start.push_back(slot(k) + jitter());
+  for (int k = 0; k < left; ++k) {
+    const Vec2 m{-slot(k).x, slot(k).y};
+    b_start.push_back(m + jitter());
+  }
+  // Group A (left) heads for group B's slots and B for A's: they exchange.
+  for (int k = 0; k < left; ++k) add_agent(s, a_start[k], 0.0, b_start[k]);
+  for (int k = 0; k < right; ++k) add_agent(s, b_start[k], kPi, a_start[k]);
+  return s;
+}
+
+Scenario room(int n, std::uint64_t seed) {
+  check_count("room", n, 1, 40);
+  Scenario s = base("room", n, seed);
+  s.config.time_limit = 80.0;
+  enclose(s, -6.0, -6.0, 6.0, 6.0, 0.2);
+  Rng rng(seed, 3);
+  // Pillars on a staggered grid (pitch 1.5 m, odd columns shifted 0.75 m),
+  // sides 0.4-0.6 m, random rotation, centres jittered +-0.1 m: every gap
+  // stays >= 0.45 m, wide enough for one 0.24 m robot.
+  for (int c = 0; c < 5; ++c) {
+    const double x = -3.0 + 1.5 * c;
+    const bool odd = c % 2 == 1;
+    const int rows = odd ? 6 : 7;
+    for (int r = 0; r < rows; ++r) {
+      const double y = (odd ? -3.75 : -4.5) + 1.5 * r;
+      const Vec2 ctr{x + rng.uniform(-0.1, 0.1), y + rng.uniform(-0.1, 0.1)};
+      s.obstacles.push_back(box(ctr, rng.uniform(0.4, 0.6), rng.uniform(0.4, 0.6), rng.uniform(0.0, kPi)));
+    }
+  }
+  // Starts in one or two columns on the left, goals straight across.
+  const int per_col = std::min(n, 20);
+  for (int k = 0; k < n; ++k) {
+    const int col = k / per_col, row = k % per_col;
+    const int in_col = std::min(per_col, n - col * per_col);
+    const double y = in_col == 1 ? 0.0 : -4.5 + 9.0 * row / (in_col - 1);
+    const Vec2 st{-5.0 - 0.6 * col, y}, g{5.0 + 0.6 * col, y};
+    add_agent(s, st, 0.0, g);
+  }
+  return s;
+}
+
+Scenario random_scene(int n, std::uint64_t seed) {
+  check_count("random", n, 1, 200);
+  Scenario s = base("random", n, seed);
+  s.config.time_limit = 80.0;
+  Rng rng(seed, 4);
+  const double r = s.robot.radius;
+  // Six rectangles, 0.4-1.5 m a side, any orientation, 0.6 m clear of each other.
+  std::vector<std::pair<Vec2, double>> circles;  // circumcircles of placed obstacles
+  for (int tries = 0; s.obstacles.size() < 6 && tries < 10000; ++tries) {
+    const double w = rng.uniform(0.4, 1.5), h = rng.uniform(0.4, 1.5);
+    const Vec2 c{rng.uniform(-5.0, 5.0), rng.uniform(-5.0, 5.0)};
+    const double a = rng.uniform(0.0, kPi);
+    const double cr = 0.5 * std::sqrt(w * w + h * h);
+    bool ok = true;
+    for (const auto& [c2, r2] : circles) ok = ok && norm(c - c2) > cr + r2 + 0.6;
+    if (!ok) continue;
+    circles.emplace_back(c, cr);
+    s.obstacles.push_back(box(c, w, h, a));
+  }
+  // Starts and goals uniform in [-6, 6]^2, 0.2 m clear of obstacles, 0.3 m
+  // clear of each other, each goal at least 3 m from its start.
+  const double area = 6.0 + 0.4 * std::max(0, n - 50) / 10.0;
+  auto free = [&](Vec2 p, const std::vector<Vec2>& others) {
+    for (const auto& o : s.obstacles)
+      if (disc_meets_polygon(p, r + 0.2, o)) return false;
+    for (const auto& q : others)
+      if (norm(p - q) < 2 * r + 0.3) return false;
+    return true;
+  };
+  std::vector<Vec2> starts, goals;
+  for (int k = 0; k < n; ++k) {
+    for (int tries = 0;; ++tries) {
+      if (tries > 100000) throw Error("", "--agents", "random: cannot place " + std::to_string(n) + " agents");
+      const Vec2 st{rng.uniform(-area, area), rng.uniform(-area, area)};
+      const Vec2 g{rng.uniform(-area, area), rng.uniform(-area, area)};
+      if (norm(g - st) < 3.0 || !free(st, starts) || !free(g, goals)) continue;
+      starts.push_back(st);
+      goals.push_back(g);
+      add_agent(s, st, rng.uniform(-kPi, kPi), g);
+      break;
+    }
+  }
+  return s;
+}
+
+Scenario evacuation(int n, std::uint64_t seed) {
+  check_count("evacuation", n, 1, 60);
+  Scenario s = base("evacuation", n, seed);
+  s.config.time_limit = 100.0;
+  // Room [-3, 3]^2 behind 0.2 m walls; one 0.7 m door in the right wall at y = 0.
+  const double t = 0.2, half = 0.35;
+  s.obstacles.push_back(rect(-3.0 - t, -3.0 - t, 3.0 + t, -3.0));
+  s.obstacles.push_back(rect(-3.0 - t, 3.0, 3.0 + t, 3.0 + t));
+  s.obstacles.push_back(rect(-3.0 - t, -3.0, -3.0, 3.0));
+  s.obstacles.push_back(rect(3.0, -3.0, 3.0 + t, -half));
+  s.obstacles.push_back(rect(3.0, half, 3.0 + t, 3.0));
+  Rng rng(seed, 5);
+  const double r = s.robot.radius;
+  std::vector<Vec2> starts;
+  for (int k = 0; k < n; ++k) {
+    for (int tries = 0;; ++tries) {
+      if (tries > 100000) throw Error("", "--agents", "evacuation: cannot place agents");
+      const Vec2 p{rng.uniform(-2.6, 2.6), rng.uniform(-2.6, 2.6)};
+      bool ok = true;
+      for (const auto& q : starts) ok = ok && norm(p - q) >= 2 * r + 0.3;
+      if (!ok) continue;
+      starts.push_back(p);
+      break;
+    }
+  }
+  // Goals outside the door: columns 0.6 m apart from x = 4.5, rows of 7.
+  std::vector<Vec2> goals;
+  for (int k = 0; k < n; ++k) goals.push_back({4.5 + 0.6 * (k / 7), -1.8 + 0.6 * (k % 7)});
+  std::vector<std::size_t> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  for (std::size_t i = order.size(); i > 1; --i) std::swap(order[i - 1], order[rng.below(i)]);
+  for (int k = 0; k < n; ++k) add_agent(s, starts[k], rng.uniform(-kPi, kPi), goals[order[k]]);
+  return s;
+}
+
+}  // namespace
+
+const std::vector<std::string>& scenario_families() {
+  static const std::vector<std::string> f{"circle", "corridor", "room", "random", "evacuation"};
+  return f;
+}
+
+std::vector<int> paper_agent_counts(const std::string& family) {
+  if (family == "circle") return {30, 40, 50, 60, 70, 80, 90};
+  if (family == "corridor") return {8, 12, 16, 20};
+  if (family == "room") return {5, 10, 15, 20};
+  if (family == "random") return {20, 30, 40, 50};
+  if (family == "evacuation") return {6};
+  throw Error("", "family", "unknown scenario family '" + family +
+                                "' (available: circle, corridor, room, random, evacuation)");
+}
+
+Scenario generate_scenario(const std::string& family, int agents, std::uint64_t seed) {
+  Scenario s;
+  if (family == "circle") s = circle(agents, seed);
+  else if (family == "corridor") s = corridor(agents, seed);
+  else if (family == "room") s = room(agents, seed);
+  else if (family == "random") s = random_scene(agents, seed);
+  else if (family == "evacuation") s = evacuation(agents, seed);
+  else paper_agent_counts(family);  // throws the unknown-family error
+  for (auto& o : s.obstacles) o = normalize_polygon(o, "obstacles");
+  validate_scenario(s);
+  return s;
+}
+
+}  // namespace mnav

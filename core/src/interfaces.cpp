@@ -1,0 +1,15 @@
+// Out-of-line anchors for the extension-point interfaces (their vtables and
+// type information live in the core library, which plugins link).
+#include "mnav/core/policy.hpp"
+
+namespace mnav {
+
+Policy::~Policy() = default;
+void Policy::reset(const Scene&, std::span<const AgentId>, std::uint64_t) {}
+
+Sensor::~Sensor() = default;
+void Sensor::reset(const Scene&, std::span<const AgentId>) {}
+
+MapEncoder::~MapEncoder() = default;
+
+}  // namespace mnav

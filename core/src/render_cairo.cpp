@@ -1,0 +1,115 @@
+// Trajectory pictures in the paper's style, drawn with cairo.
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include <cairo.h>
+
+#include "mnav/core/error.hpp"
+#include "mnav/core/io.hpp"
+
+namespace mnav {
+
+std::string temp_path_for(const std::string& path);  // io.cpp
+
+namespace {
+
+// Yellow (t = 0) to red (t = 1).
+void time_colour(cairo_t* cr, double u, double alpha) {
+  u = std::clamp(u, 0.0, 1.0);
+  cairo_set_source_rgba(cr, 0.95, 0.85 * (1.0 - u) + 0.05, 0.05, alpha);
+}
+
+}  // namespace
+
+void write_trajectory_png(const std::string& path, const Scene& scene, const Trajectory& tr,
+                          const std::string& title) {
+  const std::size_t n = tr.agents, ns = tr.samples();
+  // World bounds: every sample, goal and obstacle vertex, plus a margin.
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  auto grow = [&](double x, double y) {
+    x0 = std::min(x0, x); x1 = std::max(x1, x);
+    y0 = std::min(y0, y); y1 = std::max(y1, y);
+  };
+  for (std::size_t j = 0; j < tr.x.size(); ++j) grow(tr.x[j], tr.y[j]);
+  for (AgentId i = 0; i < scene.num_agents(); ++i) grow(scene.goal(i).x, scene.goal(i).y);
+  for (const auto& o : scene.obstacles())
+    for (const auto& v : o) grow(v.x, v.y);
+  if (!(x1 >= x0)) { x0 = y0 = -1; x1 = y1 = 1; }
+  const double span = std::max({x1 - x0, y1 - y0, 1.0}) * 1.06;
+  const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
+  const int size = 1000, top = 40;
+  const double scale = size / span;
+  auto X = [&](double x) { return (x - cx) * scale + size / 2.0; };
+  auto Y = [&](double y) { return top + size / 2.0 - (y - cy) * scale; };
+
+  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, size, size + top);
+  cairo_t* cr = cairo_create(surf);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+
+  cairo_set_source_rgb(cr, 0.20, 0.40, 0.85);  // obstacles: blue
+  for (const auto& o : scene.obstacles()) {
+    cairo_move_to(cr, X(o[0].x), Y(o[0].y));
+    for (std::size_t k = 1; k < o.size(); ++k) cairo_line_to(cr, X(o[k].x), Y(o[k].y));
+    cairo_close_path(cr);
+    cairo_fill(cr);
+  }
+
+  const double t_end = ns ? std::max(tr.t.back(), 1e-9) : 1.0;
+  cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double lw = std::max(1.0, 0.35 * scene.radius(static_cast<AgentId>(i)) * scale);
+    cairo_set_line_width(cr, lw);
+    for (std::size_t k = 1; k < ns; ++k) {
+      const std::size_t a = (k - 1) * n + i, b = k * n + i;
+      if (tr.x[a] == tr.x[b] && tr.y[a] == tr.y[b]) continue;
+      time_colour(cr, tr.t[k] / t_end, 0.35 + 0.65 * tr.t[k] / t_end);
+      cairo_move_to(cr, X(tr.x[a]), Y(tr.y[a]));
+      cairo_line_to(cr, X(tr.x[b]), Y(tr.y[b]));
+      cairo_stroke(cr);
+    }
+  }
+  for (std::size_t i = 0; i < n && ns; ++i) {
+    const double rpx = std::max(2.0, scene.radius(static_cast<AgentId>(i)) * scale);
+    const std::size_t first = i, last = (ns - 1) * n + i;
+    cairo_set_source_rgb(cr, 1.0, 0.85, 0.0);  // start: yellow
+    cairo_arc(cr, X(tr.x[first]), Y(tr.y[first]), rpx, 0, 2 * M_PI);
+    cairo_fill(cr);
+    cairo_set_source_rgb(cr, 0.85, 0.05, 0.05);  // end: red
+    cairo_arc(cr, X(tr.x[last]), Y(tr.y[last]), rpx, 0, 2 * M_PI);
+    cairo_fill(cr);
+    if (tr.status[last] == AgentStatus::Collided || tr.status[last] == AgentStatus::Stuck) {
+      // Failures ringed in black (collided) or grey (stuck).
+      const bool hit = tr.status[last] == AgentStatus::Collided;
+      cairo_set_source_rgb(cr, hit ? 0 : 0.5, hit ? 0 : 0.5, hit ? 0 : 0.5);
+      cairo_set_line_width(cr, 1.5);
+      cairo_arc(cr, X(tr.x[last]), Y(tr.y[last]), rpx + 2.0, 0, 2 * M_PI);
+      cairo_stroke(cr);
+    }
+  }
+
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, 18);
+  cairo_move_to(cr, 10, 26);
+  cairo_show_text(cr, title.c_str());
+  cairo_destroy(cr);
+
+  const std::string tmp = temp_path_for(path);
+  const cairo_status_t st = cairo_surface_write_to_png(surf, tmp.c_str());
+  cairo_surface_destroy(surf);
+  if (st != CAIRO_STATUS_SUCCESS) {
+    std::remove(tmp.c_str());
+    throw Error(path, "", std::string("cannot write PNG: ") + cairo_status_to_string(st));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw Error(path, "", "cannot rename temporary file into place");
+  }
+}
+
+}  // namespace mnav

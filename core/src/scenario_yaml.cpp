@@ -1,0 +1,431 @@
+// Scenario files: YAML in, validated Scenario out, and back to YAML.
+// Every error names the file and the field path (e.g. agents[3].start[1]).
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "mnav/core/error.hpp"
+#include "mnav/core/geometry.hpp"
+#include "mnav/core/scenario.hpp"
+
+namespace mnav {
+
+namespace {
+
+const char* node_kind(const YAML::Node& n) {
+  switch (n.Type()) {
+    case YAML::NodeType::Null: return "nothing";
+    case YAML::NodeType::Scalar: return "a scalar";
+    case YAML::NodeType::Sequence: return "a sequence";
+    case YAML::NodeType::Map: return "a mapping";
+    default: return "an undefined node";
+  }
+}
+
+std::string line_of(const YAML::Node& n) {
+  const auto m = n.Mark();
+  if (m.line < 0) return "";
+  return " (line " + std::to_string(m.line + 1) + ")";
+}
+
+// Walks one YAML tree, recording the field path for messages.
+class Reader {
+ public:
+  explicit Reader(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void fail(const std::string& field, const std::string& msg) const {
+    throw Error(source_, field, msg);
+  }
+
+  void expect_map(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsMap()) fail(field, std::string("expected a mapping, got ") + node_kind(n) + line_of(n));
+  }
+  void expect_seq(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsSequence())
+      fail(field, std::string("expected a sequence, got ") + node_kind(n) + line_of(n));
+  }
+
+  // Refuses keys outside `known` (a typo must not pass silently).
+  void check_keys(const YAML::Node& n, const std::string& field,
+                  std::initializer_list<const char*> known) const {
+    std::set<std::string> seen;
+    for (const auto& kv : n) {
+      if (!kv.first.IsScalar()) fail(field, "keys must be plain names" + line_of(kv.first));
+      const std::string key = kv.first.Scalar();
+      if (!seen.insert(key).second) fail(join(field, key), "given twice" + line_of(kv.first));
+      bool ok = false;
+      for (const char* k : known) ok = ok || key == k;
+      if (!ok) {
+        std::string list;
+        for (const char* k : known) list += (list.empty() ? "" : ", ") + std::string(k);
+        fail(join(field, key), "unknown field" + line_of(kv.first) + " (known: " + list + ")");
+      }
+    }
+  }
+
+  double number(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsScalar()) fail(field, std::string("expected a number, got ") + node_kind(n) + line_of(n));
+    const std::string& t = n.Scalar();
+    errno = 0;
+    char* end = nullptr;
+    const double v = std::strtod(t.c_str(), &end);
+    if (t.empty() || end == t.c_str() || *end != '\0' || t == ".nan" || t == ".inf")
+      fail(field, "expected a number, got '" + t + "'" + line_of(n));
+    if (!std::isfinite(v) || errno == ERANGE)
+      fail(field, "must be a finite number, got '" + t + "'" + line_of(n));
+    return v;
+  }
+
+  double positive(const YAML::Node& n, const std::string& field, double max) const {
+    const double v = number(n, field);
+    if (!(v > 0.0)) fail(field, "must be > 0, got " + n.Scalar());
+    if (v > max) fail(field, "absurdly large: " + n.Scalar() + " (at most " + fmt(max) + ")");
+    return v;
+  }
+
+  std::string text(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsScalar()) fail(field, std::string("expected a string, got ") + node_kind(n) + line_of(n));
+    return n.Scalar();
+  }
+
+  std::uint64_t unsigned_int(const YAML::Node& n, const std::string& field) const {
+    if (!n.IsScalar()) fail(field, std::string("expected an integer, got ") + node_kind(n));
+    const std::string& t = n.Scalar();
+    errno = 0;
+    char* end = nullptr;
+    const unsigned long long v = std::strtoull(t.c_str(), &end, 10);
+    if (t.empty() || t[0] == '-' || *end != '\0' || errno == ERANGE)
+      fail(field, "expected a non-negative integer, got '" + t + "'");
+    return v;
+  }
+
+  Vec2 point(const YAML::Node& n, const std::string& field, double max_coord) const {
+    expect_seq(n, field);
+    if (n.size() != 2) fail(field, "expected [x, y], got " + std::to_string(n.size()) + " values");
+    Vec2 p{number(n[0], field + "[0]"), number(n[1], field + "[1]")};
+    check_coord(p.x, field + "[0]", max_coord);
+    check_coord(p.y, field + "[1]", max_coord);
+    return p;
+  }
+
+  void check_coord(double v, const std::string& field, double max_coord) const {
+    if (std::abs(v) > max_coord) fail(field, "coordinate " + fmt(v) + " is absurdly far (|x| <= " + fmt(max_coord) + ")");
+  }
+
+  static std::string join(const std::string& a, const std::string& b) {
+    return a.empty() ? b : a + "." + b;
+  }
+  static std::string fmt(double v) {
+    std::ostringstream os;
+    os << v;
+    return os.str();
+  }
+  const std::string& source() const { return source_; }
+
+ private:
+  std::string source_;
+};
+
+Kinematics read_kinematics(const Reader& r, const YAML::Node& n, const std::string& field) {
+  const std::string k = r.text(n, field);
+  if (k == "differential") return Kinematics::Differential;
+  if (k == "holonomic") return Kinematics::Holonomic;
+  r.fail(field, "expected differential or holonomic, got '" + k + "'");
+}
+
+// Reads radius/max_speed/max_angular/kinematics present in `n` into `p`.
+void read_robot_fields(const Reader& r, const YAML::Node& n, const std::string& field,
+                       AgentParams& p) {
+  if (n["radius"]) p.radius = r.positive(n["radius"], field + ".radius", 1000.0);
+  if (n["max_speed"]) p.max_speed = r.positive(n["max_speed"], field + ".max_speed", 1000.0);
+  if (n["max_angular"]) p.max_angular = r.positive(n["max_angular"], field + ".max_angular", 1000.0);
+  if (n["kinematics"]) p.kinematics = read_kinematics(r, n["kinematics"], field + ".kinematics");
+}
+
+PolicySpec read_policy(const Reader& r, const YAML::Node& n, const std::string& field) {
+  PolicySpec spec;
+  if (n.IsScalar()) {
+    spec.type = n.Scalar();
+  } else {
+    r.expect_map(n, field);
+    r.check_keys(n, field, {"type", "params"});
+    if (!n["type"]) r.fail(field + ".type", "missing (the policy's registry name)");
+    spec.type = r.text(n["type"], field + ".type");
+    if (n["params"]) {
+      const YAML::Node& ps = n["params"];
+      if (!ps.IsNull()) {
+        r.expect_map(ps, field + ".params");
+        for (const auto& kv : ps) {
+          const std::string key = r.text(kv.first, field + ".params");
+          spec.params[key] = r.text(kv.second, field + ".params." + key);
+        }
+      }
+    }
+  }
+  if (spec.type.empty()) r.fail(field + ".type", "empty policy name");
+  return spec;
+}
+
+Scenario read_scenario(const Reader& r, const YAML::Node& root, const ScenarioLimits& lim) {
+  Scenario s;
+  s.source = r.source();
+  if (!root.IsMap()) r.fail("", std::string("a scenario is a mapping at top level, got ") + node_kind(root));
+  r.check_keys(root, "", {"name", "description", "dt", "time_limit", "goal_tolerance", "robot",
+                          "agents", "obstacles", "policy", "seed"});
+  if (root["name"]) s.name = r.text(root["name"], "name");
+  if (root["dt"]) s.config.dt = r.positive(root["dt"], "dt", 10.0);
+  if (root["time_limit"]) s.config.time_limit = r.positive(root["time_limit"], "time_limit", 1.0e7);
+  if (s.config.time_limit / s.config.dt > lim.max_steps)
+    r.fail("time_limit", "time_limit / dt = " + Reader::fmt(s.config.time_limit / s.config.dt) +
+                             " steps is absurd (at most " + Reader::fmt(lim.max_steps) + ")");
+  if (root["goal_tolerance"])
+    s.config.goal_tolerance = r.positive(root["goal_tolerance"], "goal_tolerance", 1000.0);
+  if (root["seed"]) s.seed = r.unsigned_int(root["seed"], "seed");
+  if (root["robot"]) {
+    const YAML::Node& rb = root["robot"];
+    r.expect_map(rb, "robot");
+    r.check_keys(rb, "robot", {"radius", "max_speed", "max_angular", "kinematics"});
+    read_robot_fields(r, rb, "robot", s.robot);
+  }
+  if (root["policy"]) s.policy = read_policy(r, root["policy"], "policy");
+
+  if (!root["agents"]) r.fail("agents", "missing (a sequence of {start: [x, y, theta], goal: [x, y]})");
+  const YAML::Node& agents = root["agents"];
+  r.expect_seq(agents, "agents");
+  if (agents.size() == 0) r.fail("agents", "empty: a scenario needs at least one agent");
+  if (agents.size() > lim.max_agents)
+    r.fail("agents", std::to_string(agents.size()) + " agents is absurd (at most " +
+                         std::to_string(lim.max_agents) + ")");
+  s.agents.reserve(agents.size());
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    const std::string f = "agents[" + std::to_string(i) + "]";
+    const YAML::Node& a = agents[i];
+    r.expect_map(a, f);
+    r.check_keys(a, f, {"start", "goal", "radius", "max_speed", "max_angular", "kinematics", "policy"});
+    AgentSpec spec;
+    spec.params = s.robot;
+    if (!a["start"]) r.fail(f + ".start", "missing ([x, y, theta])");
+    if (!a["goal"]) r.fail(f + ".goal", "missing ([x, y])");
+    const YAML::Node& st = a["start"];
+    r.expect_seq(st, f + ".start");
+    if (st.size() != 3 && st.size() != 2)
+      r.fail(f + ".start", "expected [x, y, theta] or [x, y], got " + std::to_string(st.size()) + " values");
+    spec.start = {r.number(st[0], f + ".start[0]"), r.number(st[1], f + ".start[1]")};
+    r.check_coord(spec.start.x, f + ".start[0]", lim.max_coordinate);
+    r.check_coord(spec.start.y, f + ".start[1]", lim.max_coordinate);
+    spec.goal = r.point(a["goal"], f + ".goal", lim.max_coordinate);
+    if (st.size() == 3) {
+      spec.theta = r.number(st[2], f + ".start[2]");
+      if (std::abs(spec.theta) > 1.0e4) r.fail(f + ".start[2]", "heading is absurd (radians expected)");
+    } else {
+      // No heading given: face the goal.
+      spec.theta = std::atan2(spec.goal.y - spec.start.y, spec.goal.x - spec.start.x);
+    }
+    read_robot_fields(r, a, f, spec.params);
+    if (a["policy"]) spec.policy = read_policy(r, a["policy"], f + ".policy");
+    s.agents.push_back(std::move(spec));
+  }
+
+  if (root["obstacles"] && !root["obstacles"].IsNull()) {
+    const YAML::Node& obs = root["obstacles"];
+    r.expect_seq(obs, "obstacles");
+    if (obs.size() > lim.max_obstacles)
+      r.fail("obstacles", std::to_string(obs.size()) + " obstacles is absurd");
+    std::size_t vertices = 0;
+    for (std::size_t k = 0; k < obs.size(); ++k) {
+      const std::string f = "obstacles[" + std::to_string(k) + "]";
+      r.expect_seq(obs[k], f);
+      vertices += obs[k].size();
+      if (vertices > lim.max_vertices) r.fail(f, "too many obstacle vertices in total (absurd file)");
+      std::vector<Vec2> pts;
+      for (std::size_t j = 0; j < obs[k].size(); ++j)
+        pts.push_back(r.point(obs[k][j], f + "[" + std::to_string(j) + "]", lim.max_coordinate));
+      try {
+        s.obstacles.push_back(normalize_polygon(pts, f));
+      } catch (const Error& e) {
+        throw e.in_file(r.source());
+      }
+    }
+  }
+  return s;
+}
+
+std::string agent_name(std::size_t i) { return "agents[" + std::to_string(i) + "]"; }
+
+}  // namespace
+
+void validate_scenario(const Scenario& s, const ScenarioLimits& lim) {
+  const std::string& src = s.source;
+  auto fail = [&](const std::string& field, const std::string& msg) { throw Error(src, field, msg); };
+  const auto& c = s.config;
+  if (!(c.dt > 0.0) || !std::isfinite(c.dt)) fail("dt", "must be a finite number > 0");
+  if (!(c.time_limit > 0.0) || !std::isfinite(c.time_limit)) fail("time_limit", "must be a finite number > 0");
+  if (!(c.goal_tolerance > 0.0) || !std::isfinite(c.goal_tolerance))
+    fail("goal_tolerance", "must be a finite number > 0");
+  if (c.time_limit / c.dt > lim.max_steps) fail("time_limit", "time_limit / dt is absurd");
+  if (s.agents.empty()) fail("agents", "empty: a scenario needs at least one agent");
+  if (s.agents.size() > lim.max_agents) fail("agents", "too many agents");
+  for (std::size_t i = 0; i < s.agents.size(); ++i) {
+    const auto& a = s.agents[i];
+    const auto& p = a.params;
+    for (double v : {a.start.x, a.start.y, a.goal.x, a.goal.y, a.theta})
+      if (!std::isfinite(v) || std::abs(v) > lim.max_coordinate)
+        fail(agent_name(i), "start, heading and goal must be finite and not absurdly far");
+    if (!(p.radius > 0.0) || !std::isfinite(p.radius)) fail(agent_name(i) + ".radius", "must be > 0");
+    if (!(p.max_speed > 0.0) || !std::isfinite(p.max_speed)) fail(agent_name(i) + ".max_speed", "must be > 0");
+    if (!(p.max_angular > 0.0) || !std::isfinite(p.max_angular))
+      fail(agent_name(i) + ".max_angular", "must be > 0");
+  }
+
+  // Overlapping starts and starts in obstacles: FCL on the initial scene;
+  // goals in obstacles: the same with every agent placed on its goal.
+  Scene start = make_scene(s);
+  const auto c0 = start.contacts();
+  if (!c0.agent_agent.empty()) {
+    const auto [i, j] = c0.agent_agent.front();
+    fail(agent_name(j) + ".start", "overlaps the start of " + agent_name(i));
+  }
+  if (!c0.agent_obstacle.empty()) {
+    const auto [i, k] = c0.agent_obstacle.front();
+    fail(agent_name(i) + ".start", "the disc at the start meets obstacles[" + std::to_string(k) + "]");
+  }
+  if (!s.obstacles.empty()) {
+    Scenario at_goal = s;
+    for (auto& a : at_goal.agents) a.start = a.goal;
+    Scene g = make_scene(at_goal);
+    const auto c1 = g.contacts();
+    if (!c1.agent_obstacle.empty()) {
+      const auto [i, k] = c1.agent_obstacle.front();
+      fail(agent_name(i) + ".goal", "the disc at the goal meets obstacles[" + std::to_string(k) + "]");
+    }
+  }
+}
+
+Scenario parse_scenario(const std::string& yaml, const std::string& source, const ScenarioLimits& lim) {
+  if (yaml.size() > lim.max_file_bytes)
+    throw Error(source, "", "file is absurdly large (" + std::to_string(yaml.size()) + " bytes)");
+  YAML::Node root;
+  try {
+    root = YAML::Load(yaml);
+  } catch (const YAML::Exception& e) {
+    std::string msg = e.msg;
+    if (e.mark.line >= 0)
+      msg = "YAML syntax error at line " + std::to_string(e.mark.line + 1) + ", column " +
+            std::to_string(e.mark.column + 1) + ": " + e.msg;
+    throw Error(source, "", msg);
+  }
+  Reader r(source);
+  Scenario s;
+  try {
+    s = read_scenario(r, root, lim);
+  } catch (const YAML::Exception& e) {
+    throw Error(source, "", std::string("malformed scenario: ") + e.msg);
+  }
+  if (s.name.empty()) s.name = "scenario";
+  validate_scenario(s, lim);
+  return s;
+}
+
+Scenario load_scenario(const std::string& path, const ScenarioLimits& lim) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path, "", "cannot open scenario file");
+  in.seekg(0, std::ios::end);
+  const auto size = static_cast<std::size_t>(std::max<std::streamoff>(0, in.tellg()));
+  if (size > lim.max_file_bytes)
+    throw Error(path, "", "file is absurdly large (" + std::to_string(size) + " bytes)");
+  in.seekg(0);
+  std::string text(size, '\0');
+  in.read(text.data(), static_cast<std::streamsize>(size));
+  if (!in) throw Error(path, "", "cannot read scenario file (is it a directory?)");
+  return parse_scenario(text, path, lim);
+}
+
+Scene make_scene(const Scenario& s) {
+  Scene scene(s.config);
+  for (const auto& a : s.agents) scene.add_agent(a.params, a.start, a.theta, a.goal);
+  for (const auto& o : s.obstacles) scene.add_obstacle(o);
+  return scene;
+}
+
+namespace {
+
+std::string num(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+std::string quoted(const std::string& t) {
+  std::string q = "\"";
+  for (char c : t) {
+    if (c == '"' || c == '\\') q += '\\';
+    q += c;
+  }
+  return q + "\"";
+}
+
+void emit_policy(std::ostringstream& os, const PolicySpec& p) {
+  os << "{type: " << quoted(p.type);
+  if (!p.params.empty()) {
+    os << ", params: {";
+    bool first = true;
+    for (const auto& [k, v] : p.params) {
+      os << (first ? "" : ", ") << quoted(k) << ": " << quoted(v);
+      first = false;
+    }
+    os << "}";
+  }
+  os << "}";
+}
+
+}  // namespace
+
+std::string to_yaml(const Scenario& s) {
+  std::ostringstream os;
+  os << "name: " << quoted(s.name) << "\n";
+  os << "dt: " << num(s.config.dt) << "\n";
+  os << "time_limit: " << num(s.config.time_limit) << "\n";
+  os << "goal_tolerance: " << num(s.config.goal_tolerance) << "\n";
+  os << "seed: " << s.seed << "\n";
+  os << "robot: {radius: " << num(s.robot.radius) << ", max_speed: " << num(s.robot.max_speed)
+     << ", max_angular: " << num(s.robot.max_angular) << ", kinematics: " << to_string(s.robot.kinematics)
+     << "}\n";
+  os << "policy: ";
+  emit_policy(os, s.policy);
+  os << "\nagents:\n";
+  for (const auto& a : s.agents) {
+    os << "  - {start: [" << num(a.start.x) << ", " << num(a.start.y) << ", " << num(a.theta)
+       << "], goal: [" << num(a.goal.x) << ", " << num(a.goal.y) << "]";
+    const auto& p = a.params;
+    if (p.radius != s.robot.radius) os << ", radius: " << num(p.radius);
+    if (p.max_speed != s.robot.max_speed) os << ", max_speed: " << num(p.max_speed);
+    if (p.max_angular != s.robot.max_angular) os << ", max_angular: " << num(p.max_angular);
+    if (p.kinematics != s.robot.kinematics) os << ", kinematics: " << to_string(p.kinematics);
+    if (a.policy) {
+      os << ", policy: ";
+      emit_policy(os, *a.policy);
+    }
+    os << "}\n";
+  }
+  if (s.obstacles.empty()) {
+    os << "obstacles: []\n";
+  } else {
+    os << "obstacles:\n";
+    for (const auto& o : s.obstacles) {
+      os << "  - [";
+      for (std::size_t j = 0; j < o.size(); ++j)
+        os << (j ? ", " : "") << "[" << num(o[j].x) << ", " << num(o[j].y) << "]";
+      os << "]\n";
+    }
+  }
+  return os.str();
+}
+
+}  // namespace mnav

@@ -1,0 +1,202 @@
+#include "mnav/core/scene.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <cstring>
+
+#include "collision_world.hpp"
+#include "mnav/core/error.hpp"
+
+namespace mnav {
+
+const char* to_string(AgentStatus s) {
+  switch (s) {
+    case AgentStatus::Active: return "active";
+    case AgentStatus::Arrived: return "arrived";
+    case AgentStatus::Collided: return "collided";
+    case AgentStatus::Stuck: return "stuck";
+  }
+  return "?";
+}
+
+const char* to_string(Kinematics k) {
+  return k == Kinematics::Differential ? "differential" : "holonomic";
+}
+
+Scene::Scene(SceneConfig config) : config_(config) {}
+Scene::~Scene() = default;
+Scene::Scene(Scene&&) noexcept = default;
+Scene& Scene::operator=(Scene&&) noexcept = default;
+
+AgentId Scene::add_agent(const AgentParams& p, Vec2 start, double theta, Vec2 goal) {
+  if (steps_ != 0) throw Error("", "agents", "agents cannot be added after the first step");
+  const auto id = static_cast<AgentId>(px_.size());
+  px_.push_back(start.x);
+  py_.push_back(start.y);
+  theta_.push_back(wrap_angle(theta));
+  v_.push_back(0.0);
+  w_.push_back(0.0);
+  vx_.push_back(0.0);
+  vy_.push_back(0.0);
+  sx_.push_back(start.x);
+  sy_.push_back(start.y);
+  gx_.push_back(goal.x);
+  gy_.push_back(goal.y);
+  end_time_.push_back(-1.0);
+  path_length_.push_back(0.0);
+  params_.push_back(p);
+  status_.push_back(AgentStatus::Active);
+  ++active_count_;
+  collision_.reset();
+  return id;
+}
+
+void Scene::add_obstacle(Polygon polygon) {
+  if (steps_ != 0) throw Error("", "obstacles", "obstacles cannot be added after the first step");
+  obstacles_.push_back(std::move(polygon));
+  collision_.reset();
+}
+
+void Scene::ensure_collision_world() const {
+  if (!collision_) collision_ = std::make_unique<CollisionWorld>(*this);
+}
+
+Scene::Contacts Scene::contacts() const {
+  ensure_collision_world();
+  Contacts c;
+  collision_->update(*this);
+  collision_->find(c);
+  return c;
+}
+
+namespace {
+
+// NaN -> 0, then clip to [lo, hi].
+double clip(double x, double lo, double hi) {
+  if (!(x == x)) return 0.0;
+  return std::min(std::max(x, lo), hi);
+}
+
+}  // namespace
+
+StepReport Scene::step(std::span<const Action> actions) {
+  StepReport rep;
+  if (actions.size() != num_agents())
+    throw Error("", "actions", "step() needs one action per agent");
+  if (active_count_ == 0) return rep;
+  const double dt = config_.dt;
+  const std::size_t n = num_agents();
+
+  // Integrate: every new pose depends on this agent's old state and command only.
+  for (std::size_t i = 0; i < n; ++i) {
+    if (status_[i] != AgentStatus::Active) continue;
+    const AgentParams& p = params_[i];
+    const Action& a = actions[i];
+    double dx, dy, dist;
+    if (p.kinematics == Kinematics::Differential) {
+      const double v = clip(a.a, 0.0, p.max_speed);
+      const double w = clip(a.b, -p.max_angular, p.max_angular);
+      const double th0 = theta_[i];
+      const double th1 = th0 + w * dt;
+      if (std::abs(w) < 1e-9) {
+        dx = v * dt * std::cos(th0);
+        dy = v * dt * std::sin(th0);
+      } else {
+        // Exact unicycle arc: radius v / w, swept angle w dt.
+        const double r = v / w;
+        dx = r * (std::sin(th1) - std::sin(th0));
+        dy = r * (std::cos(th0) - std::cos(th1));
+      }
+      theta_[i] = wrap_angle(th1);
+      v_[i] = v;
+      w_[i] = w;
+      dist = v * dt;
+    } else {
+      double ux = clip(a.a, -p.max_speed, p.max_speed);
+      double uy = clip(a.b, -p.max_speed, p.max_speed);
+      const double s = std::sqrt(ux * ux + uy * uy);
+      if (s > p.max_speed) {
+        ux *= p.max_speed / s;
+        uy *= p.max_speed / s;
+      }
+      dx = ux * dt;
+      dy = uy * dt;
+      const double sp = std::sqrt(ux * ux + uy * uy);
+      const double th0 = theta_[i];
+      if (sp > 0.0) theta_[i] = std::atan2(uy, ux);
+      v_[i] = sp;
+      w_[i] = wrap_angle(theta_[i] - th0) / dt;
+      dist = sp * dt;
+    }
+    px_[i] += dx;
+    py_[i] += dy;
+    vx_[i] = dx / dt;
+    vy_[i] = dy / dt;
+    path_length_[i] += dist;
+  }
+  ++steps_;
+  // Multiply rather than accumulate, so the clock does not drift.
+  time_ = static_cast<double>(steps_) * dt;
+
+  // Collisions first: an agent that touches something in the step it would
+  // arrive has collided.
+  const Contacts c = contacts();
+  auto collide = [&](std::size_t i) {
+    if (status_[i] != AgentStatus::Active) return;
+    status_[i] = AgentStatus::Collided;
+    end_time_[i] = time_;
+    v_[i] = w_[i] = vx_[i] = vy_[i] = 0.0;
+    ++rep.collided;
+    --active_count_;
+  };
+  for (const auto& [i, j] : c.agent_agent) {
+    const bool ai = status_[i] == AgentStatus::Active, aj = status_[j] == AgentStatus::Active;
+    if (ai) collide(i);
+    if (aj) collide(j);
+  }
+  for (const auto& [i, k] : c.agent_obstacle) collide(i);
+
+  const double tol2 = config_.goal_tolerance * config_.goal_tolerance;
+  // Stuck when the clock reaches the limit (half a step of slack for round-off).
+  const bool out_of_time = time_ >= config_.time_limit - 0.5 * dt;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (status_[i] != AgentStatus::Active) continue;
+    const double ex = px_[i] - gx_[i], ey = py_[i] - gy_[i];
+    if (ex * ex + ey * ey < tol2) {
+      status_[i] = AgentStatus::Arrived;
+    } else if (out_of_time) {
+      status_[i] = AgentStatus::Stuck;
+    } else {
+      continue;
+    }
+    (status_[i] == AgentStatus::Arrived ? rep.arrived : rep.stuck)++;
+    end_time_[i] = time_;
+    v_[i] = w_[i] = vx_[i] = vy_[i] = 0.0;
+    --active_count_;
+  }
+  rep.active = static_cast<std::uint32_t>(active_count_);
+  return rep;
+}
+
+std::uint64_t Scene::state_hash() const {
+  // FNV-1a over the bit patterns, in id order (ids are stable, so this is
+  // independent of how the state was computed).
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](std::uint64_t v) {
+    for (int b = 0; b < 8; ++b) {
+      h ^= (v >> (8 * b)) & 0xFF;
+      h *= 1099511628211ull;
+    }
+  };
+  mix(std::bit_cast<std::uint64_t>(time_));
+  mix(steps_);
+  for (std::size_t i = 0; i < num_agents(); ++i) {
+    for (double d : {px_[i], py_[i], theta_[i], v_[i], w_[i], vx_[i], vy_[i], path_length_[i], end_time_[i]})
+      mix(std::bit_cast<std::uint64_t>(d));
+    mix(static_cast<std::uint64_t>(status_[i]));
+  }
+  return h;
+}
+
+}  // namespace mnav

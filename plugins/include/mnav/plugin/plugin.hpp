@@ -1,0 +1,41 @@
+// The plugin SDK: a plugin is a shared library with two C entry points,
+//
+//   unsigned mnav_plugin_abi_version(void);
+//   int      mnav_plugin_register(void* registries, char* error, size_t error_size);
+//
+// The loader calls the first, refuses any version but its own, then calls
+// the second with a mnav::Registries*. C++ lives inside; exceptions never
+// cross the boundary (they come back as the error text).
+//
+// Write one function that adds your entries and name it in MNAV_PLUGIN:
+//
+//   static void register_mine(mnav::Registries& r) { r.policies.add({...}); }
+//   MNAV_PLUGIN(register_mine)
+#pragma once
+
+#include <cstddef>
+#include <cstdio>
+#include <exception>
+
+#include "mnav/core/plugin_loader.hpp"
+#include "mnav/core/policy.hpp"
+#include "mnav/core/registry.hpp"
+
+#define MNAV_PLUGIN_EXPORT __attribute__((visibility("default")))
+
+#define MNAV_PLUGIN(register_fn)                                                        \
+  extern "C" MNAV_PLUGIN_EXPORT unsigned mnav_plugin_abi_version(void) {                \
+    return ::mnav::kPluginAbiVersion;                                                   \
+  }                                                                                     \
+  extern "C" MNAV_PLUGIN_EXPORT int mnav_plugin_register(void* registries, char* error, \
+                                                         std::size_t error_size) {      \
+    try {                                                                               \
+      register_fn(*static_cast<::mnav::Registries*>(registries));                       \
+      return 0;                                                                         \
+    } catch (const std::exception& e) {                                                 \
+      std::snprintf(error, error_size, "%s", e.what());                                 \
+    } catch (...) {                                                                     \
+      std::snprintf(error, error_size, "unknown exception");                            \
+    }                                                                                   \
+    return 1;                                                                           \
+  }
