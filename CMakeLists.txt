@@ -52,8 +52,42 @@ find_package(Threads REQUIRED)
 
 include(cmake/MnavPlugin.cmake)
 
-add_subdirectory(core)
-add_subdirectory(baselines)
+# mnav_module(<name>): the install and export boilerplate every module shares.
+# Headers live in <module>/include/mnav/<module>/, the generated export header
+# in the build tree's include/mnav/<module>/export.hpp.
+function(mnav_module name)
+  set(target mnav_${name})
+  add_library(mnav::${name} ALIAS ${target})
+  string(TOUPPER ${name} upper)
+  generate_export_header(${target}
+    BASE_NAME MNAV_${upper}
+    EXPORT_MACRO_NAME MNAV_${upper}_API
+    EXPORT_FILE_NAME ${PROJECT_BINARY_DIR}/include/mnav/${name}/export.hpp)
+  target_include_directories(${target} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+    $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
+    $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+  target_compile_options(${target} PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})
+  set_target_properties(${target} PROPERTIES
+    VERSION ${PROJECT_VERSION}
+    SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
+    EXPORT_NAME ${name})
+  install(TARGETS ${target} EXPORT mnavTargets
+    LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+    RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+  install(DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  install(FILES ${PROJECT_BINARY_DIR}/include/mnav/${name}/export.hpp
+          DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mnav/${name})
+endfunction()
+
+# Modules, in dependency order (core <- sensors, maps <- baselines, policies <- apps).
+# Each installs its own headers and joins the mnavTargets export set.
+foreach(module core sensors maps baselines policies)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()
 
 if(MNAV_BUILD_APPS)
   add_subdirectory(apps)
@@ -67,12 +101,7 @@ if(MNAV_BUILD_BENCHMARKS)
 endif()
 
 # ---- install: headers, targets, package config --------------------------------
-install(DIRECTORY core/include/ baselines/include/ plugins/include/
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(FILES ${PROJECT_BINARY_DIR}/include/mnav/core/export.hpp
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mnav/core)
-install(FILES ${PROJECT_BINARY_DIR}/include/mnav/baselines/export.hpp
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mnav/baselines)
+install(DIRECTORY plugins/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT mnavTargets NAMESPACE mnav::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/mnav)
 configure_package_config_file(cmake/mnavConfig.cmake.in

@@ -1,3 +1,15 @@
+# Google Benchmark programs, one file per subject. Results go to BENCHMARKS.md.
 find_package(benchmark REQUIRED)
-add_executable(bench_step bench_step.cpp)
-target_link_libraries(bench_step PRIVATE mnav_core mnav_baselines benchmark::benchmark)
+file(GLOB MNAV_BENCH_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(src ${MNAV_BENCH_SOURCES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_compile_options(${name} PRIVATE ${MNAV_FP_FLAGS})
+  # Every module that exists, so a benchmark may use any of them.
+  foreach(lib mnav_core mnav_sensors mnav_maps mnav_baselines mnav_policies)
+    if(TARGET ${lib})
+      target_link_libraries(${name} PRIVATE ${lib})
+    endif()
+  endforeach()
+  target_link_libraries(${name} PRIVATE benchmark::benchmark)
+endforeach()

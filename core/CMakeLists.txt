@@ -1,5 +1,5 @@
 # mnav::core — scene, kinematics, collision (FCL), geometry (CGAL), registry,
-# plugin loader, scenario files, metrics, episode runner.
+# plugin loader, scenario files, metrics, episode runner, trajectory output.
 add_library(mnav_core SHARED
   src/collision_fcl.cpp
   src/error.cpp
@@ -16,27 +16,10 @@ add_library(mnav_core SHARED
   src/scenario_yaml.cpp
   src/scene.cpp
   src/simulation.cpp)
-add_library(mnav::core ALIAS mnav_core)
-generate_export_header(mnav_core
-  BASE_NAME MNAV_CORE
-  EXPORT_MACRO_NAME MNAV_CORE_API
-  EXPORT_FILE_NAME ${PROJECT_BINARY_DIR}/include/mnav/core/export.hpp)
-target_include_directories(mnav_core PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/plugins/include>
-  $<BUILD_INTERFACE:${PROJECT_BINARY_DIR}/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_compile_options(mnav_core PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})
+mnav_module(core)
+# The plugin SDK header travels with the core.
+target_include_directories(mnav_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/plugins/include>)
 target_compile_options(mnav_core PUBLIC -ffp-contract=off)
 target_link_libraries(mnav_core
   PUBLIC Threads::Threads
   PRIVATE fcl CGAL::CGAL yaml-cpp nlohmann_json::nlohmann_json PkgConfig::CAIRO ${CMAKE_DL_LIBS})
-set_target_properties(mnav_core PROPERTIES
-  OUTPUT_NAME mnav_core
-  VERSION ${PROJECT_VERSION}
-  SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR}
-  EXPORT_NAME core)
-install(TARGETS mnav_core EXPORT mnavTargets
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
-  RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -1,0 +1,1 @@
+mnav_add_test(test_core SOURCES test_geometry.cpp test_scene.cpp LIBS mnav_core mnav_baselines)
