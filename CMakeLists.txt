@@ -83,8 +83,9 @@ endfunction()
 
 # Modules, in dependency order (core <- sensors, maps <- baselines, policies <- apps).
 # Each installs its own headers and joins the mnavTargets export set.
+set(MNAV_SKIP_MODULES "" CACHE STRING "Modules not to build (developer use, e.g. sensors;maps)")
 foreach(module core sensors maps baselines policies)
-  if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt)
+  if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt AND NOT module IN_LIST MNAV_SKIP_MODULES)
     add_subdirectory(${module})
   endif()
 endforeach()

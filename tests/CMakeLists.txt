@@ -17,7 +17,8 @@ function(mnav_add_test name)
 endfunction()
 
 foreach(module core sensors maps baselines policies apps)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt
+     AND (module STREQUAL "apps" OR TARGET mnav_${module}))
     add_subdirectory(${module})
   endif()
 endforeach()

@@ -11,5 +11,6 @@ Sensor::~Sensor() = default;
 void Sensor::reset(const Scene&, std::span<const AgentId>) {}
 
 MapEncoder::~MapEncoder() = default;
+void MapEncoder::reset(const Scene&) {}
 
 }  // namespace mnav

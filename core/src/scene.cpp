@@ -72,9 +72,9 @@ Scene::Contacts Scene::contacts() const {
 
 namespace {
 
-// NaN -> 0, then clip to [lo, hi].
+// NaN -> 0, then clip to [lo, hi] (infinities clip to the limits).
 double clip(double x, double lo, double hi) {
-  if (!(x == x)) return 0.0;
+  if (std::isnan(x)) return 0.0;
   return std::min(std::max(x, lo), hi);
 }
 
@@ -113,8 +113,9 @@ StepReport Scene::step(std::span<const Action> actions) {
       w_[i] = w;
       dist = v * dt;
     } else {
-      double ux = clip(a.a, -p.max_speed, p.max_speed);
-      double uy = clip(a.b, -p.max_speed, p.max_speed);
+      // Scale the whole vector, so the direction survives the speed limit.
+      double ux = std::isfinite(a.a) ? a.a : 0.0;
+      double uy = std::isfinite(a.b) ? a.b : 0.0;
       const double s = std::sqrt(ux * ux + uy * uy);
       if (s > p.max_speed) {
         ux *= p.max_speed / s;

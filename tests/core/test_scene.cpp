@@ -1,13 +1,184 @@
+// Kinematics, termination and collision checks against hand computations
+// and a brute-force all-pairs oracle.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
+#include "mnav/core/geometry.hpp"
+#include "mnav/core/rng.hpp"
 #include "mnav/core/scene.hpp"
 
 using namespace mnav;
 
-TEST(Scene, StraightLineDifferential) {
+TEST(Scene, DifferentialStraightStep) {
   Scene s;
   s.add_agent({}, {0, 0}, 0.0, {10, 0});
   std::vector<Action> a{Action::unicycle(1.0, 0.0)};
   s.step(a);
-  EXPECT_NEAR(s.px()[0], 0.1, 1e-12);
+  EXPECT_DOUBLE_EQ(s.px()[0], 0.1);
+  EXPECT_DOUBLE_EQ(s.py()[0], 0.0);
+  EXPECT_DOUBLE_EQ(s.path_length(0), 0.1);
+}
+
+TEST(Scene, DifferentialArcIsExact) {
+  // v = 0.5, w = 0.5: a circle of radius 1. After pi / (w dt) steps the
+  // robot has turned by pi and sits at (0, 2) from (0, 0) heading +x.
+  SceneConfig c;
+  c.dt = 0.1;
+  c.time_limit = 1e3;
+  Scene s(c);
+  s.add_agent({}, {0, 0}, 0.0, {50, 50});
+  const int steps = 20;  // 20 steps: 1 rad turned
+  std::vector<Action> a{Action::unicycle(0.5, 0.5)};
+  for (int k = 0; k < steps; ++k) s.step(a);
+  EXPECT_NEAR(s.px()[0], std::sin(1.0), 1e-12);
+  EXPECT_NEAR(s.py()[0], 1.0 - std::cos(1.0), 1e-12);
+  EXPECT_NEAR(s.theta()[0], 1.0, 1e-12);
+}
+
+TEST(Scene, CommandsAreClippedAndNanIsZero) {
+  Scene s;
+  AgentParams p;
+  p.max_speed = 0.5;
+  p.max_angular = 0.2;
+  s.add_agent(p, {0, 0}, 0.0, {10, 0});
+  s.add_agent(p, {0, 5}, 0.0, {10, 5});
+  std::vector<Action> a{Action::unicycle(3.0, -9.0), Action::unicycle(NAN, NAN)};
+  s.step(a);
+  EXPECT_DOUBLE_EQ(s.v()[0], 0.5);
+  EXPECT_DOUBLE_EQ(s.w()[0], -0.2);
+  EXPECT_DOUBLE_EQ(s.px()[1], 0.0);
+  // Backward commands are clipped to v = 0 for differential robots.
+  std::vector<Action> back{Action::unicycle(-1.0, 0.0), Action::unicycle(-1.0, 0.0)};
+  s.step(back);
+  EXPECT_DOUBLE_EQ(s.v()[0], 0.0);
+}
+
+TEST(Scene, HolonomicSpeedLimitIsANorm) {
+  Scene s;
+  AgentParams p;
+  p.kinematics = Kinematics::Holonomic;
+  p.max_speed = 1.0;
+  s.add_agent(p, {0, 0}, 0.0, {10, 10});
+  std::vector<Action> a{Action::velocity({3.0, 4.0})};
+  s.step(a);
+  EXPECT_NEAR(s.px()[0], 0.06, 1e-15);
+  EXPECT_NEAR(s.py()[0], 0.08, 1e-15);
+  EXPECT_NEAR(s.theta()[0], std::atan2(4.0, 3.0), 1e-15);
+}
+
+TEST(Scene, ArrivalStopsTheAgent) {
+  Scene s;
+  s.add_agent({}, {0, 0}, 0.0, {0.25, 0});
+  std::vector<Action> a{Action::unicycle(1.0, 0.0)};
+  s.step(a);  // 0.1: distance 0.15
+  EXPECT_EQ(s.status(0), AgentStatus::Active);
+  s.step(a);  // 0.2: distance 0.05 < 0.1
+  EXPECT_EQ(s.status(0), AgentStatus::Arrived);
+  EXPECT_NEAR(s.end_time(0), 0.2, 1e-12);
+  s.step(a);
+  EXPECT_NEAR(s.px()[0], 0.2, 1e-12);
+  EXPECT_TRUE(s.done());
+}
+
+TEST(Scene, HeadOnCollisionMarksBoth) {
+  Scene s;
+  s.add_agent({}, {0, 0}, 0.0, {5, 0});
+  s.add_agent({}, {0.5, 0}, 3.14159265358979, {-5, 0});
+  std::vector<Action> a{Action::unicycle(1.0, 0.0), Action::unicycle(1.0, 0.0)};
+  s.step(a);  // gap 0.5 - 0.2 = 0.3 > 0.24
+  EXPECT_EQ(s.status(0), AgentStatus::Active);
+  s.step(a);  // gap 0.1 < 0.24
+  EXPECT_EQ(s.status(0), AgentStatus::Collided);
+  EXPECT_EQ(s.status(1), AgentStatus::Collided);
+}
+
+TEST(Scene, HittingAStoppedAgentOnlyCollidesTheMover) {
+  Scene s;
+  s.add_agent({}, {0, 0}, 0.0, {0.05, 0});  // arrives in the first step
+  s.add_agent({}, {0.6, 0}, 3.14159265358979, {-5, 0});
+  std::vector<Action> a{Action::unicycle(0.5, 0.0), Action::unicycle(1.0, 0.0)};
+  s.step(a);
+  ASSERT_EQ(s.status(0), AgentStatus::Arrived);
+  for (int k = 0; k < 5; ++k) s.step(a);
+  EXPECT_EQ(s.status(0), AgentStatus::Arrived);
+  EXPECT_EQ(s.status(1), AgentStatus::Collided);
+}
+
+TEST(Scene, TimeLimitMakesStuck) {
+  SceneConfig c;
+  c.time_limit = 1.0;
+  Scene s(c);
+  s.add_agent({}, {0, 0}, 0.0, {5, 0});
+  std::vector<Action> a{Action::unicycle(0.0, 0.0)};
+  int n = 0;
+  while (!s.done()) s.step(a), ++n;
+  EXPECT_EQ(n, 10);
+  EXPECT_EQ(s.status(0), AgentStatus::Stuck);
+}
+
+TEST(Scene, ObstacleCollision) {
+  Scene s;
+  s.add_obstacle(normalize_polygon({{1, -1}, {2, -1}, {2, 1}, {1, 1}}, "o"));
+  s.add_agent({}, {0.5, 0}, 0.0, {5, 0});
+  std::vector<Action> a{Action::unicycle(1.0, 0.0)};
+  s.step(a);  // centre 0.6, edge at 1: gap 0.4 > 0.12
+  s.step(a);
+  s.step(a);
+  EXPECT_EQ(s.status(0), AgentStatus::Active);  // 0.8: gap 0.2
+  s.step(a);                                     // 0.9: gap 0.1 < 0.12
+  EXPECT_EQ(s.status(0), AgentStatus::Collided);
+}
+
+// Brute force: every pair, exact distance tests in double arithmetic.
+TEST(Scene, ContactsMatchBruteForceOnRandomScenes) {
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    Rng rng(seed, 99);
+    Scene s;
+    std::vector<Polygon> obs;
+    for (int k = 0; k < 6; ++k) {
+      const Vec2 c{rng.uniform(-8, 8), rng.uniform(-8, 8)};
+      Polygon p;
+      // Random star-shaped polygon (non-convex in general).
+      const int nv = 3 + static_cast<int>(rng.below(6));
+      for (int v = 0; v < nv; ++v) {
+        const double a = 2 * 3.14159265358979 * (v + rng.uniform(0.1, 0.9)) / nv;
+        const double r = rng.uniform(0.3, 1.5);
+        p.push_back({c.x + r * std::cos(a), c.y + r * std::sin(a)});
+      }
+      obs.push_back(normalize_polygon(p, "o"));
+      s.add_obstacle(obs.back());
+    }
+    const int n = 300;
+    std::vector<Vec2> pos;
+    std::vector<double> rad;
+    for (int i = 0; i < n; ++i) {
+      AgentParams p;
+      p.radius = rng.uniform(0.05, 0.4);
+      pos.push_back({rng.uniform(-10, 10), rng.uniform(-10, 10)});
+      rad.push_back(p.radius);
+      s.add_agent(p, pos.back(), 0.0, {0, 0});
+    }
+    const auto c = s.contacts();
+    std::vector<std::pair<AgentId, AgentId>> aa;
+    std::vector<std::pair<AgentId, std::uint32_t>> ao;
+    for (AgentId i = 0; i < n; ++i) {
+      for (AgentId j = i + 1; j < n; ++j) {
+        const double d = norm(pos[i] - pos[j]);
+        if (d <= rad[i] + rad[j]) aa.emplace_back(i, j);
+      }
+      for (std::uint32_t k = 0; k < obs.size(); ++k)
+        if (disc_meets_polygon(pos[i], rad[i], obs[k])) ao.emplace_back(i, k);
+    }
+    EXPECT_EQ(c.agent_agent, aa) << "seed " << seed;
+    EXPECT_EQ(c.agent_obstacle, ao) << "seed " << seed;
+    EXPECT_GT(aa.size() + ao.size(), 0u);  // the scenes are dense enough to exercise both
+  }
+}
+
+TEST(Scene, StateHashSeesEveryBit) {
+  Scene a, b;
+  a.add_agent({}, {0, 0}, 0.0, {1, 0});
+  b.add_agent({}, {std::nextafter(0.0, 1.0), 0}, 0.0, {1, 0});
+  EXPECT_NE(a.state_hash(), b.state_hash());
 }

@@ -48,11 +48,19 @@ class MNAV_CORE_API Policy {
 };
 
 /// A sensor turns the scene into a fixed-size float observation per agent.
+///
+/// Sensors may keep per-agent history (e.g. the last frames of a laser), so
+/// call reset() once per episode and observe() once per step for the agents
+/// that need an observation. observe() reads the scene only and writes only
+/// the rows of `out` that belong to `agents`, so the result for an agent does
+/// not depend on which other agents are in the batch.
 class MNAV_CORE_API Sensor {
  public:
   virtual ~Sensor();
   /// Floats per agent.
   virtual std::size_t size() const = 0;
+  /// Forgets all history (the next observe() starts a new episode) and lets
+  /// the sensor precompute data about the static obstacles of `scene`.
   virtual void reset(const Scene& scene, std::span<const AgentId> agents);
   /// Writes agents.size() x size() floats, row-major.
   virtual void observe(const Scene& scene, std::span<const AgentId> agents,
@@ -64,16 +72,26 @@ class MNAV_CORE_API Sensor {
 struct SparseMap {
   std::uint32_t cells = 0;  ///< h = w
   std::uint32_t channels = 1;
-  /// (channel * cells + row) * cells + col, ascending, with its value.
+  /// (channel * cells + row) * cells + col, strictly ascending, with its
+  /// value (never 0).
   std::vector<std::pair<std::uint32_t, float>> entries;
 };
 
+/// Rasterises the scene into one SparseMap per agent (DESIGN.md, "Sensors and
+/// maps"). Batched: one call per step for every agent that needs a map, so
+/// per-step work shared by all agents (binning the agents) is done once.
 class MNAV_CORE_API MapEncoder {
  public:
   virtual ~MapEncoder();
   virtual std::uint32_t cells() const = 0;
   virtual std::uint32_t channels() const { return 1; }
-  virtual void encode(const Scene& scene, AgentId agent, SparseMap& out) = 0;
+  /// Lets the encoder precompute what depends only on the static obstacles
+  /// of `scene`. Encoders must also work without it (detecting a new scene
+  /// themselves); calling it once per episode avoids that check's cost.
+  virtual void reset(const Scene& scene);
+  /// Writes out[k] = the map of agents[k]; out.size() == agents.size().
+  virtual void encode(const Scene& scene, std::span<const AgentId> agents,
+                      std::span<SparseMap> out) = 0;
 };
 
 }  // namespace mnav

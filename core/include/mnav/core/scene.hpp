@@ -94,7 +94,8 @@ class MNAV_CORE_API Scene {
   /// Integrates one step with `actions` (num_agents entries; entries of
   /// inactive agents are ignored), then checks collisions, arrivals and the
   /// time limit. Commands are clipped to each agent's limits; NaN commands
-  /// are treated as zero. Differential agents move along the exact arc.
+  /// are treated as zero (a holonomic command with an infinite component too).
+  /// Differential agents move along the exact arc.
   StepReport step(std::span<const Action> actions);
 
   /// Pairs (i, j), i < j, of agent discs that overlap or touch, and pairs

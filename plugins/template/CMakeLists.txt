@@ -1,0 +1,12 @@
+# A policy plugin built out of tree against an installed mnav:
+#
+#   cmake -S plugins/template -B build-plugin -DCMAKE_PREFIX_PATH=/where/mnav/is
+#   cmake --build build-plugin
+#   MNAV_PLUGIN_PATH=build-plugin mnav run scene.yaml --policy template-seek
+cmake_minimum_required(VERSION 3.21)
+project(mnav_template_plugin LANGUAGES CXX)
+
+find_package(mnav 0.1 REQUIRED)
+
+# mnav_add_plugin comes with the package: a MODULE library linked to mnav::core.
+mnav_add_plugin(mnav_template_seek SOURCES template_seek.cpp)

@@ -1,0 +1,135 @@
+// Episode runner, metrics against hand computations, registry and
+// parameters, and determinism across thread counts (golden hash test).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mnav/baselines/baselines.hpp"
+#include "mnav/core/error.hpp"
+#include "mnav/core/metrics.hpp"
+#include "mnav/core/parallel.hpp"
+#include "mnav/core/policy.hpp"
+#include "mnav/core/simulation.hpp"
+
+using namespace mnav;
+
+namespace {
+Registries& reg() {
+  static Registries r = [] {
+    Registries x;
+    baselines::register_baselines(x);
+    return x;
+  }();
+  return r;
+}
+}  // namespace
+
+TEST(Metrics, HandComputedEpisode) {
+  // Agent 0 drives 1 m at 1 m/s (arrives when within 0.1 m: at t = 0.9 + ...),
+  // agent 1 stands still until the time limit.
+  Scenario s;
+  s.config.time_limit = 5.0;
+  AgentSpec a;
+  a.start = {0, 0};
+  a.goal = {1, 0};
+  s.agents.push_back(a);
+  AgentSpec b;
+  b.start = {0, 3};
+  b.goal = {1, 3};
+  b.policy = PolicySpec{"straight", {{"speed", "0"}}};
+  s.agents.push_back(b);
+  Simulation sim(s, reg());
+  sim.run();
+  const Metrics m = compute_metrics(sim.scene());
+  EXPECT_EQ(m.agents, 2u);
+  EXPECT_DOUBLE_EQ(m.success_rate, 0.5);
+  EXPECT_DOUBLE_EQ(m.stuck_rate, 0.5);
+  EXPECT_DOUBLE_EQ(m.collision_rate, 0.0);
+  // Straight at 1 m/s: 0.1 m per step, within 0.1 after 10 steps
+  // (distance 0 at exactly t = 1.0; 0.1 at t = 0.9 is not < 0.1).
+  EXPECT_NEAR(m.makespan, 1.0, 1e-9);
+  EXPECT_NEAR(m.extra_time, 1.0 - 1.0, 1e-9);
+  EXPECT_NEAR(m.average_speed, 1.0, 1e-9);
+  EXPECT_EQ(m.steps, 50u);
+}
+
+TEST(Metrics, NoArrivalGivesNullNotZero) {
+  Scenario s;
+  s.config.time_limit = 0.5;
+  AgentSpec a;
+  a.goal = {5, 0};
+  s.agents.push_back(a);
+  Simulation sim(s, reg(), RunOptions{1, std::nullopt, {{"speed", "0"}}});
+  sim.run();
+  const Metrics m = compute_metrics(sim.scene());
+  EXPECT_TRUE(std::isnan(m.makespan));
+  EXPECT_NE(to_json(m, "x", "straight", 0).find("\"makespan\": null"), std::string::npos);
+}
+
+TEST(Runner, UnknownPolicyAndBadParamsNameTheField) {
+  Scenario s = generate_scenario("circle", 30, 0);
+  s.source = "c.yaml";
+  try {
+    Simulation sim(s, reg(), RunOptions{1, std::string("warp")});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.file(), "c.yaml");
+    EXPECT_NE(std::string(e.what()).find("available: straight"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(Simulation(s, reg(), RunOptions{1, std::nullopt, {{"speed", "2"}}}), Error);
+  EXPECT_THROW(Simulation(s, reg(), RunOptions{1, std::nullopt, {{"sped", "1"}}}), Error);
+  EXPECT_THROW(Simulation(s, reg(), RunOptions{1, std::nullopt, {{"speed", "nan"}}}), Error);
+}
+
+TEST(Registry, DuplicateNameWithAnotherFactoryIsAnError) {
+  Registries r;
+  baselines::register_baselines(r);
+  baselines::register_baselines(r);  // same factories: idempotent
+  RegistryEntry<Policy> e{"straight", "impostor", {},
+                          [](const Params&) -> std::unique_ptr<Policy> { return nullptr; }};
+  EXPECT_THROW(r.policies.add(e), Error);
+}
+
+TEST(Params, TypesAndRanges) {
+  const std::vector<ParamSpec> specs{ParamSpec::integer("n", 3, 1, 10, ""),
+                                     ParamSpec::boolean("b", false, ""),
+                                     ParamSpec::text("m", "a", {"a", "b"}, "")};
+  const Params p = Params::resolve(specs, {{"n", "7"}, {"b", "true"}, {"m", "b"}});
+  EXPECT_EQ(p.get_int("n"), 7);
+  EXPECT_TRUE(p.get_bool("b"));
+  EXPECT_EQ(p.get_string("m"), "b");
+  EXPECT_THROW(Params::resolve(specs, {{"n", "7.5"}}), Error);
+  EXPECT_THROW(Params::resolve(specs, {{"n", "11"}}), Error);
+  EXPECT_THROW(Params::resolve(specs, {{"m", "c"}}), Error);
+  EXPECT_THROW(Params::resolve(specs, {{"b", "maybe"}}), Error);
+}
+
+TEST(ThreadPool, CoversTheRangeOnceAndRethrows) {
+  ThreadPool pool(3);
+  std::vector<int> hits(1001, 0);
+  pool.parallel_for(hits.size(), [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) ++hits[k];
+  });
+  for (int h : hits) EXPECT_EQ(h, 1);
+  EXPECT_THROW(pool.parallel_for(10, [](std::size_t, std::size_t) { throw std::runtime_error("x"); }),
+               std::runtime_error);
+}
+
+// Golden determinism test (Box2D habit): the same episode with 1 and 2
+// worker threads, and twice, gives the same final state hash.
+TEST(Determinism, SameHashAtAnyThreadCount) {
+  for (const char* family : {"circle", "room", "random"}) {
+    const Scenario s = generate_scenario(family, 30, 3);
+    std::uint64_t h[3];
+    for (int k = 0; k < 3; ++k) {
+      RunOptions opt;
+      opt.threads = k == 1 ? 2 : 1;
+      Simulation sim(s, reg(), opt);
+      sim.run();
+      h[k] = sim.scene().state_hash();
+      EXPECT_GT(sim.scene().steps(), 10u);
+    }
+    EXPECT_EQ(h[0], h[1]) << family;
+    EXPECT_EQ(h[0], h[2]) << family;
+  }
+}

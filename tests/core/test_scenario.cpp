@@ -1,0 +1,169 @@
+// Scenario files: parsing, round trip, generators, and bad input naming
+// the right field.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "mnav/core/error.hpp"
+#include "mnav/core/geometry.hpp"
+#include "mnav/core/scenario.hpp"
+
+using namespace mnav;
+
+namespace {
+
+const char* kGood = R"(
+name: two
+dt: 0.05
+time_limit: 30
+goal_tolerance: 0.2
+robot: {radius: 0.2, max_speed: 0.8, max_angular: 1.5, kinematics: differential}
+agents:
+  - {start: [1.0, 0.0, 3.14159], goal: [-1.0, 0.0]}
+  - {start: [0.0, 2.0], goal: [0.0, -2.0], radius: 0.3, kinematics: holonomic, policy: straight}
+obstacles:
+  - [[5, 5], [5, 6], [6, 6], [6, 5]]
+policy: {type: straight, params: {speed: 0.5}}
+seed: 42
+)";
+
+// The field named by the error, or "<no error>".
+std::string error_field(const std::string& yaml) {
+  try {
+    parse_scenario(yaml, "bad.yaml");
+  } catch (const Error& e) {
+    EXPECT_EQ(e.file(), "bad.yaml") << e.what();
+    EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+    return e.field();
+  }
+  return "<no error>";
+}
+
+std::string with_agents(const std::string& agents, const std::string& extra = "") {
+  return "agents:\n" + agents + extra;
+}
+
+}  // namespace
+
+TEST(Scenario, ParsesEveryField) {
+  const Scenario s = parse_scenario(kGood, "good.yaml");
+  EXPECT_EQ(s.name, "two");
+  EXPECT_DOUBLE_EQ(s.config.dt, 0.05);
+  EXPECT_DOUBLE_EQ(s.config.time_limit, 30);
+  EXPECT_DOUBLE_EQ(s.config.goal_tolerance, 0.2);
+  EXPECT_EQ(s.seed, 42u);
+  ASSERT_EQ(s.agents.size(), 2u);
+  EXPECT_DOUBLE_EQ(s.agents[0].params.radius, 0.2);
+  EXPECT_DOUBLE_EQ(s.agents[0].theta, 3.14159);
+  EXPECT_DOUBLE_EQ(s.agents[1].params.radius, 0.3);
+  EXPECT_EQ(s.agents[1].params.kinematics, Kinematics::Holonomic);
+  EXPECT_DOUBLE_EQ(s.agents[1].theta, -M_PI / 2);  // no heading: faces the goal
+  ASSERT_TRUE(s.agents[1].policy.has_value());
+  EXPECT_EQ(s.agents[1].policy->type, "straight");
+  EXPECT_EQ(s.policy.params.at("speed"), "0.5");
+  ASSERT_EQ(s.obstacles.size(), 1u);
+  EXPECT_GT(signed_area(s.obstacles[0]), 0.0);  // made CCW
+}
+
+TEST(Scenario, RoundTripsThroughYaml) {
+  const Scenario a = parse_scenario(kGood, "good.yaml");
+  const Scenario b = parse_scenario(to_yaml(a), "again.yaml");
+  EXPECT_EQ(to_yaml(a), to_yaml(b));
+  ASSERT_EQ(a.agents.size(), b.agents.size());
+  for (std::size_t i = 0; i < a.agents.size(); ++i) {
+    EXPECT_EQ(a.agents[i].start, b.agents[i].start);
+    EXPECT_EQ(a.agents[i].theta, b.agents[i].theta);
+    EXPECT_EQ(a.agents[i].goal, b.agents[i].goal);
+  }
+}
+
+TEST(Scenario, BadInputNamesTheField) {
+  const std::string ok = "  - {start: [0, 0, 0], goal: [1, 0]}\n";
+  EXPECT_EQ(error_field("agents: [\n"), "");  // syntax error: file only, with the line
+  EXPECT_EQ(error_field("name: x\n"), "agents");
+  EXPECT_EQ(error_field("agents: []\n"), "agents");
+  EXPECT_EQ(error_field(with_agents(ok, "tme_limit: 3\n")), "tme_limit");
+  EXPECT_EQ(error_field(with_agents(ok, "dt: fast\n")), "dt");
+  EXPECT_EQ(error_field(with_agents(ok, "dt: .nan\n")), "dt");
+  EXPECT_EQ(error_field(with_agents(ok, "dt: nan\n")), "dt");
+  EXPECT_EQ(error_field(with_agents(ok, "dt: inf\n")), "dt");
+  EXPECT_EQ(error_field(with_agents(ok, "dt: -0.1\n")), "dt");
+  EXPECT_EQ(error_field(with_agents(ok, "dt: 0\n")), "dt");
+  EXPECT_EQ(error_field(with_agents(ok, "dt: 1e-9\ntime_limit: 1e6\n")), "time_limit");
+  EXPECT_EQ(error_field(with_agents(ok, "goal_tolerance: -1\n")), "goal_tolerance");
+  EXPECT_EQ(error_field(with_agents(ok, "robot: {radius: 0}\n")), "robot.radius");
+  EXPECT_EQ(error_field(with_agents(ok, "robot: {raduis: 0.1}\n")), "robot.raduis");
+  EXPECT_EQ(error_field(with_agents(ok, "robot: {kinematics: wheels}\n")), "robot.kinematics");
+  EXPECT_EQ(error_field(with_agents(ok, "robot: {radius: 1e300}\n")), "robot.radius");
+  EXPECT_EQ(error_field(with_agents(ok, "seed: -3\n")), "seed");
+  EXPECT_EQ(error_field(with_agents(ok, "policy: {params: {a: 1}}\n")), "policy.type");
+  EXPECT_EQ(error_field(with_agents(ok, "policy: {type: straight, parms: {}}\n")), "policy.parms");
+  EXPECT_EQ(error_field(with_agents(ok, "name: a\nname: b\n")), "name");
+  EXPECT_EQ(error_field(with_agents("  - {start: [0, 0, 0]}\n")), "agents[0].goal");
+  EXPECT_EQ(error_field(with_agents("  - {start: [0, 0, 0], goal: [1]}\n")), "agents[0].goal");
+  EXPECT_EQ(error_field(with_agents("  - {start: [0, x, 0], goal: [1, 0]}\n")), "agents[0].start[1]");
+  EXPECT_EQ(error_field(with_agents("  - {start: [0, 1e12, 0], goal: [1, 0]}\n")), "agents[0].start[1]");
+  EXPECT_EQ(error_field(with_agents("  - {start: 5, goal: [1, 0]}\n")), "agents[0].start");
+  EXPECT_EQ(error_field(with_agents("  - {start: [0, 0, 0], goal: [1, 0], speed: 2}\n")), "agents[0].speed");
+  EXPECT_EQ(error_field(with_agents(ok + "  - {start: [0.1, 0, 0], goal: [3, 0]}\n")), "agents[1].start");
+  EXPECT_EQ(error_field(with_agents(ok, "obstacles: [[[0,0],[1,1],[1,0],[0,1]]]\n")), "obstacles[0]");
+  EXPECT_EQ(error_field(with_agents(ok, "obstacles: [[[5,5],[6,6]]]\n")), "obstacles[0]");
+  EXPECT_EQ(error_field(with_agents(ok, "obstacles: [[[5,5],[6,6],[7,7]]]\n")), "obstacles[0]");
+  EXPECT_EQ(error_field(with_agents(ok, "obstacles: [[[5,5],[6,5],[6,nan]]]\n")), "obstacles[0][2][1]");
+  EXPECT_EQ(error_field(with_agents(ok, "obstacles: [[[-1,-1],[1,-1],[1,1],[-1,1]]]\n")), "agents[0].start");
+  EXPECT_EQ(error_field(with_agents(ok, "obstacles: [[[0.5,-1],[1.5,-1],[1.5,1],[0.5,1]]]\n")), "agents[0].goal");
+  EXPECT_EQ(error_field("- 1\n- 2\n"), "");
+  EXPECT_EQ(error_field(with_agents(ok, "obstacles: 3\n")), "obstacles");
+}
+
+TEST(Scenario, AbsurdlyDeepAndLargeInputsAreRefused) {
+  std::string deep = "agents: " + std::string(100000, '[') + std::string(100000, ']') + "\n";
+  EXPECT_THROW(parse_scenario(deep, "deep.yaml"), Error);
+  ScenarioLimits lim;
+  lim.max_file_bytes = 1000;
+  EXPECT_THROW(parse_scenario(std::string(2000, ' '), "big.yaml", lim), Error);
+  lim = {};
+  lim.max_agents = 3;
+  std::string many = "agents:\n";
+  for (int i = 0; i < 4; ++i) many += "  - {start: [" + std::to_string(i) + ", 0, 0], goal: [0, 5]}\n";
+  try {
+    parse_scenario(many, "many.yaml", lim);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.field(), "agents");
+  }
+}
+
+class Families : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(Families, PaperCountsAreValidAndReproducible) {
+  for (int n : paper_agent_counts(GetParam())) {
+    for (std::uint64_t seed : {0ull, 1ull, 2ull}) {
+      const Scenario a = generate_scenario(GetParam(), n, seed);
+      EXPECT_EQ(a.agents.size(), static_cast<std::size_t>(n));
+      EXPECT_NO_THROW(validate_scenario(a));
+      // Same seed, same file; and the file reads back to the same file.
+      EXPECT_EQ(to_yaml(a), to_yaml(generate_scenario(GetParam(), n, seed)));
+      EXPECT_EQ(to_yaml(parse_scenario(to_yaml(a), "gen.yaml")), to_yaml(a));
+      for (const auto& ag : a.agents) EXPECT_GT(norm(ag.goal - ag.start), a.config.goal_tolerance);
+    }
+    EXPECT_NE(to_yaml(generate_scenario(GetParam(), n, 1)), to_yaml(generate_scenario(GetParam(), n, 2)));
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(All, Families,
+                         ::testing::Values("circle", "corridor", "room", "random", "evacuation"));
+
+TEST(Families, CircleRadiusFollowsThePaper) {
+  const Scenario c70 = generate_scenario("circle", 70, 0);
+  const Scenario c80 = generate_scenario("circle", 80, 0);
+  EXPECT_NEAR(norm(c70.agents[0].start), 8.0, 1e-12);
+  EXPECT_NEAR(norm(c80.agents[0].start), 12.0, 1e-12);
+  for (const auto& a : c80.agents) EXPECT_NEAR(norm(a.goal + a.start), 0.0, 1e-12);  // opposite
+}
+
+TEST(Families, UnknownFamilyAndBadCounts) {
+  EXPECT_THROW(generate_scenario("maze", 10, 0), Error);
+  EXPECT_THROW(generate_scenario("corridor", 1000, 0), Error);
+  EXPECT_THROW(generate_scenario("circle", 0, 0), Error);
+}
