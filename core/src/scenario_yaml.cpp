@@ -4,6 +4,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -333,6 +334,8 @@ Scenario parse_scenario(const std::string& yaml, const std::string& source, cons
 }
 
 Scenario load_scenario(const std::string& path, const ScenarioLimits& lim) {
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw Error(path, "", "cannot read scenario: it is a directory");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path, "", "cannot open scenario file");
   in.seekg(0, std::ios::end);

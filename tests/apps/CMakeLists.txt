@@ -1,0 +1,19 @@
+# Command-line contract tests: bad input -> one line + exit 2 + nothing
+# written; plugins loaded, refused and listed; the installed package used
+# out of tree (template plugin and a find_package consumer).
+foreach(fixture wrong_abi no_entry throwing duplicate)
+  mnav_add_plugin(fixture_${fixture} SOURCES plugins/${fixture}.cpp)
+  set_target_properties(fixture_${fixture} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
+endforeach()
+# The template plugin, built in tree as well, for the loader tests.
+mnav_add_plugin(mnav_template_seek SOURCES ${PROJECT_SOURCE_DIR}/plugins/template/template_seek.cpp)
+set_target_properties(mnav_template_seek PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/good)
+
+add_test(NAME cli_contract
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_contract.sh $<TARGET_FILE:mnav>
+          ${CMAKE_CURRENT_BINARY_DIR}/fixtures ${CMAKE_CURRENT_BINARY_DIR}/good ${PROJECT_SOURCE_DIR})
+set_tests_properties(cli_contract PROPERTIES LABELS "cli" TIMEOUT 300)
+
+add_test(NAME installed_package
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/installed_package.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(installed_package PROPERTIES LABELS "plugin;export" TIMEOUT 900)

@@ -1,0 +1,172 @@
+#!/usr/bin/env bash
+# The command-line contract (DESIGN.md, "Files and command line"):
+#   bad input  -> exit 2, exactly one line on stderr naming file and field,
+#                 no output left behind;
+#   good input -> the metrics, and with --out the three files.
+# usage: cli_contract.sh MNAV FIXTURE_DIR GOOD_PLUGIN_DIR SOURCE_DIR
+set -u
+MNAV=$1 FIX=$2 GOOD=$3 SRC=$4
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+cd "$T"
+unset MNAV_PLUGIN_PATH
+pass=0 fail=0
+
+ok()  { pass=$((pass + 1)); }
+bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
+
+# expect_bad NAME EXPECTED_SUBSTRING -- COMMAND...
+expect_bad() {
+  local name=$1 want=$2; shift 3
+  local out="$T/out-$name"
+  "$@" --out "$out" >"$T/stdout" 2>"$T/stderr" </dev/null
+  local rc=$? lines
+  lines=$(wc -l <"$T/stderr")
+  if [ $rc -ne 2 ]; then bad "$name: exit $rc, want 2 ($(head -c 300 "$T/stderr"))"; return; fi
+  if [ "$lines" -ne 1 ]; then bad "$name: $lines lines on stderr, want 1"; cat "$T/stderr"; return; fi
+  if ! grep -qF -- "$want" "$T/stderr"; then bad "$name: stderr lacks '$want': $(cat "$T/stderr")"; return; fi
+  if [ -e "$out" ]; then bad "$name: output $out left behind"; return; fi
+  ok
+}
+# Same without --out (for commands that take none).
+expect_bad_noout() {
+  local name=$1 want=$2; shift 3
+  "$@" >"$T/stdout" 2>"$T/stderr" </dev/null
+  local rc=$? lines
+  lines=$(wc -l <"$T/stderr")
+  if [ $rc -ne 2 ]; then bad "$name: exit $rc, want 2 ($(head -c 300 "$T/stderr"))"; return; fi
+  if [ "$lines" -ne 1 ]; then bad "$name: $lines lines on stderr, want 1"; cat "$T/stderr"; return; fi
+  if ! grep -qF -- "$want" "$T/stderr"; then bad "$name: stderr lacks '$want': $(cat "$T/stderr")"; return; fi
+  ok
+}
+
+A='agents:
+  - {start: [0, 0, 0], goal: [2, 0]}
+  - {start: [0, 1, 0], goal: [2, 1]}'
+printf '%s\n' "$A" >good.yaml
+printf 'agents: [\n  - {start: [0, 0' >syntax.yaml
+printf 'name: x\n' >noagents.yaml
+printf '%s\ntme_limit: 5\n' "$A" >typo.yaml
+printf '%s\ndt: .nan\n' "$A" >nan.yaml
+printf '%s\ntime_limit: .inf\n' "$A" >inf.yaml
+printf '%s\nrobot: {radius: -0.1}\n' "$A" >negradius.yaml
+printf 'agents:\n  - {start: [0, 0, 0], goal: [2, 0]}\n  - {start: [0.1, 0, 0], goal: [2, 1]}\n' >overlap.yaml
+printf '%s\nobstacles: [[[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]]]\n' "$A" >startin.yaml
+printf '%s\nobstacles: [[[1.5, -0.5], [2.5, -0.5], [2.5, 0.5], [1.5, 0.5]]]\n' "$A" >goalin.yaml
+printf '%s\nobstacles: [[[5, 5], [6, 6], [6, 5], [5, 6]]]\n' "$A" >bowtie.yaml
+printf '%s\nobstacles: [[[5, 5], [6, 6], [7, 7]]]\n' "$A" >degenerate.yaml
+printf '%s\nobstacles: [[[5, 5], [6, 5]]]\n' "$A" >twovertices.yaml
+printf 'agents:\n  - {start: [0, 0, 0], goal: [2, 0], radius: 0}\n' >zeroradius.yaml
+printf 'agents:\n  - {start: [0, 0, 0], goal: [2, "x"]}\n' >mistyped.yaml
+printf 'agents: 7\n' >notseq.yaml
+printf '%s\npolicy: {type: straight, params: {speed: 3}}\n' "$A" >paramrange.yaml
+python3 -c "print('agents: ' + '['*50000 + ']'*50000)" >deep.yaml
+truncate -s 70M huge.yaml
+printf 'agents:\n' >many.yaml
+python3 -c "
+for i in range(100001): print('  - {start: [%d, 0, 0], goal: [%d, 5]}' % (i, i))" >>many.yaml
+echo 'not a plugin' >fake.so
+mkdir -p plugdir && cp "$FIX/fixture_wrong_abi.so" plugdir/
+touch afile
+
+expect_bad syntax "syntax.yaml: YAML syntax error at line" -- "$MNAV" run syntax.yaml
+expect_bad noagents "noagents.yaml: agents: missing" -- "$MNAV" run noagents.yaml
+expect_bad typo "typo.yaml: tme_limit: unknown field" -- "$MNAV" run typo.yaml
+expect_bad nan "nan.yaml: dt:" -- "$MNAV" run nan.yaml
+expect_bad inf "inf.yaml: time_limit:" -- "$MNAV" run inf.yaml
+expect_bad negradius "negradius.yaml: robot.radius: must be > 0" -- "$MNAV" run negradius.yaml
+expect_bad zeroradius "zeroradius.yaml: agents[0].radius" -- "$MNAV" run zeroradius.yaml
+expect_bad mistyped "mistyped.yaml: agents[0].goal[1]" -- "$MNAV" run mistyped.yaml
+expect_bad notseq "notseq.yaml: agents: expected a sequence" -- "$MNAV" run notseq.yaml
+expect_bad overlap "overlap.yaml: agents[1].start: overlaps" -- "$MNAV" run overlap.yaml
+expect_bad startin "startin.yaml: agents[0].start: the disc at the start meets obstacles[0]" -- "$MNAV" run startin.yaml
+expect_bad goalin "goalin.yaml: agents[0].goal: the disc at the goal meets obstacles[0]" -- "$MNAV" run goalin.yaml
+expect_bad bowtie "bowtie.yaml: obstacles[0]: polygon is not simple" -- "$MNAV" run bowtie.yaml
+expect_bad degenerate "degenerate.yaml: obstacles[0]: degenerate" -- "$MNAV" run degenerate.yaml
+expect_bad twovertices "twovertices.yaml: obstacles[0]: degenerate" -- "$MNAV" run twovertices.yaml
+expect_bad paramrange "paramrange.yaml: policy.params.speed" -- "$MNAV" run paramrange.yaml
+expect_bad deep "deep.yaml:" -- "$MNAV" run deep.yaml
+expect_bad huge "huge.yaml: file is absurdly large" -- "$MNAV" run huge.yaml
+expect_bad many "many.yaml: agents: 100001 agents is absurd" -- "$MNAV" run many.yaml
+expect_bad missing "nosuch.yaml: cannot open" -- "$MNAV" run nosuch.yaml
+expect_bad directory "plugdir: cannot read" -- "$MNAV" run plugdir
+expect_bad policy "unknown policy 'warp' (available:" -- "$MNAV" run good.yaml --policy warp
+expect_bad param "policy.params.sped: unknown parameter" -- "$MNAV" run good.yaml --param sped=1
+expect_bad paramnan "policy.params.speed: expected a finite number" -- "$MNAV" run good.yaml --param speed=nan
+expect_bad paramform "--param: expected NAME=VALUE" -- "$MNAV" run good.yaml --param speed
+expect_bad seed "--seed: expected an integer" -- "$MNAV" run good.yaml --seed x
+expect_bad option "--polcy: unknown option" -- "$MNAV" run good.yaml --polcy straight
+expect_bad wrongabi "fixture_wrong_abi.so: plugin ABI version 999" -- "$MNAV" --plugin "$FIX/fixture_wrong_abi.so" run good.yaml
+expect_bad fakeso "fake.so: not a loadable plugin" -- "$MNAV" --plugin fake.so run good.yaml
+expect_bad noentry "fixture_no_entry.so: not an mnav plugin" -- "$MNAV" --plugin "$FIX/fixture_no_entry.so" run good.yaml
+expect_bad throwing "fixture_throwing.so: plugin registration failed: deliberate failure" -- "$MNAV" --plugin "$FIX/fixture_throwing.so" run good.yaml
+expect_bad duplicate "policy 'straight' registered twice" -- "$MNAV" --plugin "$FIX/fixture_duplicate.so" run good.yaml
+expect_bad pluginpath "fixture_wrong_abi.so: plugin ABI version 999" -- env MNAV_PLUGIN_PATH="$T/plugdir" "$MNAV" run good.yaml
+expect_bad nosuchplugin "nosuch.so: plugin file not found" -- "$MNAV" --plugin nosuch.so run good.yaml
+expect_bad_noout outisfile "afile: --out: exists and is not a directory" -- "$MNAV" run good.yaml --out afile
+expect_bad_noout command "frobnicate: unknown command" -- "$MNAV" frobnicate
+expect_bad_noout family "unknown scenario family 'maze'" -- "$MNAV" scenario maze --agents 3
+expect_bad_noout agents0 "--agents: must be in" -- "$MNAV" scenario circle --agents 0
+expect_bad_noout corridorbig "--agents: corridor supports" -- "$MNAV" scenario corridor --agents 500
+expect_bad_noout benchpolicy "unknown policy 'warp'" -- "$MNAV" bench --policies warp --families circle --agents 30
+
+# ---- good input -----------------------------------------------------------
+for fam in circle corridor room random evacuation; do
+  n=$( [ $fam = evacuation ] && echo 6 || echo 8 )
+  if ! "$MNAV" scenario $fam --agents $n --seed 3 >$fam.yaml; then bad "scenario $fam"; continue; fi
+  "$MNAV" scenario $fam --agents $n --seed 3 >$fam.again.yaml
+  cmp -s $fam.yaml $fam.again.yaml && ok || bad "scenario $fam not reproducible"
+  if "$MNAV" run $fam.yaml >run.txt 2>run.err; then
+    for m in "success rate" "collision rate" "stuck rate" "extra time" "average speed"; do
+      grep -q "$m" run.txt && ok || bad "run $fam: no '$m'"
+    done
+  else
+    bad "run $fam failed: $(cat run.err)"
+  fi
+done
+
+# Without --out nothing is written; with it, three files.
+mkdir -p quiet && (cd quiet && "$MNAV" run ../circle.yaml >/dev/null) && [ -z "$(ls -A quiet)" ] && ok || bad "run without --out wrote files"
+if "$MNAV" run circle.yaml --out res >/dev/null; then
+  for f in metrics.json trajectories.csv trajectories.png; do [ -s res/$f ] && ok || bad "missing res/$f"; done
+  head -1 res/trajectories.csv | grep -qx 't,agent,x,y,theta,v,w,status' && ok || bad "trajectories.csv header"
+  python3 - res <<'PY' && ok || bad "metrics.json / trajectories.csv content"
+import json, sys, csv
+d = sys.argv[1]
+m = json.load(open(d + "/metrics.json"))
+for k in ("success_rate", "collision_rate", "stuck_rate", "extra_time", "average_speed", "makespan", "agents", "steps"):
+    assert k in m, k
+rows = list(csv.DictReader(open(d + "/trajectories.csv")))
+assert len(rows) == m["agents"] * (m["steps"] + 1), (len(rows), m)
+assert abs(m["success_rate"] + m["collision_rate"] + m["stuck_rate"] - 1) < 1e-9
+last = [r for r in rows if float(r["t"]) == max(float(x["t"]) for x in rows)]
+arrived = sum(r["status"] == "arrived" for r in last)
+assert abs(arrived / m["agents"] - m["success_rate"]) < 1e-9
+PY
+  ls res | grep -q tmp && bad "temporary files left in res/" || ok
+else
+  bad "run --out failed"
+fi
+
+# Plugins: --plugin, MNAV_PLUGIN_PATH, listing.
+"$MNAV" --plugin "$GOOD/mnav_template_seek.so" run circle.yaml --policy template-seek --param clearance=0.3 >p.txt 2>&1 \
+  && grep -q "policy template-seek" p.txt && ok || bad "template plugin via --plugin: $(cat p.txt)"
+MNAV_PLUGIN_PATH="$GOOD" "$MNAV" plugins >pl.txt 2>&1 && grep -q "template-seek" pl.txt && grep -q "clearance" pl.txt \
+  && ok || bad "plugins listing via MNAV_PLUGIN_PATH"
+"$MNAV" plugins | grep -q "straight" && ok || bad "plugins lists built-ins"
+
+# Bench: the paper-shaped table and the CSV files.
+if "$MNAV" bench --policies straight --families circle,corridor --agents 8 --seeds 2 --threads 2 --out b >bench.txt 2>bench.err; then
+  grep -q "Success Rate" bench.txt && grep -q "Stuck/Collision Rate" bench.txt && ok || bad "bench table"
+  [ "$(wc -l <b/episodes.csv)" -eq 5 ] && ok || bad "bench episodes.csv rows"
+  "$MNAV" bench --policies straight --families circle,corridor --agents 8 --seeds 2 --threads 1 >bench1.txt
+  cmp -s bench.txt bench1.txt && ok || bad "bench tables depend on --threads"
+else
+  bad "bench failed: $(cat bench.err)"
+fi
+
+# The embedded default comparison.
+"$MNAV" compare >cmp.txt 2>&1 && grep -q "| straight |" cmp.txt && ok || bad "compare: $(cat cmp.txt)"
+
+echo "$pass passed, $fail failed"
+[ $fail -eq 0 ]

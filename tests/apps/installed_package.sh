@@ -1,0 +1,24 @@
+#!/usr/bin/env bash
+# Installs mnav into a temporary prefix, then (1) builds the template plugin
+# out of tree with find_package(mnav) and runs a scenario with it through
+# MNAV_PLUGIN_PATH using the installed mnav, and (2) builds and runs a
+# consumer program linking mnav::core and mnav::baselines.
+# usage: installed_package.sh BUILD_DIR SOURCE_DIR
+set -eu
+BUILD=$1 SRC=$2
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+unset MNAV_PLUGIN_PATH
+cmake --install "$BUILD" --prefix "$T/prefix" >"$T/install.log"
+cmake -S "$SRC/plugins/template" -B "$T/plugin" -DCMAKE_PREFIX_PATH="$T/prefix" -DCMAKE_BUILD_TYPE=Release >"$T/cfg.log"
+cmake --build "$T/plugin" -j2 >"$T/build.log"
+"$T/prefix/bin/mnav" scenario circle --agents 20 >"$T/c.yaml"
+MNAV_PLUGIN_PATH="$T/plugin" "$T/prefix/bin/mnav" plugins | grep -q "template-seek"
+MNAV_PLUGIN_PATH="$T/plugin" "$T/prefix/bin/mnav" run "$T/c.yaml" --policy template-seek >"$T/run.txt"
+grep -q "policy template-seek" "$T/run.txt"
+grep -q "success rate" "$T/run.txt"
+echo "template plugin: out-of-tree build and run OK"
+cmake -S "$SRC/tests/cmake_export" -B "$T/consumer" -DCMAKE_PREFIX_PATH="$T/prefix" >"$T/ccfg.log"
+cmake --build "$T/consumer" -j2 >"$T/cbuild.log"
+"$T/consumer/consumer"
+echo "1 passed, 0 failed"
