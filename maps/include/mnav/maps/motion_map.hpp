@@ -1,0 +1,87 @@
+// The motion-information map of DeepMNavigate (Section IV-A, eq. (map)).
+//
+// For agent i each cell holds 1 where agent i's own disc meets the cell,
+// 2 another agent's disc, 3 agent i's goal disc (radius R_i), 4 an obstacle,
+// 0 free; where several apply the smallest code wins (1 beats 2 beats 3
+// beats 4). "Meets" means the closed object intersects the closed square
+// cell, so an object touching a cell boundary marks both cells.
+//
+// Cell layout, with E = extent and n = cells (h = w = n): row r (top row
+// first) covers y in [E/2 - (r+1)*E/n, E/2 - r*E/n], column c covers x in
+// [-E/2 + c*E/n, -E/2 + (c+1)*E/n]; boundaries are computed as
+// -E/2 + (c*E)/n and E/2 - (r*E)/n in double, so neighbours share them
+// exactly. Entry index = row * n + col.
+//
+// Global map: world frame, centred on the world origin (north up).
+// Local map: agent i's frame, centred on its centre; +x is its heading
+// (drawn to the right), +y its left (drawn up).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "mnav/core/params.hpp"
+#include "mnav/core/policy.hpp"
+#include "mnav/maps/export.hpp"
+
+namespace mnav::maps {
+
+enum class MapFrame : std::uint8_t { Global, Local };
+
+struct MapConfig {
+  MapFrame frame = MapFrame::Global;
+  std::uint32_t cells = 250;  ///< h = w, in [1, 4096]
+  double extent = 500.0;      ///< m, H = W, > 0
+};
+
+/// Presets: "paper" (global 500 m, local 250 m, both 250 cells) and
+/// "compact" (global 64 cells over 32 m, local 64 cells over 16 m).
+/// Throws mnav::Error (field "preset") for another name.
+MNAV_MAPS_API MapConfig map_preset(MapFrame frame, const std::string& preset);
+
+/// `global-map` / `local-map`. Thread-compatible (one instance per thread).
+///
+/// Storage is sparse: static obstacle cells of the global map are computed
+/// once per scene; each step rasterises every agent's disc once (a few
+/// cells); local maps transform the obstacles' triangles into the agent
+/// frame and test only cells near each triangle. Work follows the number of
+/// occupied cells, never h x w.
+class MNAV_MAPS_API MotionMapEncoder final : public MapEncoder {
+ public:
+  explicit MotionMapEncoder(MapConfig config);
+  /// From registry parameters: preset, cells (0 = preset's), extent (0 = preset's).
+  MotionMapEncoder(MapFrame frame, const Params& p);
+  ~MotionMapEncoder() override;
+
+  static std::vector<ParamSpec> params();
+
+  const MapConfig& config() const { return cfg_; }
+  std::uint32_t cells() const override { return cfg_.cells; }
+  void reset(const Scene& scene) override;
+  void encode(const Scene& scene, std::span<const AgentId> agents, std::span<SparseMap> out) override;
+
+ private:
+  void prepare(const Scene& scene);
+  void encode_global(const Scene& scene, AgentId i, SparseMap& out);
+  void encode_local(const Scene& scene, AgentId i, SparseMap& out);
+
+  MapConfig cfg_;
+  std::uint64_t obstacle_hash_ = 0;
+  bool prepared_ = false;
+  std::vector<std::array<double, 6>> tris_;       // (ntri) x0 y0 x1 y1 x2 y2, world, CCW
+  std::vector<std::array<double, 4>> tri_box_;    // (ntri) xmin ymin xmax ymax
+  std::vector<std::uint32_t> static_cells_;       // global map: obstacle cells, ascending
+
+  // Per encode() batch.
+  std::vector<std::uint64_t> base_;                 // global: (index << 3 | code), ascending, unique
+  std::vector<std::uint32_t> agent_cells_;          // global: cells of every agent's disc
+  std::vector<std::size_t> agent_off_;              // (nagent + 1) offsets into agent_cells_
+  std::vector<std::pair<std::uint64_t, std::uint32_t>> agent_bins_;  // local: sorted (key, agent)
+  double bin_cell_ = 1.0;
+  std::vector<std::uint64_t> scratch_;
+  std::vector<std::uint32_t> cell_scratch_;
+};
+
+}  // namespace mnav::maps

@@ -1,0 +1,243 @@
+// global-map / local-map encoders (docs/sensing.md, "Motion-information maps").
+#include "mnav/maps/motion_map.hpp"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+
+#include "mnav/core/error.hpp"
+#include "mnav/core/geometry.hpp"
+#include "raster.hpp"
+
+namespace mnav::maps {
+
+namespace {
+
+constexpr std::uint32_t kMaxCells = 4096;
+constexpr std::uint64_t kOwn = 1, kOther = 2, kGoal = 3, kObstacle = 4;
+
+std::uint64_t hash_obstacles(const Scene& scene) {
+  std::uint64_t h = 0x84222325CBF29CE4ull ^ scene.obstacles().size();
+  for (const auto& poly : scene.obstacles()) {
+    h = (h ^ poly.size()) * 0x100000001B3ull;
+    for (const Vec2& v : poly) {
+      h = (h ^ std::bit_cast<std::uint64_t>(v.x)) * 0x100000001B3ull;
+      h = (h ^ std::bit_cast<std::uint64_t>(v.y)) * 0x100000001B3ull;
+    }
+  }
+  return h;
+}
+
+std::int64_t cell_of(double v, double cell) {
+  return static_cast<std::int64_t>(std::clamp(std::floor(v / cell), -2.0e9, 2.0e9));
+}
+std::uint64_t key_of(std::int64_t ix, std::int64_t iy) {
+  return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(ix)) << 32) | static_cast<std::uint32_t>(iy);
+}
+
+// Sorts (index << 3 | code) and keeps, per index, the smallest code (the
+// first in eq. (map)'s order), then writes the entries.
+void finish(std::vector<std::uint64_t>& v, std::uint32_t cells, SparseMap& out) {
+  std::sort(v.begin(), v.end());
+  out.cells = cells;
+  out.channels = 1;
+  out.entries.clear();
+  std::uint64_t last = ~std::uint64_t{0};
+  for (std::uint64_t e : v) {
+    const std::uint64_t idx = e >> 3;
+    if (idx == last) continue;
+    last = idx;
+    out.entries.emplace_back(static_cast<std::uint32_t>(idx), static_cast<float>(e & 7));
+  }
+}
+
+detail::Grid grid_of(const MapConfig& c) { return {c.cells, c.extent}; }
+
+}  // namespace
+
+MapConfig map_preset(MapFrame frame, const std::string& preset) {
+  const bool global = frame == MapFrame::Global;
+  if (preset == "paper") return {frame, 250, global ? 500.0 : 250.0};
+  if (preset == "compact") return {frame, 64, global ? 32.0 : 16.0};
+  throw Error("", "preset", "unknown map preset '" + preset + "' (available: paper, compact)");
+}
+
+MotionMapEncoder::MotionMapEncoder(MapConfig config) : cfg_(config) {
+  if (cfg_.cells < 1 || cfg_.cells > kMaxCells)
+    throw Error("", "cells", "must be in [1, " + std::to_string(kMaxCells) + "], got " + std::to_string(cfg_.cells));
+  if (!(cfg_.extent > 0.0) || !std::isfinite(cfg_.extent))
+    throw Error("", "extent", "must be a finite number > 0 (metres)");
+}
+
+namespace {
+MapConfig config_from(MapFrame frame, const Params& p) {
+  MapConfig c = map_preset(frame, p.get_string("preset"));
+  if (p.get_int("cells") != 0) c.cells = static_cast<std::uint32_t>(p.get_int("cells"));
+  if (p.get_double("extent") != 0.0) c.extent = p.get_double("extent");
+  return c;
+}
+}  // namespace
+
+MotionMapEncoder::MotionMapEncoder(MapFrame frame, const Params& p) : MotionMapEncoder(config_from(frame, p)) {}
+
+MotionMapEncoder::~MotionMapEncoder() = default;
+
+std::vector<ParamSpec> MotionMapEncoder::params() {
+  return {
+      ParamSpec::text("preset", "paper", {"paper", "compact"},
+                      "paper: global 500 m / local 250 m, 250 cells; compact: global 32 m / local 16 m, 64 cells"),
+      ParamSpec::integer("cells", 0, 0, kMaxCells, "cells per side, h = w (0: the preset's)"),
+      ParamSpec::real("extent", 0.0, 0.0, 1.0e7, "m", "side of the mapped square, H = W (0: the preset's)"),
+  };
+}
+
+void MotionMapEncoder::prepare(const Scene& scene) {
+  const std::uint64_t h = hash_obstacles(scene);
+  if (prepared_ && h == obstacle_hash_) return;
+  prepared_ = true;
+  obstacle_hash_ = h;
+  tris_.clear();
+  tri_box_.clear();
+  for (const auto& poly : scene.obstacles())
+    for (const auto& t : triangulate_polygon(poly)) {
+      tris_.push_back({t[0].x, t[0].y, t[1].x, t[1].y, t[2].x, t[2].y});
+      tri_box_.push_back({std::min({t[0].x, t[1].x, t[2].x}), std::min({t[0].y, t[1].y, t[2].y}),
+                          std::max({t[0].x, t[1].x, t[2].x}), std::max({t[0].y, t[1].y, t[2].y})});
+    }
+  static_cells_.clear();
+  if (cfg_.frame == MapFrame::Global) {
+    // Obstacles never move: their global cells are computed once per scene.
+    const detail::Grid g = grid_of(cfg_);
+    for (const auto& t : tris_) detail::raster_triangle(g, t.data(), static_cells_);
+    std::sort(static_cells_.begin(), static_cells_.end());
+    static_cells_.erase(std::unique(static_cells_.begin(), static_cells_.end()), static_cells_.end());
+  }
+}
+
+void MotionMapEncoder::reset(const Scene& scene) { prepare(scene); }
+
+void MotionMapEncoder::encode(const Scene& scene, std::span<const AgentId> agents, std::span<SparseMap> out) {
+  if (out.size() != agents.size()) throw Error("", "out", "needs one SparseMap per agent");
+  for (AgentId i : agents)
+    if (i >= scene.num_agents()) throw Error("", "agent", "index " + std::to_string(i) + " out of range");
+  prepare(scene);
+  const std::size_t n = scene.num_agents();
+  if (cfg_.frame == MapFrame::Global) {
+    // Every agent's disc once per batch; the shared layer holds them all as
+    // "other agent" (2) merged with the static obstacles (4). Agent i's own
+    // cells then become 1 and its goal cells 3 where nothing smaller is set.
+    const detail::Grid g = grid_of(cfg_);
+    agent_cells_.clear();
+    agent_off_.assign(n + 1, 0);
+    for (AgentId j = 0; j < n; ++j) {
+      detail::raster_disc(g, scene.px()[j], scene.py()[j], scene.radius(j), agent_cells_);
+      agent_off_[j + 1] = agent_cells_.size();
+    }
+    base_.clear();
+    base_.reserve(agent_cells_.size() + static_cells_.size());
+    for (std::uint32_t c : agent_cells_) base_.push_back(std::uint64_t{c} << 3 | kOther);
+    for (std::uint32_t c : static_cells_) base_.push_back(std::uint64_t{c} << 3 | kObstacle);
+    std::sort(base_.begin(), base_.end());
+    base_.erase(std::unique(base_.begin(), base_.end(),
+                            [](std::uint64_t a, std::uint64_t b) { return (a >> 3) == (b >> 3); }),
+                base_.end());
+    for (std::size_t k = 0; k < agents.size(); ++k) encode_global(scene, agents[k], out[k]);
+  } else {
+    // Bin agent centres: a disc that meets agent i's (rotated) map square has
+    // its centre within E/sqrt(2) + r of agent i, i.e. in the 3 x 3 block of
+    // cells of this size around agent i's cell.
+    double rmax = 0.0;
+    for (AgentId j = 0; j < n; ++j) rmax = std::max(rmax, scene.radius(j));
+    bin_cell_ = cfg_.extent * 0.7071067811865476 * (1.0 + 1e-9) + rmax;
+    agent_bins_.resize(n);
+    for (AgentId j = 0; j < n; ++j)
+      agent_bins_[j] = {key_of(cell_of(scene.px()[j], bin_cell_), cell_of(scene.py()[j], bin_cell_)), j};
+    std::sort(agent_bins_.begin(), agent_bins_.end());
+    for (std::size_t k = 0; k < agents.size(); ++k) encode_local(scene, agents[k], out[k]);
+  }
+}
+
+void MotionMapEncoder::encode_global(const Scene& scene, AgentId i, SparseMap& out) {
+  const detail::Grid g = grid_of(cfg_);
+  // Overrides: own disc (1) and goal disc (3), merged with the shared layer
+  // keeping the smaller code per cell.
+  scratch_.clear();
+  for (std::size_t k = agent_off_[i]; k < agent_off_[i + 1]; ++k) scratch_.push_back(std::uint64_t{agent_cells_[k]} << 3 | kOwn);
+  cell_scratch_.clear();
+  detail::raster_disc(g, scene.goal_x()[i], scene.goal_y()[i], scene.radius(i), cell_scratch_);
+  for (std::uint32_t c : cell_scratch_) scratch_.push_back(std::uint64_t{c} << 3 | kGoal);
+  std::sort(scratch_.begin(), scratch_.end());
+  out.cells = cfg_.cells;
+  out.channels = 1;
+  out.entries.clear();
+  out.entries.reserve(base_.size() + scratch_.size());
+  std::size_t a = 0, b = 0;
+  auto emit = [&](std::uint64_t e) {
+    const auto idx = static_cast<std::uint32_t>(e >> 3);
+    if (!out.entries.empty() && out.entries.back().first == idx) return;  // a smaller code came first
+    out.entries.emplace_back(idx, static_cast<float>(e & 7));
+  };
+  while (a < base_.size() || b < scratch_.size()) {
+    if (b == scratch_.size() || (a < base_.size() && base_[a] < scratch_[b])) emit(base_[a++]);
+    else emit(scratch_[b++]);
+  }
+}
+
+void MotionMapEncoder::encode_local(const Scene& scene, AgentId i, SparseMap& out) {
+  const detail::Grid g = grid_of(cfg_);
+  const double px = scene.px()[i], py = scene.py()[i], h = scene.theta()[i];
+  const double c = std::cos(h), s = std::sin(h);
+  // World -> agent frame: x' = R(-h) (q - p).
+  auto to_local = [&](double qx, double qy, double& lx, double& ly) {
+    const double dx = qx - px, dy = qy - py;
+    lx = c * dx + s * dy;
+    ly = -s * dx + c * dy;
+  };
+  scratch_.clear();
+  auto push = [&](std::uint64_t code) {
+    for (std::uint32_t cell : cell_scratch_) scratch_.push_back(std::uint64_t{cell} << 3 | code);
+    cell_scratch_.clear();
+  };
+  cell_scratch_.clear();
+
+  // Agents near enough to meet the map square.
+  const std::int64_t bx = cell_of(px, bin_cell_), by = cell_of(py, bin_cell_);
+  for (std::int64_t ix = bx - 1; ix <= bx + 1; ++ix)
+    for (std::int64_t iy = by - 1; iy <= by + 1; ++iy) {
+      const std::uint64_t key = key_of(ix, iy);
+      auto it = std::lower_bound(agent_bins_.begin(), agent_bins_.end(), std::make_pair(key, std::uint32_t{0}));
+      for (; it != agent_bins_.end() && it->first == key; ++it) {
+        const AgentId j = it->second;
+        double lx, ly;
+        if (j == i) {
+          lx = 0.0;
+          ly = 0.0;
+        } else {
+          to_local(scene.px()[j], scene.py()[j], lx, ly);
+        }
+        detail::raster_disc(g, lx, ly, scene.radius(j), cell_scratch_);
+        push(j == i ? kOwn : kOther);
+      }
+    }
+  // Goal disc, radius R of agent i.
+  {
+    double lx, ly;
+    to_local(scene.goal_x()[i], scene.goal_y()[i], lx, ly);
+    detail::raster_disc(g, lx, ly, scene.radius(i), cell_scratch_);
+    push(kGoal);
+  }
+  // Obstacles: triangles whose world box meets the map square's world box,
+  // transformed into the agent frame, cells tested near each triangle only.
+  const double reach = cfg_.extent * 0.7071067811865476 * (1.0 + 1e-9);
+  for (std::size_t t = 0; t < tris_.size(); ++t) {
+    const auto& box = tri_box_[t];
+    if (box[0] > px + reach || box[2] < px - reach || box[1] > py + reach || box[3] < py - reach) continue;
+    double v[6];
+    for (int k = 0; k < 3; ++k) to_local(tris_[t][2 * k], tris_[t][2 * k + 1], v[2 * k], v[2 * k + 1]);
+    detail::raster_triangle(g, v, cell_scratch_);
+  }
+  push(kObstacle);
+  finish(scratch_, cfg_.cells, out);
+}
+
+}  // namespace mnav::maps

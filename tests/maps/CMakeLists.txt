@@ -1,0 +1,1 @@
+mnav_add_test(test_maps SOURCES test_motion_map.cpp LIBS mnav_core mnav_maps)
