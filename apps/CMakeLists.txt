@@ -7,10 +7,11 @@ add_executable(mnav
   mnav/cli.cpp
   mnav/cmd_run.cpp
   mnav/cmd_bench.cpp
-  mnav/cmd_info.cpp)
+  mnav/cmd_info.cpp
+  mnav/cmd_observe.cpp)
 target_include_directories(mnav PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen ${CMAKE_CURRENT_SOURCE_DIR}/mnav)
 target_compile_options(mnav PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})
-target_link_libraries(mnav PRIVATE mnav_core mnav_baselines)
+target_link_libraries(mnav PRIVATE mnav_core mnav_baselines PkgConfig::CAIRO)
 foreach(lib mnav_sensors mnav_maps mnav_policies)
   if(TARGET ${lib})
     target_link_libraries(mnav PRIVATE ${lib})

@@ -9,6 +9,8 @@
 #include "mnav/baselines/baselines.hpp"
 #include "mnav/core/error.hpp"
 #include "mnav/core/plugin_loader.hpp"
+#include "mnav/maps/maps.hpp"
+#include "mnav/sensors/sensors.hpp"
 
 namespace mnav::app {
 
@@ -130,6 +132,8 @@ Registries& registries() {
   static Registries r = [] {
     Registries reg;
     baselines::register_baselines(reg);
+    sensors::register_sensors(reg);
+    maps::register_maps(reg);
     return reg;
   }();
   return r;

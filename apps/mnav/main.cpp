@@ -23,6 +23,9 @@ const char* kUsage =
     "      policies x families x agent counts x seeds; tables like the paper's II and III\n"
     "  scenario FAMILY --agents N [--seed S] [--policy NAME]\n"
     "      write a benchmark scenario (circle, corridor, room, random, evacuation) to stdout\n"
+    "  observe SCENARIO.yaml --agent I [--map global-map|local-map] [--cells N] [--extent M]\n"
+    "          [--steps K] [--policy P] --out DIR\n"
+    "      after K steps write what agent I sees: scan.csv, map.csv and observe.png\n"
     "  plugins\n"
     "      list registered policies, map encoders and sensors with their parameters\n"
     "\n"
@@ -76,11 +79,12 @@ int main(int argc, char** argv) {
     if (cmd == "bench") return mnav::app::cmd_bench(rest);
     if (cmd == "scenario") return mnav::app::cmd_scenario(rest);
     if (cmd == "plugins") return mnav::app::cmd_plugins(rest);
+    if (cmd == "observe") return mnav::app::cmd_observe(rest);
     if (cmd == "help") {
       std::fputs(kUsage, stdout);
       return 0;
     }
-    throw mnav::Error("", cmd, "unknown command (run, compare, bench, scenario, plugins)");
+    throw mnav::Error("", cmd, "unknown command (run, compare, bench, scenario, observe, plugins)");
   } catch (const mnav::Error& e) {
     std::fprintf(stderr, "mnav: error: %s\n", e.what());
     return 2;

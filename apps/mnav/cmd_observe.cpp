@@ -1,0 +1,185 @@
+// mnav observe: what one agent sees (laser scan and motion-information map).
+#include <cairo.h>
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+
+#include "cli.hpp"
+#include "mnav/core/error.hpp"
+#include "mnav/core/io.hpp"
+#include "mnav/core/policy.hpp"
+#include "mnav/core/simulation.hpp"
+#include "mnav/maps/motion_map.hpp"
+#include "mnav/sensors/laser2d.hpp"
+
+namespace mnav::app {
+
+namespace {
+
+// Map codes 0..4: free, own disc, other agents, own goal, obstacles.
+constexpr double kColours[5][3] = {
+    {1.00, 1.00, 1.00}, {0.85, 0.10, 0.10}, {0.95, 0.60, 0.05}, {0.10, 0.65, 0.20}, {0.20, 0.35, 0.80}};
+
+cairo_status_t append_png(void* closure, const unsigned char* data, unsigned int length) {
+  static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+  return CAIRO_STATUS_SUCCESS;
+}
+
+// Left: the map (cells coloured by code, north up / heading right). Right:
+// the scan in the agent frame (heading right), hits red, max range grey.
+std::string observe_png(const std::vector<int>& map, std::uint32_t n, const sensors::Laser2D& laser,
+                        const std::vector<double>& ranges, const std::string& title) {
+  const int panel = 512, margin = 24, top = 40;
+  const int width = 2 * panel + 3 * margin, height = panel + top + margin;
+  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
+  cairo_t* cr = cairo_create(surf);
+  cairo_set_source_rgb(cr, 0.93, 0.93, 0.93);
+  cairo_paint(cr);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, 14);
+  cairo_move_to(cr, margin, 26);
+  cairo_show_text(cr, title.c_str());
+
+  // Map panel.
+  const double cs = static_cast<double>(panel) / n;
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_rectangle(cr, margin, top, panel, panel);
+  cairo_fill(cr);
+  for (std::uint32_t r = 0; r < n; ++r)
+    for (std::uint32_t c = 0; c < n; ++c) {
+      const int v = map[std::size_t{r} * n + c];
+      if (v <= 0 || v > 4) continue;
+      cairo_set_source_rgb(cr, kColours[v][0], kColours[v][1], kColours[v][2]);
+      cairo_rectangle(cr, margin + c * cs, top + r * cs, std::max(cs, 1.0), std::max(cs, 1.0));
+      cairo_fill(cr);
+    }
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 1);
+  cairo_rectangle(cr, margin + 0.5, top + 0.5, panel - 1, panel - 1);
+  cairo_stroke(cr);
+
+  // Scan panel: agent at the centre, heading to the right.
+  const double ox = 2 * margin + panel + panel / 2.0, oy = top + panel / 2.0;
+  const double scale = (panel / 2.0 - 8) / laser.config().range;
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_rectangle(cr, 2 * margin + panel, top, panel, panel);
+  cairo_fill(cr);
+  cairo_set_line_width(cr, 0.5);
+  for (std::uint32_t k = 0; k < ranges.size(); ++k) {
+    const double a = laser.beam_angle(k), r = ranges[k];
+    const bool hit = r < laser.config().range;
+    cairo_set_source_rgba(cr, hit ? 0.9 : 0.6, hit ? 0.2 : 0.6, hit ? 0.2 : 0.6, 0.6);
+    cairo_move_to(cr, ox, oy);
+    cairo_line_to(cr, ox + scale * r * std::cos(a), oy - scale * r * std::sin(a));
+    cairo_stroke(cr);
+  }
+  cairo_set_source_rgb(cr, kColours[1][0], kColours[1][1], kColours[1][2]);
+  cairo_arc(cr, ox, oy, 4, 0, 2 * 3.14159265358979323846);
+  cairo_fill(cr);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 1);
+  cairo_rectangle(cr, 2 * margin + panel + 0.5, top + 0.5, panel - 1, panel - 1);
+  cairo_stroke(cr);
+
+  cairo_surface_flush(surf);
+  std::string png;
+  const cairo_status_t st = cairo_surface_write_to_png_stream(surf, append_png, &png);
+  cairo_destroy(cr);
+  cairo_surface_destroy(surf);
+  if (st != CAIRO_STATUS_SUCCESS) throw Error("", "observe.png", "cannot encode PNG");
+  return png;
+}
+
+double parse_extent(const std::string& text) {
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || *end != '\0') throw Error("", "--extent", "expected a number of metres, got '" + text + "'");
+  if (!(v > 0.0) || !std::isfinite(v)) throw Error("", "--extent", "must be a finite number > 0, got '" + text + "'");
+  return v;
+}
+
+}  // namespace
+
+int cmd_observe(const std::vector<std::string>& argv) {
+  Args a(argv, {}, {"--agent", "--map", "--cells", "--extent", "--steps", "--policy", "--out"}, {});
+  if (a.positional().size() != 1) throw Error("", "SCENARIO", "mnav observe needs exactly one scenario file");
+  if (!a.has("--agent")) throw Error("", "--agent", "required (index of the observing agent)");
+  if (!a.has("--out")) throw Error("", "--out", "required (output directory)");
+  const std::string map_name = a.get("--map").value_or("global-map");
+  if (map_name != "global-map" && map_name != "local-map")
+    throw Error("", "--map", "unknown map '" + map_name + "' (available: global-map, local-map)");
+  const long long cells_opt = a.get_int("--cells", 0, 1, 4096);
+  const std::optional<double> extent_opt =
+      a.has("--extent") ? std::optional<double>(parse_extent(*a.get("--extent"))) : std::nullopt;
+  const long long steps = a.get_int("--steps", 0, 0, 100000000);
+
+  Scenario sc = load_scenario(a.positional()[0]);
+  const long long agent = a.get_int("--agent", 0, 0, (1LL << 31));
+  if (agent >= static_cast<long long>(sc.agents.size()))
+    throw Error(sc.source, "--agent",
+                "index " + std::to_string(agent) + " out of range (the scenario has " +
+                    std::to_string(sc.agents.size()) + " agents)");
+
+  // Default: the paper preset of the chosen map; --cells / --extent override it.
+  const maps::MapFrame frame = map_name == "local-map" ? maps::MapFrame::Local : maps::MapFrame::Global;
+  maps::MapConfig mc = maps::map_preset(frame, "paper");
+  if (cells_opt != 0) mc.cells = static_cast<std::uint32_t>(cells_opt);
+  if (extent_opt) mc.extent = *extent_opt;
+  maps::MotionMapEncoder encoder(mc);
+  sensors::Laser2D laser;
+
+  RunOptions opt;
+  opt.policy = a.get("--policy");
+  if (opt.policy) registries().policies.at(*opt.policy, "--policy");
+  Simulation sim(sc, registries(), opt);
+  for (long long k = 0; k < steps && !sim.scene().done(); ++k) sim.step();
+  const Scene& scene = sim.scene();
+  const auto id = static_cast<AgentId>(agent);
+
+  std::vector<double> ranges(laser.config().beams);
+  laser.scan(scene, id, ranges);
+  SparseMap sm;
+  const AgentId ids[] = {id};
+  encoder.encode(scene, ids, std::span<SparseMap>(&sm, 1));
+  std::vector<int> dense(std::size_t{mc.cells} * mc.cells, 0);
+  for (const auto& [idx, v] : sm.entries) dense[idx] = static_cast<int>(v);
+
+  const std::string dir = *a.get("--out");
+  {
+    namespace fs = std::filesystem;
+    std::error_code ec;
+    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) throw Error(dir, "--out", "exists and is not a directory");
+    fs::create_directories(dir, ec);
+    if (ec) throw Error(dir, "--out", "cannot create directory: " + ec.message());
+  }
+  std::string scan = "beam,angle,range\n";
+  char buf[96];
+  for (std::uint32_t k = 0; k < ranges.size(); ++k) {
+    std::snprintf(buf, sizeof buf, "%u,%.17g,%.17g\n", k, laser.beam_angle(k), ranges[k]);
+    scan += buf;
+  }
+  std::string map;
+  map.reserve(dense.size() * 2);
+  for (std::uint32_t r = 0; r < mc.cells; ++r) {
+    for (std::uint32_t c = 0; c < mc.cells; ++c) {
+      if (c) map += ',';
+      map += static_cast<char>('0' + dense[std::size_t{r} * mc.cells + c]);
+    }
+    map += '\n';
+  }
+  char title[256];
+  std::snprintf(title, sizeof title, "%s | agent %lld | t = %.1f s | %s %u x %u cells over %g m | laser %u beams",
+                sc.name.c_str(), agent, scene.time(), map_name.c_str(), mc.cells, mc.cells, mc.extent,
+                laser.config().beams);
+  write_file_atomic(dir + "/scan.csv", scan);
+  write_file_atomic(dir + "/map.csv", map);
+  write_file_atomic(dir + "/observe.png", observe_png(dense, mc.cells, laser, ranges, title));
+  std::printf("agent %lld at t = %.2f s: %zu non-zero map cells, %s/scan.csv, map.csv, observe.png\n", agent,
+              scene.time(), sm.entries.size(), dir.c_str());
+  return 0;
+}
+
+}  // namespace mnav::app
