@@ -222,7 +222,79 @@ Scenario evacuation(int n, std::uint64_t seed) {
   return s;
 }
 
+// Training: random starts and goals in free space (stage 1 of the paper's
+// curriculum). The square's side grows with sqrt(N): about 4 m^2 per robot.
+Scenario free_space(int n, std::uint64_t seed) {
+  check_count("free", n, 1, 500);
+  Scenario s = base("free", n, seed);
+  const double half = std::max(3.0, std::sqrt(4.0 * n) / 2.0);
+  s.config.time_limit = std::max(40.0, 6.0 * half);
+  Rng rng(seed, 6);
+  const double r = s.robot.radius;
+  std::vector<Vec2> starts, goals;
+  auto clear = [&](Vec2 p, const std::vector<Vec2>& others) {
+    for (const auto& q : others)
+      if (norm(p - q) < 2 * r + 0.3) return false;
+    return true;
+  };
+  for (int k = 0; k < n; ++k) {
+    for (int tries = 0;; ++tries) {
+      if (tries > 100000) throw Error("", "--agents", "free: cannot place agents");
+      const Vec2 st{rng.uniform(-half, half), rng.uniform(-half, half)};
+      const Vec2 g{rng.uniform(-half, half), rng.uniform(-half, half)};
+      const double d = norm(g - st);
+      if (d < std::min(2.0, half) || !clear(st, starts) || !clear(g, goals)) continue;
+      starts.push_back(st);
+      goals.push_back(g);
+      add_agent(s, st, rng.uniform(-kPi, kPi), g);
+      break;
+    }
+  }
+  return s;
+}
+
+// Training: a wall across the hall with one gap (0.5-1.2 m wide, random
+// height); half the robots start on each side and cross to random goals on
+// the other side (stage 2: narrow passages).
+Scenario passage(int n, std::uint64_t seed) {
+  check_count("passage", n, 1, 40);
+  Scenario s = base("passage", n, seed);
+  s.config.time_limit = 80.0;
+  Rng rng(seed, 7);
+  enclose(s, -6.0, -4.0, 6.0, 4.0, 0.2);
+  const double gap = rng.uniform(0.5, 1.2), gy = rng.uniform(-2.5, 2.5);
+  const double t = rng.uniform(0.2, 1.0);  // wall thickness
+  s.obstacles.push_back(rect(-t / 2, -4.0, t / 2, gy - gap / 2));
+  s.obstacles.push_back(rect(-t / 2, gy + gap / 2, t / 2, 4.0));
+  const double r = s.robot.radius;
+  std::vector<Vec2> starts, goals;
+  auto clear = [&](Vec2 p, const std::vector<Vec2>& others) {
+    for (const auto& q : others)
+      if (norm(p - q) < 2 * r + 0.3) return false;
+    return true;
+  };
+  for (int k = 0; k < n; ++k) {
+    const double side = k % 2 == 0 ? -1.0 : 1.0;
+    for (int tries = 0;; ++tries) {
+      if (tries > 100000) throw Error("", "--agents", "passage: cannot place agents");
+      const Vec2 st{side * rng.uniform(1.5, 5.5), rng.uniform(-3.5, 3.5)};
+      const Vec2 g{-side * rng.uniform(1.5, 5.5), rng.uniform(-3.5, 3.5)};
+      if (!clear(st, starts) || !clear(g, goals)) continue;
+      starts.push_back(st);
+      goals.push_back(g);
+      add_agent(s, st, rng.uniform(-kPi, kPi), g);
+      break;
+    }
+  }
+  return s;
+}
+
 }  // namespace
+
+const std::vector<std::string>& training_families() {
+  static const std::vector<std::string> f{"free", "passage"};
+  return f;
+}
 
 const std::vector<std::string>& scenario_families() {
   static const std::vector<std::string> f{"circle", "corridor", "room", "random", "evacuation"};
@@ -235,8 +307,11 @@ std::vector<int> paper_agent_counts(const std::string& family) {
   if (family == "room") return {5, 10, 15, 20};
   if (family == "random") return {20, 30, 40, 50};
   if (family == "evacuation") return {6};
+  if (family == "free") return {20};
+  if (family == "passage") return {10};
   throw Error("", "family", "unknown scenario family '" + family +
-                                "' (available: circle, corridor, room, random, evacuation)");
+                                "' (available: circle, corridor, room, random, evacuation; "
+                                "training: free, passage)");
 }
 
 Scenario generate_scenario(const std::string& family, int agents, std::uint64_t seed) {
@@ -246,6 +321,8 @@ Scenario generate_scenario(const std::string& family, int agents, std::uint64_t 
   else if (family == "room") s = room(agents, seed);
   else if (family == "random") s = random_scene(agents, seed);
   else if (family == "evacuation") s = evacuation(agents, seed);
+  else if (family == "free") s = free_space(agents, seed);
+  else if (family == "passage") s = passage(agents, seed);
   else paper_agent_counts(family);  // throws the unknown-family error
   for (auto& o : s.obstacles) o = normalize_polygon(o, "obstacles");
   validate_scenario(s);

@@ -74,7 +74,9 @@ TEST(Runner, UnknownPolicyAndBadParamsNameTheField) {
     FAIL();
   } catch (const Error& e) {
     EXPECT_EQ(e.file(), "c.yaml");
-    EXPECT_NE(std::string(e.what()).find("available: straight"), std::string::npos) << e.what();
+    const std::string w = e.what();
+    EXPECT_NE(w.find("unknown policy 'warp' (available: "), std::string::npos) << w;
+    EXPECT_NE(w.find("straight"), std::string::npos) << w;
   }
   EXPECT_THROW(Simulation(s, reg(), RunOptions{1, std::nullopt, {{"speed", "2"}}}), Error);
   EXPECT_THROW(Simulation(s, reg(), RunOptions{1, std::nullopt, {{"sped", "1"}}}), Error);

@@ -72,7 +72,12 @@ MNAV_CORE_API Scene make_scene(const Scenario& s);
 
 /// Names: circle, corridor, room, random, evacuation.
 MNAV_CORE_API const std::vector<std::string>& scenario_families();
-/// The paper's agent counts for a family (Tables II and III).
+/// Training-only families (the paper's curriculum, Section IV-D): `free`
+/// (random starts and goals in free space) and `passage` (crossing a wall
+/// through one narrow gap). Not part of the benchmark tables.
+MNAV_CORE_API const std::vector<std::string>& training_families();
+/// The paper's agent counts for a family (Tables II and III); for the
+/// training families, their default size.
 MNAV_CORE_API std::vector<int> paper_agent_counts(const std::string& family);
 /// Generates a family member. Same (family, agents, seed) -> same scenario.
 /// Throws mnav::Error for an unknown family or an unsupported agent count.
