@@ -35,23 +35,43 @@ std::uint64_t key_of(std::int64_t ix, std::int64_t iy) {
   return (static_cast<std::uint64_t>(static_cast<std::uint32_t>(ix)) << 32) | static_cast<std::uint32_t>(iy);
 }
 
-// Sorts (index << 3 | code) and keeps, per index, the smallest code (the
-// first in eq. (map)'s order), then writes the entries.
-void finish(std::vector<std::uint64_t>& v, std::uint32_t cells, SparseMap& out) {
-  std::sort(v.begin(), v.end());
+// Orders (index << 3 | code) by index and keeps, per index, the smallest
+// code (the first in eq. (map)'s order), then writes the entries. A counting
+// pass over the occupied rows then a small sort within each row: O(entries +
+// rows spanned), never h x w.
+void finish(std::vector<std::uint64_t>& v, std::uint32_t cells, SparseMap& out, std::vector<std::uint32_t>& start,
+            std::vector<std::uint64_t>& tmp) {
   out.cells = cells;
   out.channels = 1;
   out.entries.clear();
-  std::uint64_t last = ~std::uint64_t{0};
+  if (v.empty()) return;
+  const std::uint64_t n = cells;
+  std::uint64_t rmin = ~std::uint64_t{0}, rmax = 0;
   for (std::uint64_t e : v) {
-    const std::uint64_t idx = e >> 3;
-    if (idx == last) continue;
-    last = idx;
-    out.entries.emplace_back(static_cast<std::uint32_t>(idx), static_cast<float>(e & 7));
+    const std::uint64_t r = (e >> 3) / n;
+    rmin = std::min(rmin, r);
+    rmax = std::max(rmax, r);
+  }
+  start.assign(rmax - rmin + 2, 0);
+  for (std::uint64_t e : v) ++start[(e >> 3) / n - rmin + 1];
+  for (std::size_t k = 1; k < start.size(); ++k) start[k] += start[k - 1];
+  tmp.resize(v.size());
+  {
+    std::vector<std::uint32_t> pos(start.begin(), start.end() - 1);
+    for (std::uint64_t e : v) tmp[pos[(e >> 3) / n - rmin]++] = e;
+  }
+  for (std::size_t r = 0; r + 1 < start.size(); ++r) {
+    const auto b = tmp.begin() + start[r], e = tmp.begin() + start[r + 1];
+    std::sort(b, e);
+    std::uint64_t last = ~std::uint64_t{0};
+    for (auto it = b; it != e; ++it) {
+      const std::uint64_t idx = *it >> 3;
+      if (idx == last) continue;
+      last = idx;
+      out.entries.emplace_back(static_cast<std::uint32_t>(idx), static_cast<float>(*it & 7));
+    }
   }
 }
-
-detail::Grid grid_of(const MapConfig& c) { return {c.cells, c.extent}; }
 
 }  // namespace
 
@@ -67,6 +87,7 @@ MotionMapEncoder::MotionMapEncoder(MapConfig config) : cfg_(config) {
     throw Error("", "cells", "must be in [1, " + std::to_string(kMaxCells) + "], got " + std::to_string(cfg_.cells));
   if (!(cfg_.extent > 0.0) || !std::isfinite(cfg_.extent))
     throw Error("", "extent", "must be a finite number > 0 (metres)");
+  grid_ = std::make_unique<detail::Grid>(cfg_.cells, cfg_.extent);
 }
 
 namespace {
@@ -107,7 +128,7 @@ void MotionMapEncoder::prepare(const Scene& scene) {
   static_cells_.clear();
   if (cfg_.frame == MapFrame::Global) {
     // Obstacles never move: their global cells are computed once per scene.
-    const detail::Grid g = grid_of(cfg_);
+    const detail::Grid& g = *grid_;
     for (const auto& t : tris_) detail::raster_triangle(g, t.data(), static_cells_);
     std::sort(static_cells_.begin(), static_cells_.end());
     static_cells_.erase(std::unique(static_cells_.begin(), static_cells_.end()), static_cells_.end());
@@ -126,7 +147,7 @@ void MotionMapEncoder::encode(const Scene& scene, std::span<const AgentId> agent
     // Every agent's disc once per batch; the shared layer holds them all as
     // "other agent" (2) merged with the static obstacles (4). Agent i's own
     // cells then become 1 and its goal cells 3 where nothing smaller is set.
-    const detail::Grid g = grid_of(cfg_);
+    const detail::Grid& g = *grid_;
     agent_cells_.clear();
     agent_off_.assign(n + 1, 0);
     for (AgentId j = 0; j < n; ++j) {
@@ -158,7 +179,7 @@ void MotionMapEncoder::encode(const Scene& scene, std::span<const AgentId> agent
 }
 
 void MotionMapEncoder::encode_global(const Scene& scene, AgentId i, SparseMap& out) {
-  const detail::Grid g = grid_of(cfg_);
+  const detail::Grid& g = *grid_;
   // Overrides: own disc (1) and goal disc (3), merged with the shared layer
   // keeping the smaller code per cell.
   scratch_.clear();
@@ -184,7 +205,7 @@ void MotionMapEncoder::encode_global(const Scene& scene, AgentId i, SparseMap& o
 }
 
 void MotionMapEncoder::encode_local(const Scene& scene, AgentId i, SparseMap& out) {
-  const detail::Grid g = grid_of(cfg_);
+  const detail::Grid& g = *grid_;
   const double px = scene.px()[i], py = scene.py()[i], h = scene.theta()[i];
   const double c = std::cos(h), s = std::sin(h);
   // World -> agent frame: x' = R(-h) (q - p).
@@ -237,7 +258,7 @@ void MotionMapEncoder::encode_local(const Scene& scene, AgentId i, SparseMap& ou
     detail::raster_triangle(g, v, cell_scratch_);
   }
   push(kObstacle);
-  finish(scratch_, cfg_.cells, out);
+  finish(scratch_, cfg_.cells, out, row_start_, sort_tmp_);
 }
 
 }  // namespace mnav::maps

@@ -5,34 +5,66 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstddef>
 #include <vector>
 
 namespace mnav::maps::detail {
 
+/// The cell boundaries of one map configuration, tabulated once so the
+/// rasterisers never divide: xb[c] = -E/2 + (c*E)/n and yb[r] = E/2 - (r*E)/n
+/// for 0 <= c, r <= n (exactly the documented formulas).
 struct Grid {
   std::uint32_t n = 1;  // cells per side
   double extent = 1.0;  // m
+  double inv_cell = 1.0;  // n / E
+  std::vector<double> xb, yb;  // (n + 1)
 
-  double col_lo(std::int64_t c) const { return -0.5 * extent + (static_cast<double>(c) * extent) / n; }
-  double col_hi(std::int64_t c) const { return col_lo(c + 1); }
-  double row_hi(std::int64_t r) const { return 0.5 * extent - (static_cast<double>(r) * extent) / n; }
-  double row_lo(std::int64_t r) const { return row_hi(r + 1); }
+  Grid() = default;
+  Grid(std::uint32_t cells, double e) : n(cells), extent(e), inv_cell(cells / e), xb(cells + 1), yb(cells + 1) {
+    for (std::uint32_t k = 0; k <= n; ++k) {
+      xb[k] = -0.5 * extent + (static_cast<double>(k) * extent) / n;
+      yb[k] = 0.5 * extent - (static_cast<double>(k) * extent) / n;
+    }
+  }
 
-  // Candidate index ranges (padded by one cell against rounding, clamped);
-  // empty when hi < lo.
+  double col_lo(std::int64_t c) const { return xb[static_cast<std::size_t>(c)]; }
+  double col_hi(std::int64_t c) const { return xb[static_cast<std::size_t>(c) + 1]; }
+  double row_hi(std::int64_t r) const { return yb[static_cast<std::size_t>(r)]; }
+  double row_lo(std::int64_t r) const { return yb[static_cast<std::size_t>(r) + 1]; }
+
+  // Candidate index ranges: every cell whose tabulated boundaries meet
+  // [v0 - tol, v1 + tol], tol = 1e-7 cell (slack for rounding in the
+  // object's extent; the exact test decides), clamped to [0, n-1]. The
+  // first guess from the cell size is corrected against the table.
   void cols_for(double x0, double x1, std::int64_t& lo, std::int64_t& hi) const {
-    lo = clampi(std::floor((x0 + 0.5 * extent) * n / extent) - 1);
-    hi = clampi(std::floor((x1 + 0.5 * extent) * n / extent) + 1);
+    const double tol = 1e-7 / inv_cell;
+    x0 -= tol;
+    x1 += tol;
+    lo = clampi(std::floor((x0 + 0.5 * extent) * inv_cell));
+    hi = clampi(std::floor((x1 + 0.5 * extent) * inv_cell));
+    const auto last = static_cast<std::int64_t>(n) - 1;
+    while (lo > 0 && xb[lo] >= x0) --lo;
+    while (lo < last && xb[lo + 1] < x0) ++lo;
+    while (hi < last && xb[hi + 1] <= x1) ++hi;
+    while (hi > 0 && xb[hi] > x1) --hi;
   }
   void rows_for(double y0, double y1, std::int64_t& lo, std::int64_t& hi) const {
-    lo = clampi(std::floor((0.5 * extent - y1) * n / extent) - 1);
-    hi = clampi(std::floor((0.5 * extent - y0) * n / extent) + 1);
+    const double tol = 1e-7 / inv_cell;
+    y0 -= tol;
+    y1 += tol;
+    lo = clampi(std::floor((0.5 * extent - y1) * inv_cell));
+    hi = clampi(std::floor((0.5 * extent - y0) * inv_cell));
+    const auto last = static_cast<std::int64_t>(n) - 1;
+    while (lo > 0 && yb[lo] <= y1) --lo;
+    while (lo < last && yb[lo + 1] > y1) ++lo;
+    while (hi < last && yb[hi + 1] >= y0) ++hi;
+    while (hi > 0 && yb[hi] < y0) --hi;
   }
 
  private:
   std::int64_t clampi(double v) const {
     if (!(v == v)) return 0;
-    return static_cast<std::int64_t>(std::clamp(v, -1.0, static_cast<double>(n)));
+    return static_cast<std::int64_t>(std::clamp(v, 0.0, static_cast<double>(n) - 1.0));
   }
 };
 
@@ -40,12 +72,11 @@ struct Grid {
 /// the centre clamped to the closed cell is within distance r.
 inline void raster_disc(const Grid& g, double cx, double cy, double r, std::vector<std::uint32_t>& out) {
   std::int64_t c0, c1, r0, r1;
+  // Entirely outside the map (with a cell of slack): nothing to test.
+  const double h = 0.5 * g.extent + g.extent / g.n;
+  if (cx - r > h || cx + r < -h || cy - r > h || cy + r < -h) return;
   g.cols_for(cx - r, cx + r, c0, c1);
   g.rows_for(cy - r, cy + r, r0, r1);
-  c0 = std::max<std::int64_t>(c0, 0);
-  r0 = std::max<std::int64_t>(r0, 0);
-  c1 = std::min<std::int64_t>(c1, g.n - 1);
-  r1 = std::min<std::int64_t>(r1, g.n - 1);
   const double r2 = r * r;
   for (std::int64_t row = r0; row <= r1; ++row) {
     const double ylo = g.row_lo(row), yhi = g.row_hi(row);

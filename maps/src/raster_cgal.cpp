@@ -46,10 +46,10 @@ void raster_triangle(const Grid& g, const double* v, std::vector<std::uint32_t>&
   if (o == CGAL::CLOCKWISE) std::swap(t[1], t[2]);
   const double tx0 = std::min({v[0], v[2], v[4]}), tx1 = std::max({v[0], v[2], v[4]});
   const double ty0 = std::min({v[1], v[3], v[5]}), ty1 = std::max({v[1], v[3], v[5]});
+  const double h = 0.5 * g.extent + g.extent / g.n;
+  if (tx0 > h || tx1 < -h || ty0 > h || ty1 < -h) return;
   std::int64_t r0, r1;
   g.rows_for(ty0, ty1, r0, r1);
-  r0 = std::max<std::int64_t>(r0, 0);
-  r1 = std::min<std::int64_t>(r1, g.n - 1);
   // Slack on the band so rounding in the clipped extent cannot lose a
   // column; the exact test decides every candidate.
   const double slack = g.extent / g.n * 1e-6;
@@ -77,11 +77,15 @@ void raster_triangle(const Grid& g, const double* v, std::vector<std::uint32_t>&
     if (xa > xb) continue;
     std::int64_t c0, c1;
     g.cols_for(xa, xb, c0, c1);
-    c0 = std::max<std::int64_t>(c0, 0);
-    c1 = std::min<std::int64_t>(c1, g.n - 1);
-    for (std::int64_t col = c0; col <= c1; ++col)
-      if (meets(t, tx0, ty0, tx1, ty1, g.col_lo(col), ylo, g.col_hi(col), yhi))
-        out.push_back(static_cast<std::uint32_t>(row * g.n + col));
+    // T meets a cell of this row iff T ∩ band (convex, spanning the band's
+    // height where it exists) meets the cell's x-range: the meeting columns
+    // form one run. Find its ends with the exact test; fill between.
+    auto hit = [&](std::int64_t col) {
+      return meets(t, tx0, ty0, tx1, ty1, g.col_lo(col), ylo, g.col_hi(col), yhi);
+    };
+    while (c0 <= c1 && !hit(c0)) ++c0;
+    while (c1 > c0 && !hit(c1)) --c1;
+    for (std::int64_t col = c0; col <= c1; ++col) out.push_back(static_cast<std::uint32_t>(row * g.n + col));
   }
 }
 

@@ -18,6 +18,7 @@
 #pragma once
 
 #include <array>
+#include <memory>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -27,6 +28,10 @@
 #include "mnav/maps/export.hpp"
 
 namespace mnav::maps {
+
+namespace detail {
+struct Grid;
+}
 
 enum class MapFrame : std::uint8_t { Global, Local };
 
@@ -68,6 +73,7 @@ class MNAV_MAPS_API MotionMapEncoder final : public MapEncoder {
   void encode_local(const Scene& scene, AgentId i, SparseMap& out);
 
   MapConfig cfg_;
+  std::unique_ptr<detail::Grid> grid_;  // tabulated cell boundaries
   std::uint64_t obstacle_hash_ = 0;
   bool prepared_ = false;
   std::vector<std::array<double, 6>> tris_;       // (ntri) x0 y0 x1 y1 x2 y2, world, CCW
@@ -82,6 +88,8 @@ class MNAV_MAPS_API MotionMapEncoder final : public MapEncoder {
   double bin_cell_ = 1.0;
   std::vector<std::uint64_t> scratch_;
   std::vector<std::uint32_t> cell_scratch_;
+  std::vector<std::uint32_t> row_start_;
+  std::vector<std::uint64_t> sort_tmp_;
 };
 
 }  // namespace mnav::maps
