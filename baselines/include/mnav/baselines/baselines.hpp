@@ -1,5 +1,5 @@
 // Geometric baseline policies: `straight` (turn to the goal and drive),
-// and, as they land, `orca` and `nh-orca`.
+// `orca` and `nh-orca` (orca.hpp, building blocks in orca_geometry.hpp).
 #pragma once
 
 #include "mnav/baselines/export.hpp"

@@ -1,0 +1,92 @@
+// The `orca` policy: ORCA velocities, used directly by holonomic agents and
+// tracked by a heading controller on differential ones.
+#include "mnav/baselines/orca.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mnav/core/parallel.hpp"
+#include "orca_engine.hpp"
+
+namespace mnav::baselines {
+
+namespace {
+constexpr double kPi = 3.14159265358979323846;
+}
+
+OrcaOptions OrcaOptions::from(const Params& p) {
+  OrcaOptions o;
+  o.neighbor_dist = p.get_double("neighbor_dist");
+  o.max_neighbors = p.get_int("max_neighbors");
+  o.time_horizon = p.get_double("time_horizon");
+  o.time_horizon_obst = p.get_double("time_horizon_obst");
+  o.pref_speed = p.get_double("pref_speed");
+  o.safety_margin = p.get_double("safety_margin");
+  return o;
+}
+
+std::vector<ParamSpec> OrcaPolicy::params() {
+  const OrcaOptions d;
+  return {
+      ParamSpec::real("neighbor_dist", d.neighbor_dist, 1e-3, 1e4, "m",
+                      "agents whose centres are closer than this are considered"),
+      ParamSpec::integer("max_neighbors", d.max_neighbors, 0, 1000,
+                         "at most this many nearest agents are considered; more is slower"),
+      ParamSpec::real("time_horizon", d.time_horizon, 1e-3, 1e4, "s",
+                      "agents are avoided for this long; longer reacts earlier but restricts more"),
+      ParamSpec::real("time_horizon_obst", d.time_horizon_obst, 1e-3, 1e4, "s",
+                      "obstacles are avoided for this long"),
+      ParamSpec::real("pref_speed", d.pref_speed, 0.0, 1e3, "m/s",
+                      "cruise speed toward the goal; 0 = each agent's max_speed"),
+      ParamSpec::real("safety_margin", d.safety_margin, 0.0, 10.0, "m",
+                      "added to every radius in the constraints"),
+  };
+}
+
+struct OrcaPolicy::Impl {
+  explicit Impl(const OrcaOptions& o) : engine(o) {}
+  detail::OrcaEngine engine;
+};
+
+OrcaPolicy::OrcaPolicy(const Params& p) : OrcaPolicy(OrcaOptions::from(p)) {}
+OrcaPolicy::OrcaPolicy(const OrcaOptions& o) : impl_(std::make_unique<Impl>(o)) {}
+OrcaPolicy::~OrcaPolicy() = default;
+
+void OrcaPolicy::reset(const Scene& scene, std::span<const AgentId> agents, std::uint64_t) {
+  impl_->engine.reset(scene, agents);
+}
+
+void OrcaPolicy::act(const StepContext& ctx, std::span<const AgentId> agents, std::span<Action> actions) {
+  const Scene& s = ctx.scene;
+  detail::OrcaEngine& eng = impl_->engine;
+  eng.prepare(s, agents);
+  const double dt = s.config().dt;
+  ctx.pool.parallel_for(agents.size(), [&](std::size_t b, std::size_t e) {
+    detail::OrcaEngine::Scratch w;
+    for (std::size_t k = b; k < e; ++k) {
+      const AgentId i = agents[k];
+      if (s.status(i) != AgentStatus::Active) {
+        actions[k] = Action{};
+        continue;
+      }
+      const AgentParams& p = s.params(i);
+      const Vec2 u = eng.solve(s, i, eng.preferred(s, i), 0.0, p.max_speed, {}, w).velocity;
+      if (p.kinematics == Kinematics::Holonomic) {
+        actions[k] = Action::velocity(u);
+        continue;
+      }
+      // Differential: turn toward u, drive at its component along the heading.
+      const double speed = norm(u);
+      if (speed <= 0.0) {
+        actions[k] = Action::unicycle(0.0, 0.0);
+        continue;
+      }
+      const double err = wrap_angle(std::atan2(u.y, u.x) - s.theta()[i]);
+      const double wz = std::clamp(err / dt, -p.max_angular, p.max_angular);
+      const double v = std::abs(err) < 0.5 * kPi ? speed * std::cos(err) : 0.0;
+      actions[k] = Action::unicycle(v, wz);
+    }
+  });
+}
+
+}  // namespace mnav::baselines

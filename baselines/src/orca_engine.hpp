@@ -1,0 +1,57 @@
+// The ORCA step shared by `orca` and `nh-orca` (internal): neighbour search,
+// half-planes, linear program, per agent.
+#pragma once
+
+#include <span>
+#include <vector>
+
+#include "mnav/baselines/orca.hpp"
+#include "mnav/baselines/orca_geometry.hpp"
+#include "mnav/core/scene.hpp"
+#include "neighbors.hpp"
+
+namespace mnav::baselines::detail {
+
+class OrcaEngine {
+ public:
+  explicit OrcaEngine(const OrcaOptions& o) : opt_(o) {}
+
+  /// Obstacle index (static), group membership.
+  void reset(const Scene& s, std::span<const AgentId> group);
+  /// Per step: the agent tree (and the obstacle index if reset was skipped).
+  void prepare(const Scene& s, std::span<const AgentId> group);
+
+  struct Scratch {
+    std::vector<Hit> hits;
+    std::vector<std::uint32_t> edges;
+    std::vector<OrcaLine> lines;
+  };
+
+  /// The preferred velocity: toward the goal at pref_speed (or max_speed),
+  /// never overshooting it within one step.
+  Vec2 preferred(const Scene& s, AgentId i) const;
+
+  /// ORCA's new holonomic velocity for agent i. `inflate` (m) is added to
+  /// the agent's radius in every constraint (and to its reciprocal
+  /// neighbours'); `hard` are extra hard half-planes (absolute velocities).
+  /// `speed` bounds |u|. Afterwards w.hits holds the agent neighbours
+  /// (squared distance, id) and w.edges the obstacle edges considered.
+  LpResult solve(const Scene& s, AgentId i, Vec2 preferred, double inflate, double speed,
+                 std::span<const OrcaLine> hard, Scratch& w) const;
+
+  const OrcaOptions& options() const { return opt_; }
+  /// Obstacle vertices (edge k: vertex k -> next), as indexed in Scratch::edges.
+  const std::vector<ObstacleVertex>& vertices() const { return verts_; }
+
+ private:
+  void index_obstacles(const Scene& s);
+
+  OrcaOptions opt_;
+  AgentTree tree_;
+  std::vector<ObstacleVertex> verts_;
+  EdgeGrid grid_;
+  std::size_t indexed_obstacles_ = static_cast<std::size_t>(-1);
+  std::vector<unsigned char> in_group_;  // (nagent) 1 if driven by this policy instance
+};
+
+}  // namespace mnav::baselines::detail

@@ -1,0 +1,3 @@
+mnav_add_test(test_baselines
+  SOURCES test_orca_lp.cpp test_orca_half_planes.cpp test_orca_scenes.cpp test_nh_orca.cpp
+  LIBS mnav_core mnav_baselines)

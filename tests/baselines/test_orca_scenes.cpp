@@ -1,0 +1,147 @@
+// Whole-policy runs. The oracle is the Scene's own collision check (FCL
+// discs and polygons), which shares no code with ORCA.
+#include <gtest/gtest.h>
+
+#include <memory>
+
+#include "mnav/baselines/baselines.hpp"
+#include "mnav/baselines/orca.hpp"
+#include "mnav/core/parallel.hpp"
+#include "mnav/core/rng.hpp"
+#include "mnav/core/scenario.hpp"
+#include "mnav/core/simulation.hpp"
+
+using namespace mnav;
+using namespace mnav::baselines;
+
+namespace {
+
+const Registries& reg() {
+  static Registries r = [] {
+    Registries x;
+    register_baselines(x);
+    return x;
+  }();
+  return r;
+}
+
+// n holonomic agents with random starts and goals in a w x w square, no
+// two starts or goals closer than 3 radii.
+Scenario open_space(int n, double w, std::uint64_t seed) {
+  Scenario s;
+  s.name = "open";
+  s.seed = seed;
+  s.config.dt = 0.1;
+  s.config.time_limit = 120.0;
+  s.config.goal_tolerance = 0.1;
+  s.robot.kinematics = Kinematics::Holonomic;
+  s.robot.radius = 0.2;
+  s.policy.type = "orca";
+  Rng rng(seed, 77);
+  auto sample = [&](std::vector<Vec2>& taken) {
+    for (;;) {
+      const Vec2 p{rng.uniform(-w / 2, w / 2), rng.uniform(-w / 2, w / 2)};
+      bool ok = true;
+      for (Vec2 q : taken) ok = ok && norm(p - q) > 3.0 * s.robot.radius;
+      if (ok) {
+        taken.push_back(p);
+        return p;
+      }
+    }
+  };
+  std::vector<Vec2> starts, goals;
+  for (int k = 0; k < n; ++k) {
+    AgentSpec a;
+    a.start = sample(starts);
+    a.goal = sample(goals);
+    a.params = s.robot;
+    s.agents.push_back(a);
+  }
+  return s;
+}
+
+int count(const Scene& s, AgentStatus st) {
+  int c = 0;
+  for (std::size_t i = 0; i < s.num_agents(); ++i) c += s.status(static_cast<AgentId>(i)) == st;
+  return c;
+}
+
+}  // namespace
+
+TEST(OrcaScenes, OpenSpaceHolonomicIsCollisionFree) {
+  for (std::uint64_t seed = 0; seed < 6; ++seed) {
+    const Scenario sc = open_space(40, 12.0, seed);
+    RunOptions opt;
+    opt.params = {{"safety_margin", "0.01"}};
+    Simulation sim(sc, reg(), opt);
+    sim.run();
+    EXPECT_EQ(count(sim.scene(), AgentStatus::Collided), 0) << "seed " << seed;
+    EXPECT_GE(count(sim.scene(), AgentStatus::Arrived), 36) << "seed " << seed;
+  }
+}
+
+TEST(OrcaScenes, ObstaclesAreAvoided) {
+  // 16 holonomic agents cross, left to right and back, a field of boxes and
+  // a non-convex L; none may touch an obstacle or each other.
+  Scenario sc = open_space(1, 1.0, 0);
+  sc.agents.clear();
+  for (int k = 0; k < 8; ++k) {
+    const double y = -3.5 + k;
+    for (int side : {-1, 1}) {
+      AgentSpec a;
+      a.start = {6.0 * side, y};
+      a.goal = {-6.0 * side, y + 0.5 * side};
+      a.params = sc.robot;
+      sc.agents.push_back(a);
+    }
+  }
+  sc.obstacles = {
+      {{-2.5, -2.5}, {-1.5, -2.5}, {-1.5, -1.5}, {-2.5, -1.5}},
+      {{-2.5, 1.0}, {-1.5, 1.0}, {-1.5, 2.0}, {-2.5, 2.0}},
+      {{1.0, -0.8}, {2.0, -0.8}, {2.0, 0.2}, {1.0, 0.2}},
+      {{-0.5, 2.5}, {1.5, 2.5}, {1.5, 3.0}, {0.0, 3.0}, {0.0, 4.0}, {-0.5, 4.0}},  // L, CCW
+  };
+  validate_scenario(sc);
+  RunOptions opt;
+  opt.params = {{"safety_margin", "0.01"}, {"time_horizon_obst", "2"}};
+  Simulation sim(sc, reg(), opt);
+  int touching = 0;
+  while (!sim.scene().done()) {
+    sim.step();
+    touching += static_cast<int>(sim.scene().contacts().agent_obstacle.size());
+  }
+  EXPECT_EQ(touching, 0);
+  EXPECT_EQ(count(sim.scene(), AgentStatus::Collided), 0);
+  // ORCA is local: agents aimed straight at a box face may stall behind it.
+  EXPECT_GE(count(sim.scene(), AgentStatus::Arrived), 6);
+}
+
+TEST(OrcaScenes, DeterministicAtAnyThreadCount) {
+  for (const char* policy : {"orca", "nh-orca"}) {
+    const Scenario sc = generate_scenario("circle", 40, 1);
+    std::uint64_t h[2];
+    for (std::size_t t = 1; t <= 2; ++t) {
+      RunOptions opt;
+      opt.policy = policy;
+      opt.threads = t;
+      Simulation sim(sc, reg(), opt);
+      for (int k = 0; k < 150; ++k) sim.step();
+      h[t - 1] = sim.scene().state_hash();
+    }
+    EXPECT_EQ(h[0], h[1]) << policy;
+  }
+}
+
+TEST(NhOrcaScenes, CircleIsCollisionFree) {
+  // The paper's circle crossing, 30 to 90 differential robots.
+  for (int n : paper_agent_counts("circle")) {
+    const Scenario sc = generate_scenario("circle", n, 0);
+    RunOptions opt;
+    opt.policy = "nh-orca";
+    opt.threads = 2;
+    Simulation sim(sc, reg(), opt);
+    sim.run();
+    EXPECT_EQ(count(sim.scene(), AgentStatus::Collided), 0) << n << " agents";
+    EXPECT_GT(count(sim.scene(), AgentStatus::Arrived), 0) << n << " agents";
+  }
+}
