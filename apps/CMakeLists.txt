@@ -8,7 +8,8 @@ add_executable(mnav
   mnav/cmd_run.cpp
   mnav/cmd_bench.cpp
   mnav/cmd_info.cpp
-  mnav/cmd_observe.cpp)
+  mnav/cmd_observe.cpp
+  mnav/cmd_train.cpp)
 target_include_directories(mnav PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen ${CMAKE_CURRENT_SOURCE_DIR}/mnav)
 target_compile_options(mnav PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})
 target_link_libraries(mnav PRIVATE mnav_core mnav_baselines PkgConfig::CAIRO)

@@ -10,6 +10,7 @@
 #include "mnav/core/error.hpp"
 #include "mnav/core/plugin_loader.hpp"
 #include "mnav/maps/maps.hpp"
+#include "mnav/policies/policies.hpp"
 #include "mnav/sensors/sensors.hpp"
 
 namespace mnav::app {
@@ -134,6 +135,7 @@ Registries& registries() {
     baselines::register_baselines(reg);
     sensors::register_sensors(reg);
     maps::register_maps(reg);
+    policies::register_policies(reg);
     return reg;
   }();
   return r;

@@ -51,5 +51,6 @@ int cmd_bench(const std::vector<std::string>& argv);
 int cmd_scenario(const std::vector<std::string>& argv);
 int cmd_plugins(const std::vector<std::string>& argv);
 int cmd_observe(const std::vector<std::string>& argv);
+int cmd_train(const std::vector<std::string>& argv);
 
 }  // namespace mnav::app

@@ -26,6 +26,8 @@ const char* kUsage =
     "  observe SCENARIO.yaml --agent I [--map global-map|local-map] [--cells N] [--extent M]\n"
     "          [--steps K] [--policy P] --out DIR\n"
     "      after K steps write what agent I sees: scan.csv, map.csv and observe.png\n"
+    "  train CONFIG.yaml --out DIR [--resume] [--threads N] [--quiet]\n"
+    "      PPO training of local-drl / deepmnavigate; checkpoints in DIR/checkpoints\n"
     "  plugins\n"
     "      list registered policies, map encoders and sensors with their parameters\n"
     "\n"
@@ -80,11 +82,12 @@ int main(int argc, char** argv) {
     if (cmd == "scenario") return mnav::app::cmd_scenario(rest);
     if (cmd == "plugins") return mnav::app::cmd_plugins(rest);
     if (cmd == "observe") return mnav::app::cmd_observe(rest);
+    if (cmd == "train") return mnav::app::cmd_train(rest);
     if (cmd == "help") {
       std::fputs(kUsage, stdout);
       return 0;
     }
-    throw mnav::Error("", cmd, "unknown command (run, compare, bench, scenario, observe, plugins)");
+    throw mnav::Error("", cmd, "unknown command (run, compare, bench, scenario, observe, train, plugins)");
   } catch (const mnav::Error& e) {
     std::fprintf(stderr, "mnav: error: %s\n", e.what());
     return 2;

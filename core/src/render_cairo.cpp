@@ -23,6 +23,92 @@ void time_colour(cairo_t* cr, double u, double alpha) {
 
 }  // namespace
 
+namespace {
+
+void save_png_atomic(cairo_surface_t* surf, const std::string& path) {
+  const std::string tmp = temp_path_for(path);
+  const cairo_status_t st = cairo_surface_write_to_png(surf, tmp.c_str());
+  cairo_surface_destroy(surf);
+  if (st != CAIRO_STATUS_SUCCESS) {
+    std::remove(tmp.c_str());
+    throw Error(path, "", std::string("cannot write PNG: ") + cairo_status_to_string(st));
+  }
+  std::error_code ec;
+  std::filesystem::rename(tmp, path, ec);
+  if (ec) {
+    std::remove(tmp.c_str());
+    throw Error(path, "", "cannot rename temporary file into place");
+  }
+}
+
+}  // namespace
+
+void write_curve_png(const std::string& path, const std::string& title, const std::string& xlabel,
+                     const std::vector<CurveSeries>& series) {
+  const int W = 900, H = 500, L = 70, R = 20, T = 40, B = 50;
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  for (const auto& s : series)
+    for (std::size_t k = 0; k < s.x.size() && k < s.y.size(); ++k) {
+      if (!std::isfinite(s.x[k]) || !std::isfinite(s.y[k])) continue;
+      x0 = std::min(x0, s.x[k]); x1 = std::max(x1, s.x[k]);
+      y0 = std::min(y0, s.y[k]); y1 = std::max(y1, s.y[k]);
+    }
+  if (!(x1 >= x0)) { x0 = 0; x1 = 1; y0 = 0; y1 = 1; }
+  if (x1 == x0) x1 = x0 + 1;
+  if (y1 == y0) { y0 -= 1; y1 += 1; }
+  const double pad = 0.05 * (y1 - y0);
+  y0 -= pad; y1 += pad;
+  auto X = [&](double x) { return L + (x - x0) / (x1 - x0) * (W - L - R); };
+  auto Y = [&](double y) { return H - B - (y - y0) / (y1 - y0) * (H - T - B); };
+  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, W, H);
+  cairo_t* cr = cairo_create(surf);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, 12);
+  // Axes with five ticks each.
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 1);
+  cairo_move_to(cr, L, T);
+  cairo_line_to(cr, L, H - B);
+  cairo_line_to(cr, W - R, H - B);
+  cairo_stroke(cr);
+  char buf[64];
+  for (int k = 0; k <= 4; ++k) {
+    const double yv = y0 + (y1 - y0) * k / 4, xv = x0 + (x1 - x0) * k / 4;
+    std::snprintf(buf, sizeof buf, "%.3g", yv);
+    cairo_move_to(cr, 5, Y(yv) + 4);
+    cairo_show_text(cr, buf);
+    std::snprintf(buf, sizeof buf, "%.4g", xv);
+    cairo_move_to(cr, X(xv) - 10, H - B + 18);
+    cairo_show_text(cr, buf);
+  }
+  cairo_move_to(cr, W / 2.0 - 30, H - 12);
+  cairo_show_text(cr, xlabel.c_str());
+  cairo_set_font_size(cr, 16);
+  cairo_move_to(cr, L, 25);
+  cairo_show_text(cr, title.c_str());
+  const double colours[][3] = {{0.85, 0.1, 0.1}, {0.1, 0.35, 0.85}, {0.1, 0.6, 0.2}, {0.6, 0.3, 0.7}};
+  cairo_set_font_size(cr, 12);
+  for (std::size_t s = 0; s < series.size(); ++s) {
+    const auto* c = colours[s % 4];
+    cairo_set_source_rgb(cr, c[0], c[1], c[2]);
+    cairo_set_line_width(cr, 1.8);
+    bool pen = false;
+    for (std::size_t k = 0; k < series[s].x.size() && k < series[s].y.size(); ++k) {
+      const double x = series[s].x[k], y = series[s].y[k];
+      if (!std::isfinite(x) || !std::isfinite(y)) { pen = false; continue; }
+      if (pen) cairo_line_to(cr, X(x), Y(y)); else cairo_move_to(cr, X(x), Y(y));
+      pen = true;
+    }
+    cairo_stroke(cr);
+    cairo_move_to(cr, W - R - 200, T + 16 + 16 * static_cast<double>(s));
+    cairo_show_text(cr, series[s].name.c_str());
+  }
+  cairo_destroy(cr);
+  save_png_atomic(surf, path);
+}
+
 void write_trajectory_png(const std::string& path, const Scene& scene, const Trajectory& tr,
                           const std::string& title) {
   const std::size_t n = tr.agents, ns = tr.samples();
@@ -96,20 +182,7 @@ void write_trajectory_png(const std::string& path, const Scene& scene, const Tra
   cairo_move_to(cr, 10, 26);
   cairo_show_text(cr, title.c_str());
   cairo_destroy(cr);
-
-  const std::string tmp = temp_path_for(path);
-  const cairo_status_t st = cairo_surface_write_to_png(surf, tmp.c_str());
-  cairo_surface_destroy(surf);
-  if (st != CAIRO_STATUS_SUCCESS) {
-    std::remove(tmp.c_str());
-    throw Error(path, "", std::string("cannot write PNG: ") + cairo_status_to_string(st));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw Error(path, "", "cannot rename temporary file into place");
-  }
+  save_png_atomic(surf, path);
 }
 
 }  // namespace mnav

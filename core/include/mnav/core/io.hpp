@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "mnav/core/export.hpp"
 #include "mnav/core/metrics.hpp"
@@ -23,5 +24,16 @@ MNAV_CORE_API std::string trajectory_csv(const Trajectory& tr);
 /// the start and at the end. Written atomically.
 MNAV_CORE_API void write_trajectory_png(const std::string& path, const Scene& scene,
                                         const Trajectory& tr, const std::string& title);
+
+/// One line of a curve plot.
+struct CurveSeries {
+  std::string name;
+  std::vector<double> x, y;
+};
+
+/// A line plot (e.g. a reward curve) as PNG, axes scaled to the data;
+/// non-finite points are skipped. Written atomically.
+MNAV_CORE_API void write_curve_png(const std::string& path, const std::string& title, const std::string& xlabel,
+                                   const std::vector<CurveSeries>& series);
 
 }  // namespace mnav

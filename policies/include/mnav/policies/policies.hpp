@@ -1,0 +1,35 @@
+// Learned policies: `local-drl` (Long et al. 2018, "Towards optimally
+// decentralized multi-robot collision avoidance via deep reinforcement
+// learning") and `deepmnavigate` (Tan et al., "DeepMNavigate"), and the PPO
+// trainer that produces their weights. libtorch stays inside this module's
+// sources; nothing here exposes it.
+#pragma once
+
+#include <string>
+
+#include "mnav/core/registry.hpp"
+#include "mnav/policies/export.hpp"
+
+namespace mnav::policies {
+
+/// Adds `local-drl` and `deepmnavigate` to `r.policies`.
+MNAV_POLICIES_API void register_policies(Registries& r);
+
+/// Where shipped weights are looked for when a policy gets no `weights`
+/// parameter: $MNAV_MODELS_DIR, then <prefix>/share/mnav/models, then the
+/// source tree's models/. Returns "" when none exists.
+MNAV_POLICIES_API std::string default_weights(const std::string& network);
+
+struct TrainOptions {
+  std::string config;   ///< YAML training configuration
+  std::string out_dir;  ///< checkpoints/, log.csv, reward.png, model.pt + model.json
+  bool resume = false;  ///< continue from out_dir/checkpoints/latest
+  int threads = 0;      ///< 0: the config's value
+  bool quiet = false;   ///< no progress lines
+};
+
+/// Runs PPO training (see docs/training.md). Throws mnav::Error for bad
+/// configuration, unreadable checkpoints or weights.
+MNAV_POLICIES_API void train(const TrainOptions& options);
+
+}  // namespace mnav::policies

@@ -1,0 +1,135 @@
+// The `local-drl` and `deepmnavigate` policy entries: load weights, then one
+// batched forward per step for every agent of the group.
+#include <torch/torch.h>
+
+#include <filesystem>
+#include <memory>
+
+#include "mnav/core/error.hpp"
+#include "mnav/core/parallel.hpp"
+#include "mnav/core/policy.hpp"
+#include "mnav/core/rng.hpp"
+#include "mnav/maps/maps.hpp"
+#include "mnav/policies/policies.hpp"
+#include "observation.hpp"
+#include "weights.hpp"
+
+#ifndef MNAV_SOURCE_MODELS_DIR
+#define MNAV_SOURCE_MODELS_DIR ""
+#endif
+#ifndef MNAV_INSTALL_MODELS_DIR
+#define MNAV_INSTALL_MODELS_DIR ""
+#endif
+
+namespace mnav::policies {
+
+std::string default_weights(const std::string& network) {
+  namespace fs = std::filesystem;
+  std::vector<std::string> dirs;
+  if (const char* env = std::getenv("MNAV_MODELS_DIR")) dirs.emplace_back(env);
+  dirs.emplace_back(MNAV_INSTALL_MODELS_DIR);
+  dirs.emplace_back(MNAV_SOURCE_MODELS_DIR);
+  for (const auto& d : dirs) {
+    if (d.empty()) continue;
+    const fs::path p = fs::path(d) / network / "model.pt";
+    std::error_code ec;
+    if (fs::is_regular_file(p, ec)) return p.string();
+  }
+  return "";
+}
+
+namespace {
+
+class LearnedPolicy final : public Policy {
+ public:
+  LearnedPolicy(const std::string& network, const Params& p)
+      : stochastic_(p.get_bool("stochastic")), torch_threads_(static_cast<int>(p.get_int("torch_threads"))) {
+    std::string file = p.get_string("weights");
+    if (file.empty()) file = default_weights(network);
+    if (file.empty())
+      throw Error("", "params.weights",
+                  "no weights given and no shipped " + network + " model found (set weights=FILE.pt or MNAV_MODELS_DIR)");
+    tune_allocator();
+    w_ = load_weights(file, network);
+  }
+
+  void reset(const Scene& scene, std::span<const AgentId> agents, std::uint64_t seed) override {
+    obs_ = std::make_unique<ObservationBuilder>(w_.meta.obs);
+    obs_->reset(scene, agents);
+    rng_ = Rng(seed, 11);
+  }
+
+  void act(const StepContext& ctx, std::span<const AgentId> agents, std::span<Action> actions) override {
+    const Scene& s = ctx.scene;
+    active_.clear();
+    std::vector<std::size_t> slot;
+    for (std::size_t k = 0; k < agents.size(); ++k) {
+      actions[k] = {};
+      if (s.status(agents[k]) == AgentStatus::Active) {
+        active_.push_back(agents[k]);
+        slot.push_back(k);
+      }
+    }
+    if (active_.empty()) return;
+    const std::size_t n = active_.size(), vs = w_.meta.obs.vec_size();
+    vec_.resize(n * vs);
+    obs_->build(s, active_, vec_, w_.meta.obs.use_map ? &maps_ : nullptr);
+    w_.meta.norm.apply(vec_, vs);
+    if (torch::get_num_threads() != torch_threads_) torch::set_num_threads(torch_threads_);
+    torch::NoGradGuard ng;
+    auto vec = torch::from_blob(vec_.data(), {static_cast<int64_t>(n), static_cast<int64_t>(vs)}, torch::kFloat32);
+    torch::Tensor map;
+    if (w_.meta.obs.use_map) {
+      const int64_t c = w_.meta.obs.map.cells;
+      dense_.assign(n * c * c, 0.0f);
+      maps::materialize(maps_, dense_);
+      map = torch::from_blob(dense_.data(), {static_cast<int64_t>(n), 1, c, c}, torch::kFloat32);
+    }
+    const auto out = w_.net->forward(vec, map);
+    const auto mean = out.mean.contiguous();
+    const float* m = mean.data_ptr<float>();
+    const auto std_dev = torch::exp(w_.net->log_std).contiguous();
+    const float* sd = std_dev.data_ptr<float>();
+    for (std::size_t k = 0; k < n; ++k) {
+      double v = m[2 * k], w = m[2 * k + 1];
+      if (stochastic_) {
+        v += sd[0] * rng_.normal();
+        w += sd[1] * rng_.normal();
+      }
+      const AgentParams& p = s.params(active_[k]);
+      actions[slot[k]] = Action::unicycle(v * p.max_speed, w * p.max_angular);
+    }
+  }
+
+ private:
+  LoadedWeights w_;
+  bool stochastic_;
+  int torch_threads_;
+  std::unique_ptr<ObservationBuilder> obs_;
+  Rng rng_;
+  std::vector<AgentId> active_;
+  std::vector<float> vec_, dense_;
+  std::vector<SparseMap> maps_;
+};
+
+std::vector<ParamSpec> learned_params() {
+  return {ParamSpec::text("weights", "", {}, "weights file (model.pt with its model.json); default: the shipped model"),
+          ParamSpec::boolean("stochastic", false, "sample actions from the Gaussian policy instead of its mean"),
+          ParamSpec::integer("torch_threads", 1, 1, 64,
+                             "libtorch intra-op threads (results are bit-identical only at a fixed value)")};
+}
+
+}  // namespace
+
+void register_policies(Registries& r) {
+  r.policies.add({"local-drl", "Long et al. 2018: laser + goal + velocity, PPO-trained (libtorch)", learned_params(),
+                  [](const Params& p) -> std::unique_ptr<Policy> {
+                    return std::make_unique<LearnedPolicy>("local-drl", p);
+                  }});
+  r.policies.add({"deepmnavigate", "DeepMNavigate: local-drl + motion-information map CNN (libtorch)",
+                  learned_params(), [](const Params& p) -> std::unique_ptr<Policy> {
+                    return std::make_unique<LearnedPolicy>("deepmnavigate", p);
+                  }});
+}
+
+}  // namespace mnav::policies

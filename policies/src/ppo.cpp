@@ -1,0 +1,531 @@
+// PPO training (Schulman et al. 2017) as in Long et al. 2018 and the
+// DeepMNavigate paper: many agents in several scenes share one policy; GAE;
+// clipped surrogate; minibatches; Adam; gradient clipping; entropy bonus;
+// a curriculum of stages; atomic checkpoints and exact resume.
+//
+// Determinism: every iteration's randomness (scenes, action noise,
+// minibatch order) derives from (seed, iteration) through mnav::Rng, and the
+// state carried between iterations (network, optimiser, normalisation
+// statistics) is exactly what a checkpoint holds, so a resumed run computes
+// the same numbers as an uninterrupted one (at a fixed thread count).
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "mnav/core/error.hpp"
+#include "mnav/core/io.hpp"
+#include "mnav/core/rng.hpp"
+#include "mnav/core/scenario.hpp"
+#include "mnav/maps/maps.hpp"
+#include "mnav/policies/policies.hpp"
+#include "observation.hpp"
+#include "train_config.hpp"
+#include "weights.hpp"
+
+namespace mnav::policies {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+std::uint64_t mix(std::uint64_t a, std::uint64_t b, std::uint64_t c = 0, std::uint64_t d = 0) {
+  std::uint64_t s = a ^ 0x243F6A8885A308D3ull;
+  for (std::uint64_t v : {b, c, d}) {
+    s ^= v + 0x9E3779B97F4A7C15ull;
+    splitmix64(s);
+  }
+  return splitmix64(s);
+}
+
+// One iteration's experience, flat; sequences are per agent-episode.
+struct Rollout {
+  std::size_t vs = 0;
+  std::vector<float> vec, raw;       // (nsample x vs) normalised / raw
+  std::vector<SparseMap> maps;       // (nsample) when the network has a map
+  std::vector<float> act, logp, value, reward;  // act: (nsample x 2)
+  std::vector<std::uint8_t> terminal;           // (nsample)
+  std::vector<std::vector<std::size_t>> seqs;   // sample indices in time order
+  std::vector<float> bootstrap;                 // (nseq) value after the last sample
+  std::vector<float> adv, ret;                  // (nsample)
+  // Finished agent-episodes of this iteration.
+  double return_sum = 0, ended = 0, arrived = 0, collided = 0;
+  std::size_t size() const { return logp.size(); }
+};
+
+struct Env {
+  Scene scene;
+  std::unique_ptr<ObservationBuilder> obs;
+  std::vector<AgentId> ids;
+  std::vector<double> prev_dist, ep_return;
+  std::vector<long> seq;  // current sequence of each agent, -1 when none
+};
+
+class Trainer {
+ public:
+  Trainer(TrainConfig cfg, std::string out, bool quiet)
+      : cfg_(std::move(cfg)), out_(std::move(out)), quiet_(quiet), norm_(cfg_.obs.vec_size()) {
+    NetConfig nc;
+    nc.network = cfg_.network;
+    nc.frames = static_cast<int>(cfg_.obs.laser.frames);
+    nc.beams = static_cast<int>(cfg_.obs.laser.beams);
+    nc.map_cells = cfg_.obs.use_map ? static_cast<int>(cfg_.obs.map.cells) : 0;
+    nc.init_log_std = cfg_.init_log_std;
+    torch::manual_seed(cfg_.seed);  // initial weights
+    net_ = ActorCritic(nc);
+    if (!cfg_.init.empty()) init_from(cfg_.init);
+    opt_ = std::make_unique<torch::optim::Adam>(net_->parameters(), torch::optim::AdamOptions(cfg_.lr));
+  }
+
+  void resume() {
+    const fs::path latest = fs::path(out_) / "checkpoints" / "latest";
+    std::ifstream in(latest);
+    std::string name;
+    if (!in || !(in >> name)) throw Error(latest.string(), "", "no checkpoint to resume from");
+    const fs::path dir = fs::path(out_) / "checkpoints" / name;
+    LoadedWeights w = load_weights((dir / "model.pt").string(), cfg_.network);
+    torch::NoGradGuard ng;
+    auto dst = net_->named_parameters();
+    for (auto& p : w.net->named_parameters()) {
+      if (!dst.contains(p.key()) || dst[p.key()].sizes() != p.value().sizes())
+        throw Error((dir / "model.pt").string(), "", "checkpoint does not match the configured network");
+      dst[p.key()].copy_(p.value());
+    }
+    norm_ = w.meta.norm;
+    try {
+      torch::load(*opt_, (dir / "optim.pt").string());
+    } catch (const c10::Error& e) {
+      throw Error((dir / "optim.pt").string(), "", "cannot load optimiser state (corrupt checkpoint)");
+    }
+    if (!w.meta.provenance.contains("iteration")) throw Error((dir / "model.json").string(), "provenance.iteration", "missing");
+    start_ = w.meta.provenance["iteration"].get<int>();
+    agent_steps_ = w.meta.provenance.value("agent_steps", 0.0);
+    // Keep the log rows of the iterations the checkpoint covers.
+    std::ifstream log(fs::path(out_) / "log.csv");
+    std::string line;
+    std::getline(log, line);
+    while (std::getline(log, line)) {
+      if (line.empty()) continue;
+      if (std::stoi(line.substr(0, line.find(','))) < start_) log_rows_.push_back(line);
+    }
+    if (!quiet_) std::printf("resuming %s at iteration %d\n", name.c_str(), start_);
+  }
+
+  void run() {
+    std::error_code ec;
+    fs::create_directories(fs::path(out_) / "checkpoints", ec);
+    if (ec) throw Error(out_, "--out", "cannot create directory: " + ec.message());
+    const int total = cfg_.total_iterations();
+    for (int it = start_; it < total; ++it) {
+      const auto t0 = std::chrono::steady_clock::now();
+      const std::size_t si = cfg_.stage_of(it);
+      Rollout ro = collect(it, cfg_.stages[si]);
+      gae(ro);
+      // Statistics change only between iterations, from this iteration's data.
+      norm_.update(ro.raw, ro.vs);
+      const auto st = update(ro, it);
+      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      agent_steps_ += static_cast<double>(ro.size());
+      char row[512];
+      const double mean_ret = ro.ended ? ro.return_sum / ro.ended : NAN;
+      std::snprintf(row, sizeof row, "%d,%s,%.0f,%.1f,%.4f,%.4f,%.4f,%.0f,%.5f,%.5f,%.5f,%.6f,%.3f", it,
+                    cfg_.stages[si].name.c_str(), agent_steps_, static_cast<double>(ro.size()) / secs, mean_ret,
+                    ro.ended ? ro.arrived / ro.ended : NAN, ro.ended ? ro.collided / ro.ended : NAN, ro.ended,
+                    st.pi, st.v, st.ent, st.kl, secs);
+      log_rows_.emplace_back(row);
+      if (!quiet_) {
+        std::printf("[%s] it %d/%d  %.0f agent-steps/s  return %.2f  success %.3f  collision %.3f  "
+                    "pi %.4f  v %.3f  ent %.3f  kl %.5f\n",
+                    cfg_.stages[si].name.c_str(), it + 1, total, static_cast<double>(ro.size()) / secs, mean_ret,
+                    ro.ended ? ro.arrived / ro.ended : NAN, ro.ended ? ro.collided / ro.ended : NAN, st.pi, st.v,
+                    st.ent, st.kl);
+        std::fflush(stdout);
+      }
+      write_log();
+      if ((it + 1) % cfg_.checkpoint_every == 0 || it + 1 == total) checkpoint(it + 1);
+    }
+    save_weights((fs::path(out_) / "model.pt").string(), net_, meta(total));
+    write_log();
+    plot();
+  }
+
+ private:
+  struct Stats {
+    double pi = 0, v = 0, ent = 0, kl = 0;
+  };
+
+  void init_from(const std::string& file) {
+    LoadedWeights w = load_weights(file);
+    const bool same = w.meta.net.network == cfg_.network;
+    if (!same && !(w.meta.net.network == "local-drl" && cfg_.network == "deepmnavigate"))
+      throw Error(file, "network", "cannot initialise " + cfg_.network + " from " + w.meta.net.network);
+    if (w.meta.obs.laser.beams != cfg_.obs.laser.beams || w.meta.obs.laser.frames != cfg_.obs.laser.frames)
+      throw Error(file, "obs.laser", "laser configuration differs from the training configuration");
+    if (same) {
+      torch::NoGradGuard ng;
+      auto dst = net_->named_parameters();
+      for (auto& p : w.net->named_parameters()) {
+        if (!dst.contains(p.key()) || dst[p.key()].sizes() != p.value().sizes())
+          throw Error(file, "", "weights do not match the configured network shape");
+        dst[p.key()].copy_(p.value());
+      }
+    } else {
+      net_->init_from_local(*w.net);
+    }
+    norm_ = w.meta.norm;
+  }
+
+  WeightsMeta meta(int iteration) const {
+    WeightsMeta m;
+    m.net = net_->cfg;
+    m.obs = cfg_.obs;
+    m.norm = norm_;
+    m.provenance = {{"config", cfg_.source}, {"iteration", iteration}, {"agent_steps", agent_steps_},
+                    {"seed", cfg_.seed}, {"init", cfg_.init}};
+    return m;
+  }
+
+  void checkpoint(int iteration) {
+    char name[32];
+    std::snprintf(name, sizeof name, "ckpt-%07d", iteration);
+    const fs::path root = fs::path(out_) / "checkpoints", dir = root / name, tmp = root / (std::string(name) + ".tmp");
+    std::error_code ec;
+    fs::remove_all(tmp, ec);
+    fs::create_directories(tmp, ec);
+    save_weights((tmp / "model.pt").string(), net_, meta(iteration));
+    torch::save(*opt_, (tmp / "optim.pt").string());
+    fs::remove_all(dir, ec);
+    fs::rename(tmp, dir, ec);
+    if (ec) throw Error(dir.string(), "", "cannot move checkpoint into place: " + ec.message());
+    write_file_atomic((root / "latest").string(), std::string(name) + "\n");
+    // Keep the two newest.
+    std::vector<fs::path> all;
+    for (const auto& e : fs::directory_iterator(root, ec))
+      if (e.is_directory() && e.path().filename().string().rfind("ckpt-", 0) == 0 &&
+          e.path().extension() != ".tmp")
+        all.push_back(e.path());
+    std::sort(all.begin(), all.end());
+    for (std::size_t k = 0; k + 2 < all.size(); ++k) fs::remove_all(all[k], ec);
+  }
+
+  void write_log() const {
+    std::string s =
+        "iteration,stage,agent_steps,agent_steps_per_s,mean_return,success_rate,collision_rate,episodes,"
+        "policy_loss,value_loss,entropy,approx_kl,seconds\n";
+    for (const auto& r : log_rows_) s += r + "\n";
+    write_file_atomic((fs::path(out_) / "log.csv").string(), s);
+  }
+
+  void plot() const {
+    CurveSeries ret{"mean episode return", {}, {}}, succ{"success rate x 10", {}, {}};
+    for (const auto& r : log_rows_) {
+      std::vector<std::string> f;
+      std::stringstream ss(r);
+      std::string x;
+      while (std::getline(ss, x, ',')) f.push_back(x);
+      if (f.size() < 6) continue;
+      const double it = std::stod(f[0]);
+      ret.x.push_back(it);
+      ret.y.push_back(f[4] == "nan" ? NAN : std::stod(f[4]));
+      succ.x.push_back(it);
+      succ.y.push_back(f[5] == "nan" ? NAN : 10.0 * std::stod(f[5]));
+    }
+    write_curve_png((fs::path(out_) / "reward.png").string(), cfg_.network + " training (" + cfg_.source + ")",
+                    "iteration", {ret, succ});
+  }
+
+  void new_episode(Env& e, int it, std::size_t env, int episode, const Stage& st) {
+    Rng pick(mix(cfg_.seed, it, env, episode), 21);
+    double wsum = 0;
+    for (const auto& m : st.scenes) wsum += m.weight;
+    double u = pick.uniform() * wsum;
+    const SceneMix* m = &st.scenes.back();
+    for (const auto& c : st.scenes) {
+      if (u < c.weight) {
+        m = &c;
+        break;
+      }
+      u -= c.weight;
+    }
+    const Scenario sc = generate_scenario(m->family, m->agents, mix(cfg_.seed, it, env, episode) & 0xFFFFFFFFFFFFull);
+    e.scene = make_scene(sc);
+    e.ids.resize(e.scene.num_agents());
+    for (std::size_t i = 0; i < e.ids.size(); ++i) e.ids[i] = static_cast<AgentId>(i);
+    e.obs = std::make_unique<ObservationBuilder>(cfg_.obs);
+    e.obs->reset(e.scene, e.ids);
+    e.prev_dist.resize(e.ids.size());
+    for (AgentId i : e.ids) e.prev_dist[i] = norm(e.scene.goal(i) - e.scene.position(i));
+    e.ep_return.assign(e.ids.size(), 0.0);
+    e.seq.assign(e.ids.size(), -1);
+  }
+
+  // Values of the current observations of `agents` of one env (for bootstrapping).
+  std::vector<float> values_now(Env& e, const std::vector<AgentId>& agents) {
+    const std::size_t vs = cfg_.obs.vec_size();
+    std::vector<float> vec(agents.size() * vs);
+    std::vector<SparseMap> maps;
+    e.obs->build(e.scene, agents, vec, cfg_.obs.use_map ? &maps : nullptr);
+    norm_.apply(vec, vs);
+    torch::NoGradGuard ng;
+    auto v = net_->value(to_tensor(vec, agents.size()), map_tensor(maps, nullptr)).contiguous();
+    return {v.data_ptr<float>(), v.data_ptr<float>() + agents.size()};
+  }
+
+  torch::Tensor to_tensor(std::vector<float>& vec, std::size_t n) const {
+    return torch::from_blob(vec.data(), {static_cast<int64_t>(n), static_cast<int64_t>(cfg_.obs.vec_size())},
+                            torch::kFloat32);
+  }
+
+  // Dense [n, 1, c, c] from sparse maps (all of `maps`, or the listed indices).
+  torch::Tensor map_tensor(const std::vector<SparseMap>& maps, const std::vector<std::size_t>* idx) {
+    if (!cfg_.obs.use_map) return {};
+    const int64_t c = cfg_.obs.map.cells;
+    std::vector<SparseMap> pick;
+    if (idx) {
+      pick.reserve(idx->size());
+      for (std::size_t k : *idx) pick.push_back(maps[k]);
+    }
+    const auto& use = idx ? pick : maps;
+    auto t = torch::zeros({static_cast<int64_t>(use.size()), 1, c, c});
+    maps::materialize(use, std::span<float>(t.data_ptr<float>(), static_cast<std::size_t>(t.numel())));
+    return t;
+  }
+
+  Rollout collect(int it, const Stage& st) {
+    Rollout ro;
+    ro.vs = cfg_.obs.vec_size();
+    const std::size_t E = static_cast<std::size_t>(cfg_.envs);
+    std::vector<Env> envs(E);
+    std::vector<int> episode(E, 0);
+    for (std::size_t e = 0; e < E; ++e) new_episode(envs[e], it, e, 0, st);
+    Rng noise(mix(cfg_.seed, it, 0xAC7), 31);
+    torch::NoGradGuard ng;
+    const double sd0 = std::exp(net_->log_std[0].item<double>()), sd1 = std::exp(net_->log_std[1].item<double>());
+    const double ls0 = net_->log_std[0].item<double>(), ls1 = net_->log_std[1].item<double>();
+    std::vector<float> vec;
+    std::vector<SparseMap> maps;
+    for (int t = 0; t < cfg_.horizon; ++t) {
+      // Observe every active agent of every env, then one batched forward.
+      std::vector<std::pair<std::size_t, AgentId>> who;
+      std::size_t first = ro.size();
+      for (std::size_t e = 0; e < E; ++e) {
+        std::vector<AgentId> act;
+        for (AgentId i : envs[e].ids)
+          if (envs[e].scene.status(i) == AgentStatus::Active) act.push_back(i);
+        if (act.empty()) continue;
+        vec.resize(act.size() * ro.vs);
+        envs[e].obs->build(envs[e].scene, act, vec, cfg_.obs.use_map ? &maps : nullptr);
+        ro.raw.insert(ro.raw.end(), vec.begin(), vec.end());
+        norm_.apply(vec, ro.vs);
+        ro.vec.insert(ro.vec.end(), vec.begin(), vec.end());
+        if (cfg_.obs.use_map) ro.maps.insert(ro.maps.end(), maps.begin(), maps.end());
+        for (AgentId i : act) who.emplace_back(e, i);
+        ro.logp.resize(ro.logp.size() + act.size());
+      }
+      const std::size_t n = who.size();
+      std::vector<float> batch(ro.vec.begin() + static_cast<std::ptrdiff_t>(first * ro.vs), ro.vec.end());
+      std::vector<std::size_t> idx;
+      if (cfg_.obs.use_map)
+        for (std::size_t k = 0; k < n; ++k) idx.push_back(first + k);
+      const auto out = net_->forward(to_tensor(batch, n), map_tensor(ro.maps, &idx));
+      const auto mean = out.mean.contiguous();
+      const auto val = out.value.contiguous();
+      const float* m = mean.data_ptr<float>();
+      const float* v = val.data_ptr<float>();
+      std::vector<std::vector<Action>> actions(E);
+      for (std::size_t e = 0; e < E; ++e) actions[e].assign(envs[e].scene.num_agents(), Action{});
+      for (std::size_t k = 0; k < n; ++k) {
+        const auto [e, i] = who[k];
+        const double z0 = noise.normal(), z1 = noise.normal();
+        const double a0 = m[2 * k] + sd0 * z0, a1 = m[2 * k + 1] + sd1 * z1;
+        ro.act.push_back(static_cast<float>(a0));
+        ro.act.push_back(static_cast<float>(a1));
+        ro.logp[first + k] = static_cast<float>(-0.5 * (z0 * z0 + z1 * z1) - ls0 - ls1 - 2 * 0.91893853320467274178);
+        ro.value.push_back(v[k]);
+        const AgentParams& p = envs[e].scene.params(i);
+        actions[e][i] = Action::unicycle(a0 * p.max_speed, a1 * p.max_angular);
+        Env& en = envs[e];
+        if (en.seq[i] < 0) {
+          en.seq[i] = static_cast<long>(ro.seqs.size());
+          ro.seqs.emplace_back();
+          ro.bootstrap.push_back(0.0f);
+        }
+        ro.seqs[static_cast<std::size_t>(en.seq[i])].push_back(first + k);
+      }
+      // Step every env and score the outcome (paper eq. 2-5).
+      ro.reward.resize(ro.size());
+      ro.terminal.resize(ro.size());
+      for (std::size_t k = 0; k < n;) {
+        const std::size_t e = who[k].first;
+        Env& en = envs[e];
+        en.scene.step(actions[e]);
+        std::vector<AgentId> stuck;
+        for (; k < n && who[k].first == e; ++k) {
+          const AgentId i = who[k].second;
+          const AgentStatus s = en.scene.status(i);
+          const double d = norm(en.scene.goal(i) - en.scene.position(i));
+          double r;
+          if (s == AgentStatus::Arrived) r = cfg_.r_arrival;
+          else if (s == AgentStatus::Collided) r = cfg_.r_collision;
+          else r = cfg_.r_approaching * (en.prev_dist[i] - d);
+          const AgentParams& p = en.scene.params(i);
+          const double w = std::clamp(static_cast<double>(ro.act[2 * (first + k) + 1]) * p.max_angular,
+                                      -p.max_angular, p.max_angular);
+          if (std::abs(w) > cfg_.smooth_threshold) r += cfg_.r_smooth * std::abs(w);
+          en.prev_dist[i] = d;
+          ro.reward[first + k] = static_cast<float>(r);
+          ro.terminal[first + k] = s == AgentStatus::Arrived || s == AgentStatus::Collided;
+          en.ep_return[i] += r;
+          if (s != AgentStatus::Active) {
+            ro.ended += 1;
+            ro.return_sum += en.ep_return[i];
+            ro.arrived += s == AgentStatus::Arrived;
+            ro.collided += s == AgentStatus::Collided;
+            if (s == AgentStatus::Stuck) stuck.push_back(i);
+            else en.seq[i] = -1;
+          }
+        }
+        // Time limit: not a terminal state; bootstrap from the value there.
+        if (!stuck.empty()) {
+          const auto vals = values_now(en, stuck);
+          for (std::size_t j = 0; j < stuck.size(); ++j) {
+            ro.bootstrap[static_cast<std::size_t>(en.seq[stuck[j]])] = vals[j];
+            en.seq[stuck[j]] = -1;
+          }
+        }
+        if (en.scene.done()) new_episode(en, it, e, ++episode[e], cfg_.stages[cfg_.stage_of(it)]);
+      }
+      first = ro.size();
+    }
+    // Horizon reached: bootstrap every sequence still open.
+    for (std::size_t e = 0; e < E; ++e) {
+      std::vector<AgentId> open;
+      for (AgentId i : envs[e].ids)
+        if (envs[e].seq[i] >= 0) open.push_back(i);
+      if (open.empty()) continue;
+      const auto vals = values_now(envs[e], open);
+      for (std::size_t j = 0; j < open.size(); ++j)
+        ro.bootstrap[static_cast<std::size_t>(envs[e].seq[open[j]])] = vals[j];
+    }
+    return ro;
+  }
+
+  void gae(Rollout& ro) const {
+    ro.adv.assign(ro.size(), 0.0f);
+    ro.ret.assign(ro.size(), 0.0f);
+    for (std::size_t s = 0; s < ro.seqs.size(); ++s) {
+      const auto& q = ro.seqs[s];
+      double next_v = ro.bootstrap[s], next_adv = 0.0;
+      for (std::size_t k = q.size(); k-- > 0;) {
+        const std::size_t j = q[k];
+        const double nonterm = ro.terminal[j] ? 0.0 : 1.0;
+        const double delta = ro.reward[j] + cfg_.gamma * next_v * nonterm - ro.value[j];
+        next_adv = delta + cfg_.gamma * cfg_.lambda * nonterm * next_adv;
+        ro.adv[j] = static_cast<float>(next_adv);
+        ro.ret[j] = static_cast<float>(next_adv + ro.value[j]);
+        next_v = ro.value[j];
+      }
+    }
+  }
+
+  Stats update(Rollout& ro, int it) {
+    Stats st;
+    const std::size_t n = ro.size();
+    if (n == 0) return st;
+    double m = 0, v = 0;
+    for (float a : ro.adv) m += a;
+    m /= static_cast<double>(n);
+    for (float a : ro.adv) v += (a - m) * (a - m);
+    const double sdev = std::sqrt(v / static_cast<double>(n)) + 1e-8;
+    std::vector<float> adv(n);
+    for (std::size_t k = 0; k < n; ++k) adv[k] = static_cast<float>((ro.adv[k] - m) / sdev);
+    Rng order(mix(cfg_.seed, it, 0x5EED), 41);
+    std::vector<std::size_t> idx(n);
+    for (std::size_t k = 0; k < n; ++k) idx[k] = k;
+    const std::size_t mb = std::min<std::size_t>(static_cast<std::size_t>(cfg_.minibatch), n);
+    int batches = 0;
+    net_->train();
+    for (int ep = 0; ep < cfg_.epochs; ++ep) {
+      for (std::size_t k = n; k > 1; --k) std::swap(idx[k - 1], idx[order.below(k)]);
+      for (std::size_t b = 0; b + mb <= n || (b == 0 && n < mb); b += mb) {
+        const std::size_t e = std::min(n, b + mb);
+        std::vector<std::size_t> sel(idx.begin() + static_cast<std::ptrdiff_t>(b),
+                                     idx.begin() + static_cast<std::ptrdiff_t>(e));
+        const std::size_t B = sel.size();
+        std::vector<float> vec(B * ro.vs), act(2 * B), oldlp(B), A(B), R(B);
+        for (std::size_t j = 0; j < B; ++j) {
+          const std::size_t s = sel[j];
+          std::copy_n(ro.vec.data() + s * ro.vs, ro.vs, vec.data() + j * ro.vs);
+          act[2 * j] = ro.act[2 * s];
+          act[2 * j + 1] = ro.act[2 * s + 1];
+          oldlp[j] = ro.logp[s];
+          A[j] = adv[s];
+          R[j] = ro.ret[s];
+        }
+        const auto Bi = static_cast<int64_t>(B);
+        auto tv = to_tensor(vec, B);
+        auto ta = torch::from_blob(act.data(), {Bi, 2}, torch::kFloat32);
+        auto tol = torch::from_blob(oldlp.data(), {Bi}, torch::kFloat32);
+        auto tA = torch::from_blob(A.data(), {Bi}, torch::kFloat32);
+        auto tR = torch::from_blob(R.data(), {Bi}, torch::kFloat32);
+        const auto out = net_->forward(tv, map_tensor(ro.maps, &sel));
+        auto lp = gaussian_log_prob(out.mean, net_->log_std, ta);
+        auto ratio = torch::exp(lp - tol);
+        auto surr = torch::min(ratio * tA, torch::clamp(ratio, 1.0 - cfg_.clip, 1.0 + cfg_.clip) * tA);
+        auto pi_loss = -surr.mean();
+        auto v_loss = (out.value - tR).pow(2).mean();
+        auto entropy = (net_->log_std + 0.5 * std::log(2.0 * M_PI * M_E)).sum();
+        auto loss = pi_loss + cfg_.value_coef * v_loss - cfg_.entropy * entropy;
+        opt_->zero_grad();
+        loss.backward();
+        torch::nn::utils::clip_grad_norm_(net_->parameters(), cfg_.max_grad_norm);
+        opt_->step();
+        st.pi += pi_loss.item<double>();
+        st.v += v_loss.item<double>();
+        st.ent += entropy.item<double>();
+        st.kl += (tol - lp).mean().item<double>();
+        ++batches;
+        if (e == n) break;
+      }
+    }
+    net_->eval();
+    if (batches) {
+      st.pi /= batches;
+      st.v /= batches;
+      st.ent /= batches;
+      st.kl /= batches;
+    }
+    return st;
+  }
+
+  TrainConfig cfg_;
+  std::string out_;
+  bool quiet_;
+  RunningNorm norm_;
+  ActorCritic net_{nullptr};
+  std::unique_ptr<torch::optim::Adam> opt_;
+  int start_ = 0;
+  double agent_steps_ = 0;
+  std::vector<std::string> log_rows_;
+};
+
+}  // namespace
+
+void train(const TrainOptions& o) {
+  tune_allocator();
+  TrainConfig cfg = load_train_config(o.config);
+  if (o.threads > 0) cfg.threads = o.threads;
+  torch::set_num_threads(cfg.threads);
+  if (o.out_dir.empty()) throw Error("", "--out", "missing output directory");
+  Trainer t(cfg, o.out_dir, o.quiet);
+  if (o.resume) t.resume();
+  t.run();
+}
+
+}  // namespace mnav::policies

@@ -1,0 +1,180 @@
+#include "train_config.hpp"
+
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <yaml-cpp/yaml.h>
+
+#include "mnav/core/error.hpp"
+#include "mnav/core/scenario.hpp"
+
+namespace mnav::policies {
+
+int TrainConfig::total_iterations() const {
+  int n = 0;
+  for (const auto& s : stages) n += s.iterations;
+  return n;
+}
+
+std::size_t TrainConfig::stage_of(int it) const {
+  int acc = 0;
+  for (std::size_t k = 0; k < stages.size(); ++k) {
+    acc += stages[k].iterations;
+    if (it < acc) return k;
+  }
+  return stages.size() - 1;
+}
+
+namespace {
+
+struct In {
+  std::string file;
+  [[noreturn]] void fail(const std::string& f, const std::string& m) const { throw Error(file, f, m); }
+  void keys(const YAML::Node& n, const std::string& f, std::initializer_list<const char*> known) const {
+    if (!n.IsMap()) fail(f, "expected a mapping");
+    std::set<std::string> seen;
+    for (const auto& kv : n) {
+      const std::string k = kv.first.Scalar();
+      if (!seen.insert(k).second) fail(f.empty() ? k : f + "." + k, "given twice");
+      bool ok = false;
+      for (const char* c : known) ok = ok || k == c;
+      if (!ok) {
+        std::string list;
+        for (const char* c : known) list += (list.empty() ? "" : ", ") + std::string(c);
+        fail(f.empty() ? k : f + "." + k, "unknown field (known: " + list + ")");
+      }
+    }
+  }
+  double num(const YAML::Node& n, const std::string& f, double lo, double hi) const {
+    if (!n.IsScalar()) fail(f, "expected a number");
+    char* end = nullptr;
+    const std::string& t = n.Scalar();
+    const double v = std::strtod(t.c_str(), &end);
+    if (t.empty() || *end != '\0' || !std::isfinite(v)) fail(f, "expected a finite number, got '" + t + "'");
+    if (v < lo || v > hi) {
+      std::ostringstream os;
+      os << "must be in [" << lo << ", " << hi << "], got " << t;
+      fail(f, os.str());
+    }
+    return v;
+  }
+  int integer(const YAML::Node& n, const std::string& f, int lo, int hi) const {
+    const double v = num(n, f, lo, hi);
+    if (v != std::floor(v)) fail(f, "expected an integer");
+    return static_cast<int>(v);
+  }
+  std::string text(const YAML::Node& n, const std::string& f) const {
+    if (!n.IsScalar()) fail(f, "expected a string");
+    return n.Scalar();
+  }
+};
+
+}  // namespace
+
+TrainConfig load_train_config(const std::string& path) {
+  In in{path};
+  YAML::Node root;
+  {
+    std::ifstream f(path);
+    if (!f) in.fail("", "cannot open training configuration");
+    std::stringstream ss;
+    ss << f.rdbuf();
+    try {
+      root = YAML::Load(ss.str());
+    } catch (const YAML::Exception& e) {
+      in.fail("", "YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
+    }
+  }
+  TrainConfig c;
+  c.source = path;
+  try {
+    in.keys(root, "", {"network", "init", "seed", "threads", "checkpoint_every", "envs", "horizon", "laser", "map",
+                       "ppo", "reward", "stages", "description"});
+    if (root["network"]) c.network = in.text(root["network"], "network");
+    if (c.network != "local-drl" && c.network != "deepmnavigate")
+      in.fail("network", "must be local-drl or deepmnavigate, got '" + c.network + "'");
+    if (root["init"] && !root["init"].IsNull()) c.init = in.text(root["init"], "init");
+    if (root["seed"]) c.seed = static_cast<std::uint64_t>(in.num(root["seed"], "seed", 0, 9.0e15));
+    if (root["threads"]) c.threads = in.integer(root["threads"], "threads", 1, 64);
+    if (root["checkpoint_every"]) c.checkpoint_every = in.integer(root["checkpoint_every"], "checkpoint_every", 1, 100000);
+    if (root["envs"]) c.envs = in.integer(root["envs"], "envs", 1, 256);
+    if (root["horizon"]) c.horizon = in.integer(root["horizon"], "horizon", 1, 100000);
+    if (const auto l = root["laser"]) {
+      in.keys(l, "laser", {"beams", "frames", "range", "fov"});
+      if (l["beams"]) c.obs.laser.beams = static_cast<std::uint32_t>(in.integer(l["beams"], "laser.beams", 11, 8192));
+      if (l["frames"]) c.obs.laser.frames = static_cast<std::uint32_t>(in.integer(l["frames"], "laser.frames", 1, 16));
+      if (l["range"]) c.obs.laser.range = in.num(l["range"], "laser.range", 1e-3, 1e3);
+      if (l["fov"]) c.obs.laser.fov = in.num(l["fov"], "laser.fov", 1e-3, 6.283185307179586);
+    }
+    c.obs.use_map = c.network == "deepmnavigate";
+    if (const auto m = root["map"]) {
+      if (!c.obs.use_map) in.fail("map", "only deepmnavigate uses a map");
+      in.keys(m, "map", {"encoder", "cells", "extent"});
+      if (m["encoder"]) c.obs.map_encoder = in.text(m["encoder"], "map.encoder");
+      if (c.obs.map_encoder != "global-map" && c.obs.map_encoder != "local-map")
+        in.fail("map.encoder", "must be global-map or local-map");
+      if (m["cells"]) c.obs.map.cells = static_cast<std::uint32_t>(in.integer(m["cells"], "map.cells", 8, 1024));
+      if (m["extent"]) c.obs.map.extent = in.num(m["extent"], "map.extent", 0.1, 1e4);
+    } else if (c.obs.use_map) {
+      c.obs.map.cells = 48;
+      c.obs.map.extent = 12.0;
+    }
+    if (const auto p = root["ppo"]) {
+      in.keys(p, "ppo", {"lr", "gamma", "lambda", "clip", "epochs", "minibatch", "entropy", "value_coef",
+                         "max_grad_norm", "init_log_std"});
+      if (p["lr"]) c.lr = in.num(p["lr"], "ppo.lr", 1e-8, 1.0);
+      if (p["gamma"]) c.gamma = in.num(p["gamma"], "ppo.gamma", 0.0, 1.0);
+      if (p["lambda"]) c.lambda = in.num(p["lambda"], "ppo.lambda", 0.0, 1.0);
+      if (p["clip"]) c.clip = in.num(p["clip"], "ppo.clip", 0.0, 1.0);
+      if (p["epochs"]) c.epochs = in.integer(p["epochs"], "ppo.epochs", 1, 1000);
+      if (p["minibatch"]) c.minibatch = in.integer(p["minibatch"], "ppo.minibatch", 1, 1 << 20);
+      if (p["entropy"]) c.entropy = in.num(p["entropy"], "ppo.entropy", 0.0, 10.0);
+      if (p["value_coef"]) c.value_coef = in.num(p["value_coef"], "ppo.value_coef", 0.0, 100.0);
+      if (p["max_grad_norm"]) c.max_grad_norm = in.num(p["max_grad_norm"], "ppo.max_grad_norm", 1e-6, 1e6);
+      if (p["init_log_std"]) c.init_log_std = in.num(p["init_log_std"], "ppo.init_log_std", -10.0, 2.0);
+    }
+    if (const auto r = root["reward"]) {
+      in.keys(r, "reward", {"arrival", "collision", "approaching", "smooth", "smooth_threshold"});
+      if (r["arrival"]) c.r_arrival = in.num(r["arrival"], "reward.arrival", -1e6, 1e6);
+      if (r["collision"]) c.r_collision = in.num(r["collision"], "reward.collision", -1e6, 1e6);
+      if (r["approaching"]) c.r_approaching = in.num(r["approaching"], "reward.approaching", -1e6, 1e6);
+      if (r["smooth"]) c.r_smooth = in.num(r["smooth"], "reward.smooth", -1e6, 1e6);
+      if (r["smooth_threshold"]) c.smooth_threshold = in.num(r["smooth_threshold"], "reward.smooth_threshold", 0, 1e3);
+    }
+    const auto st = root["stages"];
+    if (!st || !st.IsSequence() || st.size() == 0) in.fail("stages", "missing or empty (a sequence of stages)");
+    for (std::size_t k = 0; k < st.size(); ++k) {
+      const std::string f = "stages[" + std::to_string(k) + "]";
+      in.keys(st[k], f, {"name", "iterations", "scenes"});
+      Stage s;
+      s.name = st[k]["name"] ? in.text(st[k]["name"], f + ".name") : "stage" + std::to_string(k + 1);
+      if (!st[k]["iterations"]) in.fail(f + ".iterations", "missing");
+      s.iterations = in.integer(st[k]["iterations"], f + ".iterations", 1, 10000000);
+      const auto sc = st[k]["scenes"];
+      if (!sc || !sc.IsSequence() || sc.size() == 0) in.fail(f + ".scenes", "missing or empty");
+      for (std::size_t j = 0; j < sc.size(); ++j) {
+        const std::string g = f + ".scenes[" + std::to_string(j) + "]";
+        in.keys(sc[j], g, {"family", "agents", "weight"});
+        SceneMix m;
+        if (!sc[j]["family"]) in.fail(g + ".family", "missing");
+        m.family = in.text(sc[j]["family"], g + ".family");
+        m.agents = sc[j]["agents"] ? in.integer(sc[j]["agents"], g + ".agents", 1, 1000) : 20;
+        m.weight = sc[j]["weight"] ? in.num(sc[j]["weight"], g + ".weight", 1e-9, 1e9) : 1.0;
+        try {
+          generate_scenario(m.family, m.agents, 0);  // checks family and count now, not hours later
+        } catch (const Error& e) {
+          in.fail(g, e.message());
+        }
+        s.scenes.push_back(m);
+      }
+      c.stages.push_back(s);
+    }
+  } catch (const YAML::Exception& e) {
+    in.fail("", std::string("malformed configuration: ") + e.msg);
+  }
+  return c;
+}
+
+}  // namespace mnav::policies

@@ -1,0 +1,190 @@
+#include "weights.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "mnav/core/error.hpp"
+#include "mnav/core/io.hpp"
+
+namespace mnav::policies {
+
+using nlohmann::json;
+
+std::string sidecar_path(const std::string& pt) {
+  std::filesystem::path p(pt);
+  p.replace_extension(".json");
+  return p.string();
+}
+
+std::uint64_t fnv1a_file(const std::string& path, std::uint64_t* size) {
+  std::ifstream in(path, std::ios::binary);
+  std::uint64_t h = 1469598103934665603ull, n = 0;
+  char buf[1 << 16];
+  while (in) {
+    in.read(buf, sizeof buf);
+    const auto got = in.gcount();
+    for (std::streamsize k = 0; k < got; ++k) {
+      h ^= static_cast<unsigned char>(buf[k]);
+      h *= 1099511628211ull;
+    }
+    n += static_cast<std::uint64_t>(got);
+  }
+  if (size) *size = n;
+  return h;
+}
+
+json to_json(const ObsSpec& s) {
+  json j;
+  j["laser"] = {{"beams", s.laser.beams}, {"fov", s.laser.fov}, {"range", s.laser.range},
+                {"frames", s.laser.frames}};
+  j["map"] = s.use_map ? json{{"encoder", s.map_encoder}, {"cells", s.map.cells}, {"extent", s.map.extent}}
+                       : json(nullptr);
+  return j;
+}
+
+namespace {
+
+[[noreturn]] void bad(const std::string& file, const std::string& field, const std::string& msg) {
+  throw Error(file, field, msg);
+}
+
+template <class T>
+T get(const json& j, const char* key, const std::string& file, const std::string& field) {
+  if (!j.is_object() || !j.contains(key)) bad(file, field + key, "missing");
+  try {
+    return j.at(key).get<T>();
+  } catch (const json::exception&) {
+    bad(file, field + key, "wrong type");
+  }
+}
+
+}  // namespace
+
+ObsSpec obs_from_json(const json& j, const std::string& file) {
+  ObsSpec s;
+  const json& l = j.contains("laser") ? j["laser"] : json();
+  s.laser.beams = get<std::uint32_t>(l, "beams", file, "obs.laser.");
+  s.laser.fov = get<double>(l, "fov", file, "obs.laser.");
+  s.laser.range = get<double>(l, "range", file, "obs.laser.");
+  s.laser.frames = get<std::uint32_t>(l, "frames", file, "obs.laser.");
+  if (s.laser.beams < 11 || s.laser.beams > 8192) bad(file, "obs.laser.beams", "must be in [11, 8192]");
+  if (s.laser.frames < 1 || s.laser.frames > 16) bad(file, "obs.laser.frames", "must be in [1, 16]");
+  if (!(s.laser.range > 0) || !std::isfinite(s.laser.range)) bad(file, "obs.laser.range", "must be > 0");
+  if (!(s.laser.fov > 0) || s.laser.fov > 6.2832) bad(file, "obs.laser.fov", "must be in (0, 2 pi]");
+  if (j.contains("map") && !j["map"].is_null()) {
+    const json& m = j["map"];
+    s.use_map = true;
+    s.map_encoder = get<std::string>(m, "encoder", file, "obs.map.");
+    if (s.map_encoder != "global-map" && s.map_encoder != "local-map")
+      bad(file, "obs.map.encoder", "must be global-map or local-map");
+    s.map.cells = get<std::uint32_t>(m, "cells", file, "obs.map.");
+    s.map.extent = get<double>(m, "extent", file, "obs.map.");
+    if (s.map.cells < 8 || s.map.cells > 1024) bad(file, "obs.map.cells", "must be in [8, 1024]");
+    if (!(s.map.extent > 0) || !std::isfinite(s.map.extent)) bad(file, "obs.map.extent", "must be > 0");
+  }
+  return s;
+}
+
+void save_weights(const std::string& pt, ActorCritic& net, const WeightsMeta& meta) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (fs::path(pt).has_parent_path()) fs::create_directories(fs::path(pt).parent_path(), ec);
+  const std::string tmp = pt + ".tmp";
+  try {
+    torch::save(net, tmp);
+  } catch (const c10::Error& e) {
+    bad(pt, "", std::string("cannot write weights: ") + e.what_without_backtrace());
+  }
+  std::uint64_t size = 0;
+  const std::uint64_t hash = fnv1a_file(tmp, &size);
+  json j;
+  j["format"] = "mnav-weights";
+  j["version"] = 1;
+  j["network"] = meta.net.network;
+  j["model_file"] = fs::path(pt).filename().string();
+  j["model_bytes"] = size;
+  char hex[32];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(hash));
+  j["model_fnv1a64"] = hex;
+  j["net"] = {{"frames", meta.net.frames}, {"beams", meta.net.beams}, {"map_cells", meta.net.map_cells},
+              {"map_channels", meta.net.map_channels}};
+  j["obs"] = to_json(meta.obs);
+  j["obs_norm"] = {{"count", meta.norm.count}, {"mean", meta.norm.mean}, {"var", meta.norm.var}};
+  j["provenance"] = meta.provenance;
+  fs::rename(tmp, pt, ec);
+  if (ec) bad(pt, "", "cannot rename weights into place: " + ec.message());
+  write_file_atomic(sidecar_path(pt), j.dump(1) + "\n");
+}
+
+LoadedWeights load_weights(const std::string& pt, const std::string& expect) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_regular_file(pt, ec)) bad(pt, "", "weights file not found");
+  const std::string sc = sidecar_path(pt);
+  if (!fs::is_regular_file(sc, ec)) bad(sc, "", "weights sidecar not found (expected beside " + pt + ")");
+  json j;
+  {
+    std::ifstream in(sc);
+    try {
+      j = json::parse(in);
+    } catch (const json::exception& e) {
+      bad(sc, "", std::string("not valid JSON: ") + e.what());
+    }
+  }
+  if (get<std::string>(j, "format", sc, "") != "mnav-weights") bad(sc, "format", "not an mnav weights sidecar");
+  if (get<int>(j, "version", sc, "") != 1) bad(sc, "version", "unsupported version");
+  LoadedWeights w;
+  w.meta.net.network = get<std::string>(j, "network", sc, "");
+  if (w.meta.net.network != "local-drl" && w.meta.net.network != "deepmnavigate")
+    bad(sc, "network", "unknown network '" + w.meta.net.network + "'");
+  if (!expect.empty() && expect != w.meta.net.network)
+    bad(sc, "network", "these are " + w.meta.net.network + " weights, not " + expect);
+  std::uint64_t size = 0;
+  const std::uint64_t hash = fnv1a_file(pt, &size);
+  if (size != get<std::uint64_t>(j, "model_bytes", sc, ""))
+    bad(pt, "", "truncated or wrong weights file (" + std::to_string(size) + " bytes, the sidecar says " +
+                    std::to_string(j["model_bytes"].get<std::uint64_t>()) + ")");
+  char hex[32];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(hash));
+  if (hex != get<std::string>(j, "model_fnv1a64", sc, "")) bad(pt, "", "corrupt weights file (hash mismatch)");
+  const json& n = j.contains("net") ? j["net"] : json();
+  w.meta.net.frames = get<int>(n, "frames", sc, "net.");
+  w.meta.net.beams = get<int>(n, "beams", sc, "net.");
+  w.meta.net.map_cells = get<int>(n, "map_cells", sc, "net.");
+  w.meta.net.map_channels = get<int>(n, "map_channels", sc, "net.");
+  w.meta.obs = obs_from_json(j.contains("obs") ? j["obs"] : json(), sc);
+  if (w.meta.net.frames != static_cast<int>(w.meta.obs.laser.frames) ||
+      w.meta.net.beams != static_cast<int>(w.meta.obs.laser.beams))
+    bad(sc, "net", "network shape does not match the laser configuration");
+  if ((w.meta.net.network == "deepmnavigate") != w.meta.obs.use_map ||
+      (w.meta.obs.use_map && w.meta.net.map_cells != static_cast<int>(w.meta.obs.map.cells)))
+    bad(sc, "obs.map", "map configuration does not match the network");
+  const json& on = j.contains("obs_norm") ? j["obs_norm"] : json();
+  w.meta.norm.count = get<double>(on, "count", sc, "obs_norm.");
+  w.meta.norm.mean = get<std::vector<double>>(on, "mean", sc, "obs_norm.");
+  w.meta.norm.var = get<std::vector<double>>(on, "var", sc, "obs_norm.");
+  if (w.meta.norm.mean.size() != w.meta.obs.vec_size() || w.meta.norm.var.size() != w.meta.obs.vec_size())
+    bad(sc, "obs_norm", "statistics have the wrong length");
+  for (double v : w.meta.norm.var)
+    if (!(v >= 0) || !std::isfinite(v)) bad(sc, "obs_norm.var", "must be finite and >= 0");
+  for (double v : w.meta.norm.mean)
+    if (!std::isfinite(v)) bad(sc, "obs_norm.mean", "must be finite");
+  if (j.contains("provenance")) w.meta.provenance = j["provenance"];
+  w.net = ActorCritic(w.meta.net);
+  try {
+    torch::load(w.net, pt);
+  } catch (const c10::Error& e) {
+    std::string msg = e.what_without_backtrace();
+    if (auto nl = msg.find('\n'); nl != std::string::npos) msg.resize(nl);
+    bad(pt, "", "cannot load weights (corrupt, or another network shape): " + msg);
+  }
+  for (const auto& p : w.net->parameters())
+    if (!torch::isfinite(p).all().item<bool>()) bad(pt, "", "weights contain NaN or infinity");
+  w.net->eval();
+  return w;
+}
+
+}  // namespace mnav::policies
