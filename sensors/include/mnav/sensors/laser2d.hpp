@@ -56,10 +56,11 @@ class MNAV_SENSORS_API Laser2D final : public Sensor {
   void reset(const Scene& scene, std::span<const AgentId> agents) override;
   void observe(const Scene& scene, std::span<const AgentId> agents, std::span<float> out) override;
 
-  /// One scan of agent i, in metres (before normalisation, noise included
-  /// when configured: noise for scan number n of agent i depends only on
-  /// (seed, i, n, beam)). Does not touch the frame history. `ranges` has
-  /// `beams` entries. `scan_index` selects the noise draw.
+  /// One scan of agent i, in metres (before normalisation; noise included
+  /// when configured, drawn from the stream of (seed, i, scan_index), the
+  /// same draw observe() uses for that agent's scan number scan_index).
+  /// Does not touch the frame history. `ranges` has `beams` entries.
+  /// Rebins the agents, O(N log N): for many agents use observe().
   void scan(const Scene& scene, AgentId i, std::span<double> ranges, std::uint64_t scan_index = 0);
 
  private:
@@ -72,7 +73,7 @@ class MNAV_SENSORS_API Laser2D final : public Sensor {
   std::vector<double> rel_cos_, rel_sin_;  // (beams) direction of beam k in the agent frame
   std::vector<double> dir_x_, dir_y_;      // (beams) scratch: world directions of one agent
 
-  // Static obstacle edges binned in a uniform grid of cell size `cell_`,
+  // Static obstacle edges binned in a uniform grid of cell size `edge_cell_` (= range),
   // keyed by packed (ix, iy); edges spanning too many cells go to `wide_`.
   struct Edge { double ax, ay, bx, by; };
   std::vector<Edge> edges_;
