@@ -100,50 +100,12 @@ double ray_extent(std::span<const OrcaLine> lines, Vec2 dir) {
   return t;
 }
 
-// One-step gap guard (our addition, docs/orca.md): the largest s in [0, 1]
-// such that driving the arc of (s v, w) for one step closes at most half of
-// the real gap to each active neighbour (all of it to a stopped one or an
-// obstacle edge). Distance to a disc centre or a segment is convex, so
-// gap(p + D) >= gap(p) - (approach component of D): a rigorous bound. Scaling
-// v with w fixed keeps the arc's shape, so D scales linearly with s.
-double guard_scale(const Scene& s, AgentId i, const Action& a, const detail::OrcaEngine& eng,
-                   const detail::OrcaEngine::Scratch& w) {
-  const double dt = s.config().dt, th = s.theta()[i];
+// Displacement of one integrator step with (v, w) from heading th (exact arc).
+Vec2 arc_displacement(const Action& a, double th, double dt) {
   const double v = a.a, om = a.b;
-  if (v <= 0.0) return 1.0;
-  Vec2 d;  // displacement of the arc, exactly as the integrator moves
-  if (std::abs(om) < 1e-9) {
-    d = Vec2{std::cos(th), std::sin(th)} * (v * dt);
-  } else {
-    const double th1 = th + om * dt;
-    d = Vec2{std::sin(th1) - std::sin(th), std::cos(th) - std::cos(th1)} * (v / om);
-  }
-  const Vec2 p = s.position(i);
-  const double ri = s.radius(i);
-  constexpr double kSlack = 1e-9;
-  double scale = 1.0;
-  auto limit = [&](Vec2 toward, double dist, double allowed) {
-    if (dist <= 0.0) return;
-    const double approach = dot(d, toward) / dist;
-    if (approach > 0.0) scale = std::min(scale, std::max(0.0, allowed - kSlack) / approach);
-  };
-  for (const detail::Hit& h : w.hits) {
-    const AgentId j = h.second;
-    const Vec2 to = s.position(j) - p;
-    const double dist = std::sqrt(h.first);
-    const double gap = dist - ri - s.radius(j);
-    limit(to, dist, s.status(j) == AgentStatus::Active ? 0.5 * gap : gap);
-  }
-  const auto& verts = eng.vertices();
-  for (const std::uint32_t e : w.edges) {
-    const Vec2 A = verts[e].point, B = verts[verts[e].next].point;
-    const Vec2 ab = B - A;
-    const double t = std::clamp(dot(p - A, ab) / norm2(ab), 0.0, 1.0);
-    const Vec2 to = A + ab * t - p;
-    const double dist = norm(to);
-    limit(to, dist, dist - ri);
-  }
-  return scale;
+  if (std::abs(om) < 1e-9) return Vec2{std::cos(th), std::sin(th)} * (v * dt);
+  const double th1 = th + om * dt;
+  return Vec2{std::sin(th1) - std::sin(th), std::cos(th) - std::cos(th1)} * (v / om);
 }
 
 }  // namespace
@@ -212,22 +174,20 @@ NhOrcaOptions NhOrcaOptions::from(const Params& p) {
   o.tracking_error = p.get_double("tracking_error");
   o.tracking_time = p.get_double("tracking_time");
   o.polygon_sides = p.get_int("polygon_sides");
-  o.step_guard = p.get_bool("step_guard");
   return o;
 }
 
 std::vector<ParamSpec> NhOrcaPolicy::params() {
   const NhOrcaOptions d;
   std::vector<ParamSpec> s = OrcaPolicy::params();
+  for (ParamSpec& p : s)
+    if (p.name == "step_guard") p.default_value = d.orca.step_guard;  // on for nh-orca
   s.push_back(ParamSpec::real("tracking_error", d.tracking_error, 1e-4, 10.0, "m",
                               "epsilon: max distance between robot and holonomic trajectory; added to the radius"));
   s.push_back(ParamSpec::real("tracking_time", d.tracking_time, 1e-3, 100.0, "s",
                               "T: time to reach the holonomic heading (at least dt is used)"));
   s.push_back(ParamSpec::integer("polygon_sides", d.polygon_sides, 8, 256,
                                  "directions sampled for the trackable-velocity polygon"));
-  s.push_back(ParamSpec::boolean("step_guard", d.step_guard,
-                                 "slow down so one step closes at most half the real gap to any neighbour "
-                                 "(our addition; off = the paper's algorithm alone)"));
   return s;
 }
 
@@ -288,7 +248,7 @@ void NhOrcaPolicy::act(const StepContext& ctx, std::span<const AgentId> agents, 
         continue;
       }
       const AgentParams& p = s.params(i);
-      const Vec2 pref = im.engine.preferred(s, i);
+      const Vec2 pref = im.engine.preferred(s, i, ctx.seed);
       const std::vector<Vec2>* poly = im.agent_polygon[i];
       if (!poly) {  // holonomic: plain ORCA
         actions[k] = Action::velocity(im.engine.solve(s, i, pref, 0.0, p.max_speed, {}, w).velocity);
@@ -313,7 +273,7 @@ void NhOrcaPolicy::act(const StepContext& ctx, std::span<const AgentId> agents, 
       const Vec2 pref_nh = pl > reach ? pref * (reach / pl) : pref;
       const Vec2 u = im.engine.solve(s, i, pref_nh, eps, p.max_speed, hard, w).velocity;
       Action a = nh_tracking_control(u, th, p.max_speed, p.max_angular, T);
-      if (im.opt.step_guard) a.a *= guard_scale(s, i, a, im.engine, w);
+      if (im.opt.orca.step_guard) a.a *= im.engine.step_scale(s, i, arc_displacement(a, th, s.config().dt), w);
       actions[k] = a;
     }
   });

@@ -22,6 +22,8 @@ OrcaOptions OrcaOptions::from(const Params& p) {
   o.time_horizon_obst = p.get_double("time_horizon_obst");
   o.pref_speed = p.get_double("pref_speed");
   o.safety_margin = p.get_double("safety_margin");
+  o.perturbation = p.get_double("perturbation");
+  o.step_guard = p.get_bool("step_guard");
   return o;
 }
 
@@ -40,6 +42,12 @@ std::vector<ParamSpec> OrcaPolicy::params() {
                       "cruise speed toward the goal; 0 = each agent's max_speed"),
       ParamSpec::real("safety_margin", d.safety_margin, 0.0, 10.0, "m",
                       "added to every radius in the constraints"),
+      ParamSpec::real("perturbation", d.perturbation, 0.0, 10.0, "m/s",
+                      "random vector of at most this length added to the preferred velocity "
+                      "(seeded; breaks symmetric deadlocks, as RVO2's examples do)"),
+      ParamSpec::boolean("step_guard", d.step_guard,
+                         "slow down so one step closes at most half the real gap to any neighbour "
+                         "(our addition; off = the published algorithm)"),
   };
 }
 
@@ -70,9 +78,9 @@ void OrcaPolicy::act(const StepContext& ctx, std::span<const AgentId> agents, st
         continue;
       }
       const AgentParams& p = s.params(i);
-      const Vec2 u = eng.solve(s, i, eng.preferred(s, i), 0.0, p.max_speed, {}, w).velocity;
+      const Vec2 u = eng.solve(s, i, eng.preferred(s, i, ctx.seed), 0.0, p.max_speed, {}, w).velocity;
       if (p.kinematics == Kinematics::Holonomic) {
-        actions[k] = Action::velocity(u);
+        actions[k] = Action::velocity(eng.options().step_guard ? u * eng.step_scale(s, i, u * dt, w) : u);
         continue;
       }
       // Differential: turn toward u, drive at its component along the heading.
@@ -84,7 +92,15 @@ void OrcaPolicy::act(const StepContext& ctx, std::span<const AgentId> agents, st
       const double err = wrap_angle(std::atan2(u.y, u.x) - s.theta()[i]);
       const double wz = std::clamp(err / dt, -p.max_angular, p.max_angular);
       const double v = std::abs(err) < 0.5 * kPi ? speed * std::cos(err) : 0.0;
-      actions[k] = Action::unicycle(v, wz);
+      if (eng.options().step_guard) {
+        const double th = s.theta()[i];
+        const Vec2 d = std::abs(wz) < 1e-9 ? Vec2{std::cos(th), std::sin(th)} * (v * dt)
+                                           : Vec2{std::sin(th + wz * dt) - std::sin(th),
+                                                  std::cos(th) - std::cos(th + wz * dt)} * (v / wz);
+        actions[k] = Action::unicycle(v * eng.step_scale(s, i, d, w), wz);
+      } else {
+        actions[k] = Action::unicycle(v, wz);
+      }
     }
   });
 }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mnav/core/rng.hpp"
+
 namespace mnav::baselines::detail {
 
 void OrcaEngine::index_obstacles(const Scene& s) {
@@ -31,14 +33,22 @@ void OrcaEngine::prepare(const Scene& s, std::span<const AgentId> group) {
   tree_.build(s.px(), s.py());
 }
 
-Vec2 OrcaEngine::preferred(const Scene& s, AgentId i) const {
+Vec2 OrcaEngine::preferred(const Scene& s, AgentId i, std::uint64_t seed) const {
   const Vec2 to_goal = s.goal(i) - s.position(i);
   const double dist = norm(to_goal);
-  if (dist <= 0.0) return {};
-  const double cruise = opt_.pref_speed > 0.0 ? std::min(opt_.pref_speed, s.params(i).max_speed)
-                                              : s.params(i).max_speed;
-  const double speed = std::min(cruise, dist / s.config().dt);
-  return to_goal * (speed / dist);
+  Vec2 pref;
+  if (dist > 0.0) {
+    const double cruise = opt_.pref_speed > 0.0 ? std::min(opt_.pref_speed, s.params(i).max_speed)
+                                                : s.params(i).max_speed;
+    pref = to_goal * (std::min(cruise, dist / s.config().dt) / dist);
+  }
+  if (opt_.perturbation > 0.0) {
+    // One stream per (episode seed, step, agent): independent of threads.
+    Rng rng(seed ^ (0x9E3779B97F4A7C15ull * (s.steps() + 1)), i);
+    const double a = rng.uniform(0.0, 6.283185307179586), r = opt_.perturbation * rng.uniform();
+    pref += Vec2{std::cos(a), std::sin(a)} * r;
+  }
+  return pref;
 }
 
 LpResult OrcaEngine::solve(const Scene& s, AgentId i, Vec2 pref, double inflate, double speed,
@@ -72,6 +82,38 @@ LpResult OrcaEngine::solve(const Scene& s, AgentId i, Vec2 pref, double inflate,
                                        s.config().dt, mutual ? 0.5 : 1.0));
   }
   return solve_velocity(w.lines, num_hard, speed, pref);
+}
+
+// Distance to a disc centre or to a segment is convex, so after moving by D
+// it is at least the current one minus the component of D toward the
+// nearest point: the bound below is rigorous, not first-order. Scaling the
+// forward speed of an arc with its turn rate fixed scales D linearly.
+double OrcaEngine::step_scale(const Scene& s, AgentId i, Vec2 d, const Scratch& w) const {
+  if (norm2(d) <= 0.0) return 1.0;
+  const Vec2 p = s.position(i);
+  const double ri = s.radius(i);
+  constexpr double kSlack = 1e-9;
+  double scale = 1.0;
+  auto limit = [&](Vec2 toward, double dist, double allowed) {
+    if (dist <= 0.0) return;
+    const double approach = dot(d, toward) / dist;
+    if (approach > 0.0) scale = std::min(scale, std::max(0.0, allowed - kSlack) / approach);
+  };
+  for (const Hit& h : w.hits) {
+    const AgentId j = h.second;
+    const double dist = std::sqrt(h.first);
+    const double gap = dist - ri - s.radius(j);
+    limit(s.position(j) - p, dist, s.status(j) == AgentStatus::Active ? 0.5 * gap : gap);
+  }
+  for (const std::uint32_t e : w.edges) {
+    const Vec2 a = verts_[e].point, b = verts_[verts_[e].next].point;
+    const Vec2 ab = b - a;
+    const double t = std::clamp(dot(p - a, ab) / norm2(ab), 0.0, 1.0);
+    const Vec2 to = a + ab * t - p;
+    const double dist = norm(to);
+    limit(to, dist, dist - ri);
+  }
+  return scale;
 }
 
 }  // namespace mnav::baselines::detail

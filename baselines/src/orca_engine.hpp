@@ -29,7 +29,9 @@ class OrcaEngine {
 
   /// The preferred velocity: toward the goal at pref_speed (or max_speed),
   /// never overshooting it within one step.
-  Vec2 preferred(const Scene& s, AgentId i) const;
+  /// Plus a random vector of length <= perturbation from the stream
+  /// (seed, step, agent), which breaks perfectly symmetric deadlocks.
+  Vec2 preferred(const Scene& s, AgentId i, std::uint64_t seed) const;
 
   /// ORCA's new holonomic velocity for agent i. `inflate` (m) is added to
   /// the agent's radius in every constraint (and to its reciprocal
@@ -38,6 +40,12 @@ class OrcaEngine {
   /// (squared distance, id) and w.edges the obstacle edges considered.
   LpResult solve(const Scene& s, AgentId i, Vec2 preferred, double inflate, double speed,
                  std::span<const OrcaLine> hard, Scratch& w) const;
+
+  /// One-step gap guard (our addition, not in the papers): the largest
+  /// s in [0, 1] such that moving by s * d this step closes at most half of
+  /// the real gap to each active neighbour in w.hits (all of it to a stopped
+  /// agent or an obstacle edge in w.edges). Call after solve().
+  double step_scale(const Scene& s, AgentId i, Vec2 d, const Scratch& w) const;
 
   const OrcaOptions& options() const { return opt_; }
   /// Obstacle vertices (edge k: vertex k -> next), as indexed in Scratch::edges.

@@ -44,7 +44,7 @@ double simulated_error(Vec2 u, double v_max, double w_max, double T, double hori
 }  // namespace
 
 TEST(NhOrca, PolygonIsConvexAndContainsOrigin) {
-  const auto poly = nh_trackable_polygon(1.0, 1.0, 0.02, 0.35, 32);
+  const auto poly = nh_trackable_polygon(1.0, 1.0, 0.06, 0.35, 32);
   ASSERT_GE(poly.size(), 3u);
   for (std::size_t k = 0; k < poly.size(); ++k) {
     const Vec2 a = poly[k], b = poly[(k + 1) % poly.size()], c = poly[(k + 2) % poly.size()];

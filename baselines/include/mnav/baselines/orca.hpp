@@ -30,6 +30,16 @@ struct OrcaOptions {
   double time_horizon_obst = 1.0;  ///< s, > 0: obstacles are avoided for this long
   double pref_speed = 0.0;         ///< m/s, >= 0: cruise speed; 0 means each agent's max_speed
   double safety_margin = 0.0;      ///< m, >= 0: added to every radius in the constraints
+  /// m/s, >= 0: a random vector of at most this length, drawn per (episode
+  /// seed, step, agent), is added to the preferred velocity. Perfectly
+  /// symmetric scenes (a circle) are otherwise a stable deadlock.
+  double perturbation = 0.01;
+  /// Our addition (not in the papers): scale the step so that it closes at
+  /// most half of the real gap to each active neighbour (all of it to
+  /// stopped agents and obstacles). ORCA's guarantee needs a feasible
+  /// program; in jams the 3-D fallback relaxes agent constraints. Off by
+  /// default for `orca` (the published algorithm), on for `nh-orca`.
+  bool step_guard = false;
 
   static OrcaOptions from(const Params& p);
 };
@@ -66,15 +76,11 @@ class MNAV_BASELINES_API OrcaPolicy final : public Policy {
 /// Tracking parameters of NH-ORCA.
 struct NhOrcaOptions {
   OrcaOptions orca;
-  double tracking_error = 0.02;  ///< m, > 0: epsilon, max distance to the holonomic trajectory
+  double tracking_error = 0.06;  ///< m, > 0: epsilon, max distance to the holonomic trajectory
   double tracking_time = 0.35;   ///< s, > 0: T, time to reach the holonomic heading
   std::int64_t polygon_sides = 32;  ///< >= 8: sides of the polygon approximating the trackable set
-  /// Our addition (not in the paper): scale the forward speed so that one
-  /// step closes at most half of the real gap to each active neighbour (all
-  /// of it to stopped agents and obstacles). The paper's guarantee needs a
-  /// feasible program; in jams the 3-D fallback relaxes agent constraints.
-  bool step_guard = true;
 
+  NhOrcaOptions() { orca.step_guard = true; }
   static NhOrcaOptions from(const Params& p);
 };
 
