@@ -1,6 +1,7 @@
 // mnav run / mnav compare
 #include <cstdio>
 #include <filesystem>
+#include <memory>
 
 #include "cli.hpp"
 #include "default_scenario.hpp"
@@ -66,7 +67,10 @@ int cmd_compare(const std::vector<std::string>& argv) {
   Args a(argv, {}, {"--seed", "--out", "--threads"}, {"--policies"});
   Scenario sc = load_or_default(a);
   std::vector<std::string> policies = a.list("--policies");
-  if (policies.empty())
+  // Without --policies: every registered policy that can be built (a
+  // learned one without weights is reported and skipped, not an error).
+  const bool all = policies.empty();
+  if (all)
     for (const auto* e : registries().policies.entries()) policies.push_back(e->name);
   const auto out = a.get("--out");
   std::printf("Comparing %zu policies on %s (%zu agents, %zu obstacles)\n\n", policies.size(),
@@ -80,7 +84,15 @@ int cmd_compare(const std::vector<std::string>& argv) {
     if (a.has("--seed")) opt.seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, (1LL << 62)));
     opt.threads = static_cast<std::size_t>(a.get_int("--threads", 1, 1, 256));
     opt.record = out.has_value();
-    Simulation sim(sc, registries(), opt);
+    std::unique_ptr<Simulation> simp;
+    try {
+      simp = std::make_unique<Simulation>(sc, registries(), opt);
+    } catch (const Error& e) {
+      if (!all) throw;
+      std::printf("| %s | skipped: %s |||||\n", p.c_str(), e.message().c_str());
+      continue;
+    }
+    Simulation& sim = *simp;
     sim.run();
     const Metrics m = compute_metrics(sim.scene());
     auto f = [](double v) {

@@ -54,8 +54,8 @@ struct Rollout {
   std::vector<std::vector<std::size_t>> seqs;   // sample indices in time order
   std::vector<float> bootstrap;                 // (nseq) value after the last sample
   std::vector<float> adv, ret;                  // (nsample)
-  // Finished agent-episodes of this iteration.
-  double return_sum = 0, ended = 0, arrived = 0, collided = 0;
+  // Agent-episodes of this iteration that arrived / collided.
+  double arrived = 0, collided = 0;
   std::size_t size() const { return logp.size(); }
 };
 
@@ -63,7 +63,7 @@ struct Env {
   Scene scene;
   std::unique_ptr<ObservationBuilder> obs;
   std::vector<AgentId> ids;
-  std::vector<double> prev_dist, ep_return;
+  std::vector<double> prev_dist;
   std::vector<long> seq;  // current sequence of each agent, -1 when none
 };
 
@@ -133,18 +133,21 @@ class Trainer {
       const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       agent_steps_ += static_cast<double>(ro.size());
       char row[512];
-      const double mean_ret = ro.ended ? ro.return_sum / ro.ended : NAN;
+      // Per agent-episode of this iteration (episodes cut by the horizon count
+      // as not arrived; their return is what they collected so far).
+      const double eps = static_cast<double>(ro.seqs.size());
+      double rsum = 0;
+      for (float r : ro.reward) rsum += r;
+      const double mean_ret = eps ? rsum / eps : NAN;
       std::snprintf(row, sizeof row, "%d,%s,%.0f,%.1f,%.4f,%.4f,%.4f,%.0f,%.5f,%.5f,%.5f,%.6f,%.3f", it,
                     cfg_.stages[si].name.c_str(), agent_steps_, static_cast<double>(ro.size()) / secs, mean_ret,
-                    ro.ended ? ro.arrived / ro.ended : NAN, ro.ended ? ro.collided / ro.ended : NAN, ro.ended,
-                    st.pi, st.v, st.ent, st.kl, secs);
+                    eps ? ro.arrived / eps : NAN, eps ? ro.collided / eps : NAN, eps, st.pi, st.v, st.ent, st.kl, secs);
       log_rows_.emplace_back(row);
       if (!quiet_) {
         std::printf("[%s] it %d/%d  %.0f agent-steps/s  return %.2f  success %.3f  collision %.3f  "
                     "pi %.4f  v %.3f  ent %.3f  kl %.5f\n",
                     cfg_.stages[si].name.c_str(), it + 1, total, static_cast<double>(ro.size()) / secs, mean_ret,
-                    ro.ended ? ro.arrived / ro.ended : NAN, ro.ended ? ro.collided / ro.ended : NAN, st.pi, st.v,
-                    st.ent, st.kl);
+                    eps ? ro.arrived / eps : NAN, eps ? ro.collided / eps : NAN, st.pi, st.v, st.ent, st.kl);
         std::fflush(stdout);
       }
       write_log();
@@ -261,7 +264,6 @@ class Trainer {
     e.obs->reset(e.scene, e.ids);
     e.prev_dist.resize(e.ids.size());
     for (AgentId i : e.ids) e.prev_dist[i] = norm(e.scene.goal(i) - e.scene.position(i));
-    e.ep_return.assign(e.ids.size(), 0.0);
     e.seq.assign(e.ids.size(), -1);
   }
 
@@ -381,10 +383,7 @@ class Trainer {
           en.prev_dist[i] = d;
           ro.reward[first + k] = static_cast<float>(r);
           ro.terminal[first + k] = s == AgentStatus::Arrived || s == AgentStatus::Collided;
-          en.ep_return[i] += r;
           if (s != AgentStatus::Active) {
-            ro.ended += 1;
-            ro.return_sum += en.ep_return[i];
             ro.arrived += s == AgentStatus::Arrived;
             ro.collided += s == AgentStatus::Collided;
             if (s == AgentStatus::Stuck) stuck.push_back(i);

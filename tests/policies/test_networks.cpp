@@ -1,0 +1,230 @@
+// Network shapes for both presets, local-drl -> deepmnavigate
+// initialisation, weights round trip and every way a weights file can be bad.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+
+#include "mnav/baselines/baselines.hpp"
+#include "mnav/core/error.hpp"
+#include "mnav/core/scenario.hpp"
+#include "mnav/core/simulation.hpp"
+#include "mnav/policies/policies.hpp"
+#include "network.hpp"
+#include "weights.hpp"
+
+using namespace mnav;
+using namespace mnav::policies;
+namespace fs = std::filesystem;
+
+namespace {
+
+NetConfig config(const std::string& net, int cells) {
+  NetConfig c;
+  c.network = net;
+  c.map_cells = cells;
+  return c;
+}
+
+WeightsMeta meta_for(const NetConfig& c) {
+  WeightsMeta m;
+  m.net = c;
+  m.obs.laser.beams = static_cast<std::uint32_t>(c.beams);
+  m.obs.laser.frames = static_cast<std::uint32_t>(c.frames);
+  m.obs.use_map = c.has_map();
+  m.obs.map.cells = static_cast<std::uint32_t>(c.map_cells);
+  m.obs.map.extent = 12.0;
+  m.norm = RunningNorm(m.obs.vec_size());
+  return m;
+}
+
+fs::path temp_dir(const std::string& name) {
+  fs::path d = fs::temp_directory_path() / ("mnav-test-" + name + "-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+}  // namespace
+
+TEST(Networks, LocalDrlShapes) {
+  ActorCritic net(config("local-drl", 0));
+  auto s = torch::zeros({2, 3, 512});
+  auto x = torch::relu(net->actor_scan->conv1(s));
+  EXPECT_EQ(x.sizes(), (std::vector<int64_t>{2, 32, 254}));
+  x = torch::relu(net->actor_scan->conv2(x));
+  EXPECT_EQ(x.sizes(), (std::vector<int64_t>{2, 32, 126}));
+  EXPECT_EQ(net->actor_scan->fc->weight.sizes(), (std::vector<int64_t>{256, 32 * 126}));
+  EXPECT_EQ(net->actor_fc->weight.sizes(), (std::vector<int64_t>{128, 256 + 4}));
+  EXPECT_EQ(net->actor_out->weight.sizes(), (std::vector<int64_t>{2, 128}));
+  EXPECT_EQ(net->critic_out->weight.sizes(), (std::vector<int64_t>{1, 128}));
+  auto out = net->forward(torch::zeros({5, 3 * 512 + 4}), {});
+  EXPECT_EQ(out.mean.sizes(), (std::vector<int64_t>{5, 2}));
+  EXPECT_EQ(out.value.sizes(), (std::vector<int64_t>{5}));
+  // v in (0, 1) by a sigmoid, w in (-1, 1) by a tanh.
+  auto big = net->forward(torch::randn({64, 3 * 512 + 4}) * 100, {}).mean;
+  EXPECT_TRUE((big.select(1, 0) >= 0).all().item<bool>() && (big.select(1, 0) <= 1).all().item<bool>());
+  EXPECT_TRUE((big.select(1, 1).abs() <= 1).all().item<bool>());
+}
+
+// Table I of the paper: 250 -> 125 -> 63 -> 32 cells, 8/12/20 channels,
+// 20480 features into FC 128.
+TEST(Networks, DeepMNavigatePaperPresetShapes) {
+  ActorCritic net(config("deepmnavigate", 250));
+  auto& m = *net->actor_map;
+  namespace F = torch::nn::functional;
+  const auto pool = F::MaxPool2dFuncOptions(3).stride(2).padding(1);
+  torch::NoGradGuard ng;
+  auto x = torch::zeros({1, 1, 250, 250});
+  x = torch::relu(m.conv1(x));
+  EXPECT_EQ(x.sizes(), (std::vector<int64_t>{1, 8, 250, 250}));
+  x = F::max_pool2d(x, pool);
+  EXPECT_EQ(x.sizes(), (std::vector<int64_t>{1, 8, 125, 125}));
+  x = F::max_pool2d(torch::relu(m.conv2(x)), pool);
+  EXPECT_EQ(x.sizes(), (std::vector<int64_t>{1, 12, 63, 63}));
+  x = F::max_pool2d(torch::relu(m.conv3(x)), pool);
+  EXPECT_EQ(x.sizes(), (std::vector<int64_t>{1, 20, 32, 32}));
+  EXPECT_EQ(m.conv1->weight.sizes(), (std::vector<int64_t>{8, 1, 7, 7}));
+  EXPECT_EQ(m.conv2->weight.sizes(), (std::vector<int64_t>{12, 8, 7, 7}));
+  EXPECT_EQ(m.conv3->weight.sizes(), (std::vector<int64_t>{20, 12, 7, 7}));
+  EXPECT_EQ(m.fc->weight.sizes(), (std::vector<int64_t>{128, 20480}));
+  EXPECT_EQ(net->actor_fc->weight.sizes(), (std::vector<int64_t>{128, 256 + 128 + 4}));
+}
+
+TEST(Networks, CompactPresetShapes) {
+  EXPECT_EQ(MapBranchImpl::pooled(48), 6);
+  EXPECT_EQ(MapBranchImpl::pooled(64), 8);
+  ActorCritic net(config("deepmnavigate", 48));
+  EXPECT_EQ(net->actor_map->fc->weight.sizes(), (std::vector<int64_t>{128, 20 * 6 * 6}));
+  auto out = net->forward(torch::zeros({3, 3 * 512 + 4}), torch::zeros({3, 1, 48, 48}));
+  EXPECT_EQ(out.mean.sizes(), (std::vector<int64_t>{3, 2}));
+}
+
+// Initialised from local-drl, deepmnavigate computes local-drl's function
+// whatever the map says (its map columns start at zero).
+TEST(Networks, DeepMNavigateStartsAsLocalDrl) {
+  torch::manual_seed(5);
+  ActorCritic local(config("local-drl", 0));
+  ActorCritic deep(config("deepmnavigate", 48));
+  deep->init_from_local(*local);
+  torch::NoGradGuard ng;
+  auto vec = torch::randn({16, 3 * 512 + 4});
+  auto map = torch::randint(0, 5, {16, 1, 48, 48}).to(torch::kFloat32);
+  auto a = local->forward(vec, {});
+  auto b = deep->forward(vec, map);
+  EXPECT_TRUE(torch::allclose(a.mean, b.mean, 1e-5, 1e-6));
+  EXPECT_TRUE(torch::allclose(a.value, b.value, 1e-5, 1e-5));
+  EXPECT_TRUE(torch::equal(local->log_std, deep->log_std));
+}
+
+TEST(Weights, RoundTripGivesIdenticalOutputs) {
+  const fs::path d = temp_dir("roundtrip");
+  torch::manual_seed(9);
+  for (const auto& [net, cells] : {std::pair{"local-drl", 0}, std::pair{"deepmnavigate", 48}}) {
+    ActorCritic a(config(net, cells));
+    WeightsMeta m = meta_for(a->cfg);
+    m.norm.mean[3] = 0.25;
+    m.norm.var[3] = 4.0;
+    const std::string pt = (d / (std::string(net) + ".pt")).string();
+    save_weights(pt, a, m);
+    LoadedWeights w = load_weights(pt, net);
+    EXPECT_EQ(w.meta.norm.mean[3], 0.25);
+    EXPECT_EQ(w.meta.norm.var[3], 4.0);
+    torch::NoGradGuard ng;
+    auto vec = torch::randn({8, 3 * 512 + 4});
+    torch::Tensor map = cells ? torch::randint(0, 5, {8, 1, cells, cells}).to(torch::kFloat32) : torch::Tensor();
+    a->eval();
+    EXPECT_TRUE(torch::equal(a->forward(vec, map).mean, w.net->forward(vec, map).mean));
+    EXPECT_TRUE(torch::equal(a->forward(vec, map).value, w.net->forward(vec, map).value));
+  }
+  fs::remove_all(d);
+}
+
+TEST(Weights, BadFilesAreClearErrors) {
+  const fs::path d = temp_dir("badweights");
+  ActorCritic a(config("local-drl", 0));
+  const std::string pt = (d / "model.pt").string(), js = (d / "model.json").string();
+  save_weights(pt, a, meta_for(a->cfg));
+  auto expect_error = [&](const std::string& want) {
+    try {
+      load_weights(pt, "local-drl");
+      ADD_FAILURE() << "no error, wanted: " << want;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(want), std::string::npos) << e.what();
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+    }
+  };
+  const std::string good_pt = [&] { std::ifstream f(pt, std::ios::binary); return std::string(std::istreambuf_iterator<char>(f), {}); }();
+  const std::string good_js = [&] { std::ifstream f(js); return std::string(std::istreambuf_iterator<char>(f), {}); }();
+  auto write = [](const std::string& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; };
+
+  write(pt, good_pt.substr(0, good_pt.size() / 2));
+  expect_error("truncated");
+  std::string flipped = good_pt;
+  flipped[flipped.size() / 2] ^= 0x5A;
+  write(pt, flipped);
+  expect_error("corrupt weights file (hash mismatch)");
+  write(pt, good_pt);
+  write(js, "{ not json");
+  expect_error("not valid JSON");
+  write(js, good_js);
+  try {
+    load_weights(pt, "deepmnavigate");
+    ADD_FAILURE();
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("these are local-drl weights, not deepmnavigate"), std::string::npos);
+  }
+  // The sidecar promises another shape: the archive does not fit it.
+  nlohmann::json j = nlohmann::json::parse(good_js);
+  j["net"]["beams"] = 256;
+  j["obs"]["laser"]["beams"] = 256;
+  j["obs_norm"]["mean"] = std::vector<double>(3 * 256 + 4, 0.0);
+  j["obs_norm"]["var"] = std::vector<double>(3 * 256 + 4, 1.0);
+  write(js, j.dump());
+  expect_error("cannot load weights");
+  j = nlohmann::json::parse(good_js);
+  j["obs_norm"]["var"][0] = -1.0;
+  write(js, j.dump());
+  expect_error("obs_norm.var");
+  fs::remove(js);
+  expect_error("sidecar not found");
+  fs::remove(pt);
+  expect_error("weights file not found");
+  fs::remove_all(d);
+}
+
+// The plugins drive robots in mnav::Simulation with one batched forward per
+// step, deterministically and at any thread count.
+TEST(Plugins, LearnedPoliciesRunEpisodesDeterministically) {
+  const fs::path d = temp_dir("plugins");
+  Registries reg;
+  baselines::register_baselines(reg);
+  register_policies(reg);
+  torch::manual_seed(2);
+  for (const auto& [net, cells] : {std::pair{"local-drl", 0}, std::pair{"deepmnavigate", 32}}) {
+    ActorCritic a(config(net, cells));
+    const std::string pt = (d / (std::string(net) + ".pt")).string();
+    save_weights(pt, a, meta_for(a->cfg));
+    Scenario s = generate_scenario("room", 5, 1);
+    s.config.time_limit = 5.0;
+    std::uint64_t h[2];
+    for (int k = 0; k < 2; ++k) {
+      RunOptions o;
+      o.policy = net;
+      o.params = {{"weights", pt}};
+      o.threads = static_cast<std::size_t>(k + 1);
+      Simulation sim(s, reg, o);
+      sim.run();
+      h[k] = sim.scene().state_hash();
+      double moved = 0;
+      for (AgentId i = 0; i < 5; ++i) moved += sim.scene().path_length(i);
+      EXPECT_GT(moved, 0.1) << net;
+    }
+    EXPECT_EQ(h[0], h[1]) << net;
+    RunOptions bad;
+    bad.policy = net;
+    bad.params = {{"weights", (d / "nothing.pt").string()}};
+    EXPECT_THROW(Simulation(s, reg, bad), Error);
+  }
+  fs::remove_all(d);
+}
