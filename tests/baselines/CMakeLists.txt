@@ -1,3 +1,7 @@
 mnav_add_test(test_baselines
   SOURCES test_orca_lp.cpp test_orca_half_planes.cpp test_orca_scenes.cpp test_nh_orca.cpp
   LIBS mnav_core mnav_baselines)
+mnav_add_test(test_baselines_statistical
+  SOURCES test_nh_orca_statistical.cpp
+  LIBS mnav_core mnav_baselines
+  LABEL statistical)
