@@ -1,22 +1,35 @@
 # mnav::policies — learned policies (local-drl, deepmnavigate) and the PPO
 # trainer. libtorch stays in the sources here (a few translation units).
+#
+# The sources are compiled once as an object library; the shared library is
+# made of those objects, and the tests link the same objects directly, so
+# they can reach the module's private classes (network, weights) without
+# exporting them.
 find_package(Torch REQUIRED)
-add_library(mnav_policies SHARED
+add_library(mnav_policies_objects OBJECT
   src/learned_policy.cpp
   src/network.cpp
   src/observation.cpp
   src/ppo.cpp
   src/train_config.cpp
   src/weights.cpp)
-mnav_module(policies)
-target_link_libraries(mnav_policies
-  PUBLIC mnav_core mnav_sensors mnav_maps
-  PRIVATE ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json yaml-cpp PkgConfig::CAIRO)
-target_compile_definitions(mnav_policies PRIVATE
+target_include_directories(mnav_policies_objects PUBLIC
+  ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_BINARY_DIR}/include)
+target_link_libraries(mnav_policies_objects PUBLIC
+  mnav_core mnav_sensors mnav_maps ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json yaml-cpp PkgConfig::CAIRO)
+target_compile_definitions(mnav_policies_objects PRIVATE
+  mnav_policies_EXPORTS
   MNAV_SOURCE_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
   MNAV_INSTALL_MODELS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/mnav/models")
 # libtorch's headers are not ours to lint.
-target_compile_options(mnav_policies PRIVATE -Wno-pedantic -Wno-shadow=local)
+target_compile_options(mnav_policies_objects PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS} -Wno-pedantic -Wno-shadow=local)
+set_target_properties(mnav_policies_objects PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+add_library(mnav_policies SHARED $<TARGET_OBJECTS:mnav_policies_objects>)
+mnav_module(policies)
+target_link_libraries(mnav_policies
+  PUBLIC mnav_core mnav_sensors mnav_maps
+  PRIVATE ${TORCH_LIBRARIES} yaml-cpp PkgConfig::CAIRO)
 if(EXISTS ${PROJECT_SOURCE_DIR}/models)
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mnav/models)
 endif()

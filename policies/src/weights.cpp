@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <sstream>
 
 #include "mnav/core/error.hpp"
@@ -174,6 +175,10 @@ LoadedWeights load_weights(const std::string& pt, const std::string& expect) {
     if (!std::isfinite(v)) bad(sc, "obs_norm.mean", "must be finite");
   if (j.contains("provenance")) w.meta.provenance = j["provenance"];
   w.net = ActorCritic(w.meta.net);
+  // libtorch's load replaces tensors whatever their shape: record the shapes
+  // the sidecar's configuration implies and compare after loading.
+  std::map<std::string, std::vector<int64_t>> expected;
+  for (const auto& p : w.net->named_parameters()) expected[p.key()] = p.value().sizes().vec();
   try {
     torch::load(w.net, pt);
   } catch (const c10::Error& e) {
@@ -181,8 +186,13 @@ LoadedWeights load_weights(const std::string& pt, const std::string& expect) {
     if (auto nl = msg.find('\n'); nl != std::string::npos) msg.resize(nl);
     bad(pt, "", "cannot load weights (corrupt, or another network shape): " + msg);
   }
-  for (const auto& p : w.net->parameters())
-    if (!torch::isfinite(p).all().item<bool>()) bad(pt, "", "weights contain NaN or infinity");
+  for (const auto& p : w.net->named_parameters()) {
+    const auto got = p.value().sizes().vec();
+    if (got != expected[p.key()])
+      bad(pt, "", "cannot load weights: '" + p.key() + "' has shape " + c10::str(p.value().sizes()) +
+                      " in the archive, the sidecar's configuration needs " + c10::str(c10::IntArrayRef(expected[p.key()])));
+    if (!torch::isfinite(p.value()).all().item<bool>()) bad(pt, "", "weights contain NaN or infinity");
+  }
   w.net->eval();
   return w;
 }

@@ -2,9 +2,8 @@
 # (resume, learning). Uses the module's private headers (libtorch inside).
 find_package(Torch REQUIRED)
 mnav_add_test(test_policies
-  SOURCES test_networks.cpp test_training.cpp
-  LIBS mnav_policies mnav_baselines ${TORCH_LIBRARIES})
-target_include_directories(test_policies PRIVATE ${PROJECT_SOURCE_DIR}/policies/src)
+  SOURCES test_networks.cpp test_training.cpp $<TARGET_OBJECTS:mnav_policies_objects>
+  LIBS mnav_policies_objects mnav_baselines)
 target_compile_options(test_policies PRIVATE -Wno-pedantic -Wno-shadow=local)
 target_compile_definitions(test_policies PRIVATE MNAV_TEST_DIR="${CMAKE_CURRENT_SOURCE_DIR}")
 

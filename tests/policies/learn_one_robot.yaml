@@ -11,6 +11,6 @@ laser: {beams: 64, frames: 3, range: 4.0}
 ppo: {lr: 5.0e-4, epochs: 8, minibatch: 128, entropy: 0.0, init_log_std: -0.7}
 stages:
   - name: stage1
-    iterations: 40
+    iterations: 60
     scenes:
       - {family: free, agents: 1}

@@ -67,8 +67,7 @@ TEST(Training, BadConfigurationsNameTheField) {
     try {
       train({p, (d / "out").string(), false, 1, true});
     } catch (const Error& e) {
-      EXPECT_EQ(e.file(), p);
-      return e.field();
+      return (e.file() == p ? "" : e.file() + "|") + e.field();
     }
     return std::string("<no error>");
   };
@@ -80,7 +79,7 @@ TEST(Training, BadConfigurationsNameTheField) {
   EXPECT_EQ(field_of("map: {cells: 48}\n" + st), "map");
   EXPECT_EQ(field_of("stages: []\n"), "stages");
   EXPECT_EQ(field_of("stages: [{iterations: 1, scenes: [{family: maze}]}]\n"), "stages[0].scenes[0]");
-  EXPECT_EQ(field_of("init: /nonexistent.pt\n" + st), "");
+  EXPECT_EQ(field_of("init: /nonexistent.pt\n" + st), "/nonexistent.pt|");
   fs::remove_all(d);
 }
 
