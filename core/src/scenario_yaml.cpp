@@ -177,7 +177,7 @@ Scenario read_scenario(const Reader& r, const YAML::Node& root, const ScenarioLi
   Scenario s;
   s.source = r.source();
   if (!root.IsMap()) r.fail("", std::string("a scenario is a mapping at top level, got ") + node_kind(root));
-  r.check_keys(root, "", {"name", "description", "dt", "time_limit", "goal_tolerance", "robot",
+  r.check_keys(root, "", {"name", "description", "dt", "time_limit", "goal_tolerance", "collision_tolerance", "robot",
                           "agents", "obstacles", "policy", "seed"});
   if (root["name"]) s.name = r.text(root["name"], "name");
   if (root["dt"]) s.config.dt = r.positive(root["dt"], "dt", 10.0);
@@ -187,6 +187,11 @@ Scenario read_scenario(const Reader& r, const YAML::Node& root, const ScenarioLi
                              " steps is absurd (at most " + Reader::fmt(lim.max_steps) + ")");
   if (root["goal_tolerance"])
     s.config.goal_tolerance = r.positive(root["goal_tolerance"], "goal_tolerance", 1000.0);
+  if (root["collision_tolerance"]) {
+    const double v = r.number(root["collision_tolerance"], "collision_tolerance");
+    if (v < 0.0 || v > 1000.0) r.fail("collision_tolerance", "must be in [0, 1000] m");
+    s.config.collision_tolerance = v;
+  }
   if (root["seed"]) s.seed = r.unsigned_int(root["seed"], "seed");
   if (root["robot"]) {
     const YAML::Node& rb = root["robot"];
@@ -270,6 +275,8 @@ void validate_scenario(const Scenario& s, const ScenarioLimits& lim) {
   if (!(c.goal_tolerance > 0.0) || !std::isfinite(c.goal_tolerance))
     fail("goal_tolerance", "must be a finite number > 0");
   if (c.time_limit / c.dt > lim.max_steps) fail("time_limit", "time_limit / dt is absurd");
+  if (!(c.collision_tolerance >= 0.0) || !std::isfinite(c.collision_tolerance))
+    fail("collision_tolerance", "must be a finite number >= 0");
   if (s.agents.empty()) fail("agents", "empty: a scenario needs at least one agent");
   if (s.agents.size() > lim.max_agents) fail("agents", "too many agents");
   for (std::size_t i = 0; i < s.agents.size(); ++i) {
@@ -396,6 +403,7 @@ std::string to_yaml(const Scenario& s) {
   os << "dt: " << num(s.config.dt) << "\n";
   os << "time_limit: " << num(s.config.time_limit) << "\n";
   os << "goal_tolerance: " << num(s.config.goal_tolerance) << "\n";
+  if (s.config.collision_tolerance != 0.0) os << "collision_tolerance: " << num(s.config.collision_tolerance) << "\n";
   os << "seed: " << s.seed << "\n";
   os << "robot: {radius: " << num(s.robot.radius) << ", max_speed: " << num(s.robot.max_speed)
      << ", max_angular: " << num(s.robot.max_angular) << ", kinematics: " << to_string(s.robot.kinematics)

@@ -7,6 +7,7 @@
 
 #include "collision_world.hpp"
 #include "mnav/core/error.hpp"
+#include "mnav/core/geometry.hpp"
 
 namespace mnav {
 
@@ -80,6 +81,23 @@ double clip(double x, double lo, double hi) {
 
 }  // namespace
 
+void Scene::filter_by_depth(Contacts& c) const {
+  // FCL reports every touch; keep the contacts deeper than the tolerance,
+  // decided exactly in the plane.
+  const double tol = config_.collision_tolerance;
+  std::erase_if(c.agent_agent, [&](const std::pair<AgentId, AgentId>& p) {
+    const double r = params_[p.first].radius + params_[p.second].radius - tol;
+    const double dx = px_[p.first] - px_[p.second], dy = py_[p.first] - py_[p.second];
+    return !(r > 0.0 && dx * dx + dy * dy < r * r);
+  });
+  std::erase_if(c.agent_obstacle, [&](const std::pair<AgentId, std::uint32_t>& p) {
+    const double r = params_[p.first].radius - tol;
+    const Vec2 q{px_[p.first], py_[p.first]};
+    const Polygon& o = obstacles_[p.second];
+    return !(point_in_polygon(q, o) || (r > 0.0 && dist2_point_boundary(q, o) < r * r));
+  });
+}
+
 StepReport Scene::step(std::span<const Action> actions) {
   StepReport rep;
   if (actions.size() != num_agents())
@@ -142,7 +160,8 @@ StepReport Scene::step(std::span<const Action> actions) {
 
   // Collisions first: an agent that touches something in the step it would
   // arrive has collided.
-  const Contacts c = contacts();
+  Contacts c = contacts();
+  if (config_.collision_tolerance > 0.0) filter_by_depth(c);
   auto collide = [&](std::size_t i) {
     if (status_[i] != AgentStatus::Active) return;
     status_[i] = AgentStatus::Collided;

@@ -182,3 +182,25 @@ TEST(Scene, StateHashSeesEveryBit) {
   b.add_agent({}, {std::nextafter(0.0, 1.0), 0}, 0.0, {1, 0});
   EXPECT_NE(a.state_hash(), b.state_hash());
 }
+
+TEST(Scene, CollisionToleranceIgnoresShallowContacts) {
+  for (double tol : {0.0, 0.01}) {
+    SceneConfig c;
+    c.collision_tolerance = tol;
+    // Agents 0 and 1 start 0.2445 apart (touching at 0.24); agent 1 then
+    // closes 0.01: overlap 0.0055. Agent 2 ends 0.005 deep in the wall.
+    Scene s2(c);
+    s2.add_agent({}, {0, 0}, 0.0, {-5, 0});
+    s2.add_agent({}, {0.2445, 0}, 3.14159265358979, {5, 0});
+    s2.add_obstacle(normalize_polygon({{-1, 1.0}, {1, 1.0}, {1, 2}, {-1, 2}}, "o"));
+    s2.add_agent({}, {0, 0.875}, 1.5707963267948966, {0, -5});
+    std::vector<Action> a{Action::unicycle(0.0, 0.0), Action::unicycle(0.0, 0.0), Action::unicycle(0.1, 0.0)};
+    s2.step(a);  // agent 1 does not move; agent 2 moves 0.01 up: 0.885 + 0.12 = 1.005 > 1.0
+    std::vector<Action> b{Action::unicycle(0.0, 0.0), Action::unicycle(0.1, 0.0), Action::unicycle(0.0, 0.0)};
+    s2.step(b);  // agent 1 moves 0.01 toward agent 0: gap -0.0055
+    const AgentStatus want = tol > 0 ? AgentStatus::Active : AgentStatus::Collided;
+    EXPECT_EQ(s2.status(0), want) << tol;
+    EXPECT_EQ(s2.status(1), want) << tol;
+    EXPECT_EQ(s2.status(2), want) << tol;  // overlaps the wall by 0.005
+  }
+}

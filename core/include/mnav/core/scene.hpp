@@ -31,6 +31,12 @@ struct SceneConfig {
   double dt = 0.1;              ///< s, integration step
   double time_limit = 100.0;    ///< s; agents still active then become Stuck
   double goal_tolerance = 0.1;  ///< m; arrived when |p - g| < goal_tolerance
+  /// m, >= 0: a contact is a collision only when the discs (or a disc and an
+  /// obstacle) overlap by more than this depth. 0 (the default) means any
+  /// touch collides. Geometric planners such as ORCA drive agents into exact
+  /// contact, where round-off leaves overlaps of ~1e-12 m; comparisons with
+  /// reference implementations that do not stop agents on contact set it.
+  double collision_tolerance = 0.0;
 };
 
 /// What one step changed.
@@ -113,6 +119,7 @@ class MNAV_CORE_API Scene {
 
  private:
   void ensure_collision_world() const;
+  void filter_by_depth(Contacts& c) const;
 
   SceneConfig config_;
   double time_ = 0.0;
