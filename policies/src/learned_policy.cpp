@@ -78,15 +78,9 @@ class LearnedPolicy final : public Policy {
     if (torch::get_num_threads() != torch_threads_) torch::set_num_threads(torch_threads_);
     torch::NoGradGuard ng;
     auto vec = torch::from_blob(vec_.data(), {static_cast<int64_t>(n), static_cast<int64_t>(vs)}, torch::kFloat32);
-    torch::Tensor map;
-    if (w_.meta.obs.use_map) {
-      const int64_t c = w_.meta.obs.map.cells;
-      dense_.assign(n * c * c, 0.0f);
-      maps::materialize(maps_, dense_);
-      map = torch::from_blob(dense_.data(), {static_cast<int64_t>(n), 1, c, c}, torch::kFloat32);
-    }
-    const auto out = w_.net->forward(vec, map);
-    const auto mean = out.mean.contiguous();
+    MapWindow map;
+    if (w_.meta.obs.use_map) map = make_window(maps_, static_cast<int>(w_.meta.obs.map.cells));
+    const auto mean = w_.net->mean(vec, map).contiguous();
     const float* m = mean.data_ptr<float>();
     const auto std_dev = torch::exp(w_.net->log_std).contiguous();
     const float* sd = std_dev.data_ptr<float>();
@@ -108,7 +102,7 @@ class LearnedPolicy final : public Policy {
   std::unique_ptr<ObservationBuilder> obs_;
   Rng rng_;
   std::vector<AgentId> active_;
-  std::vector<float> vec_, dense_;
+  std::vector<float> vec_;
   std::vector<SparseMap> maps_;
 };
 

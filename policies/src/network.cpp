@@ -1,5 +1,8 @@
 #include "network.hpp"
 
+#include <algorithm>
+#include <cmath>
+
 namespace mnav::policies {
 
 namespace F = torch::nn::functional;
@@ -41,6 +44,107 @@ torch::Tensor MapBranchImpl::forward(const torch::Tensor& map) {
   return torch::relu(fc(x.flatten(1)));
 }
 
+namespace {
+
+// Rows [a, b) of the input a 7x7 'SAME' convolution needs for output rows
+// [a, b), clipped to [0, n), and the zero padding that replaces the clipped
+// part.
+struct Span {
+  int64_t lo, hi, pad_lo, pad_hi;
+};
+Span conv_input(int64_t a, int64_t b, int64_t n) {
+  const int64_t lo = a - 3, hi = b + 3;
+  return {std::max<int64_t>(lo, 0), std::min(hi, n), std::max<int64_t>(0, -lo), std::max<int64_t>(0, hi - n)};
+}
+// Output rows of a 3x3/2 pool (padding 1) that see input rows [a, b).
+std::pair<int64_t, int64_t> pool_output(int64_t a, int64_t b, int64_t n_out) {
+  return {std::max<int64_t>(0, a / 2), std::min(n_out, b / 2 + 1)};
+}
+// Input rows that pool output rows [a, b) read: [2a - 1, 2b), clipped.
+Span pool_input(int64_t a, int64_t b, int64_t n) {
+  const int64_t lo = 2 * a - 1, hi = 2 * b;
+  return {std::max<int64_t>(lo, 0), std::min(hi, n), std::max<int64_t>(0, -lo), std::max<int64_t>(0, hi - n)};
+}
+
+// Layer input on rows [r.lo, r.hi) x cols [c.lo, c.hi): the background
+// there, with the window's values pasted over their part.
+torch::Tensor assemble(const torch::Tensor& bg, const torch::Tensor& win, int64_t wr0, int64_t wc0, const Span& r,
+                       const Span& c, int64_t batch) {
+  auto x = bg.slice(2, r.lo, r.hi).slice(3, c.lo, c.hi).expand({batch, -1, -1, -1});
+  const int64_t a0 = wr0 - r.lo, b0 = wc0 - c.lo;
+  if (win.size(2) == x.size(2) && win.size(3) == x.size(3) && a0 == 0 && b0 == 0) return win;
+  // cat along rows then columns keeps this differentiable without in-place writes.
+  auto mid = torch::cat({x.slice(2, a0, a0 + win.size(2)).slice(3, 0, b0), win,
+                         x.slice(2, a0, a0 + win.size(2)).slice(3, b0 + win.size(3), x.size(3))},
+                        3);
+  return torch::cat({x.slice(2, 0, a0), mid, x.slice(2, a0 + win.size(2), x.size(2))}, 2);
+}
+
+}  // namespace
+
+const MapBranchImpl::Background& MapBranchImpl::background() {
+  int64_t version = 0;
+  for (const auto& p : parameters()) version += p._version();
+  const bool grad = torch::GradMode::is_enabled();
+  if (!grad && bg_.version == version && !bg_.act.empty()) return bg_;
+  namespace F = torch::nn::functional;
+  const auto pool = F::MaxPool2dFuncOptions(3).stride(2).padding(1);
+  Background b;
+  auto x = torch::zeros({1, conv1->options.in_channels(), cells, cells});
+  x = F::max_pool2d(torch::relu(conv1(x)), pool);
+  b.act.push_back(x);
+  x = F::max_pool2d(torch::relu(conv2(x)), pool);
+  b.act.push_back(x);
+  x = F::max_pool2d(torch::relu(conv3(x)), pool);
+  b.act.push_back(x);
+  b.fc_out = fc(x.flatten(1));
+  b.version = grad ? -1 : version;
+  bg_ = std::move(b);
+  return bg_;
+}
+
+torch::Tensor MapBranchImpl::forward(const MapWindow& w) {
+  const int64_t batch = w.crop.size(0);
+  if (w.crop.size(2) == cells && w.crop.size(3) == cells) return forward(w.crop);  // dense
+  const Background& bg = background();
+  if (w.empty()) return torch::relu(bg.fc_out).expand({batch, -1});
+  namespace F = torch::nn::functional;
+  torch::Tensor x = w.crop;  // layer input on rows [r0, r1) x cols [c0, c1)
+  int64_t r0 = w.r0, r1 = w.r0 + w.crop.size(2), c0 = w.c0, c1 = w.c0 + w.crop.size(3), n = cells;
+  torch::Tensor in_bg = torch::zeros({1, x.size(1), n, n});
+  torch::nn::Conv2d convs[3] = {conv1, conv2, conv3};
+  for (int layer = 0; layer < 3; ++layer) {
+    // Convolution output rows that can differ: the window grown by 3.
+    const int64_t a = std::max<int64_t>(0, r0 - 3), b = std::min(n, r1 + 3);
+    const int64_t ac = std::max<int64_t>(0, c0 - 3), bc = std::min(n, c1 + 3);
+    // Pool output rows that see those, and the conv rows those pools read.
+    const int64_t n_out = (n + 1) / 2;
+    const auto [pa, pb] = pool_output(a, b, n_out);
+    const auto [pc, pd] = pool_output(ac, bc, n_out);
+    const Span pr = pool_input(pa, pb, n), pcs = pool_input(pc, pd, n);
+    // Conv outputs needed: rows [pr.lo, pr.hi); their inputs:
+    const Span cr = conv_input(pr.lo, pr.hi, n), cc = conv_input(pcs.lo, pcs.hi, n);
+    auto inp = assemble(in_bg, x, r0, c0, cr, cc, batch);
+    inp = F::pad(inp, F::PadFuncOptions({cc.pad_lo, cc.pad_hi, cr.pad_lo, cr.pad_hi}));
+    auto conv = convs[layer];
+    auto y = torch::relu(F::conv2d(inp, conv->weight, F::Conv2dFuncOptions().bias(conv->bias)));
+    // Pool with -inf padding where the pool window leaves the map.
+    y = F::pad(y, F::PadFuncOptions({pcs.pad_lo, pcs.pad_hi, pr.pad_lo, pr.pad_hi}).value(-INFINITY));
+    x = F::max_pool2d(y, F::MaxPool2dFuncOptions(3).stride(2));
+    r0 = pa; r1 = pb; c0 = pc; c1 = pd; n = n_out;
+    in_bg = bg.act[static_cast<std::size_t>(layer)];
+  }
+  // FC over the full flattened map = FC(empty) + W[:, window] (x - empty)[window].
+  const int64_t C = x.size(1);
+  auto delta = (x - in_bg.slice(2, r0, r1).slice(3, c0, c1)).flatten(1);  // [N, C*h*w]
+  auto ch = torch::arange(C, torch::kLong).view({C, 1, 1}) * (n * n);
+  auto rr = torch::arange(r0, r1, torch::kLong).view({1, -1, 1}) * n;
+  auto cc = torch::arange(c0, c1, torch::kLong).view({1, 1, -1});
+  auto idx = (ch + rr + cc).flatten();
+  auto wsub = fc->weight.index_select(1, idx);  // [128, C*h*w]
+  return torch::relu(bg.fc_out + torch::matmul(delta, wsub.t()));
+}
+
 ActorCriticImpl::ActorCriticImpl(const NetConfig& c) : cfg(c) {
   actor_scan = register_module("actor_scan", ScanBranch(c.frames, c.beams));
   critic_scan = register_module("critic_scan", ScanBranch(c.frames, c.beams));
@@ -63,23 +167,26 @@ ActorCriticImpl::ActorCriticImpl(const NetConfig& c) : cfg(c) {
 }
 
 torch::Tensor ActorCriticImpl::features(ScanBranch& scan, MapBranch& map, const torch::Tensor& vec,
-                                        const torch::Tensor& m) {
+                                        const MapWindow& m) {
   const int ss = cfg.frames * cfg.beams;
   auto s = vec.slice(1, 0, ss).reshape({vec.size(0), cfg.frames, cfg.beams});
   auto other = vec.slice(1, ss, ss + 4);
   auto f = scan(s);
-  if (cfg.has_map()) return torch::cat({f, map(m), other}, 1);
+  if (cfg.has_map()) return torch::cat({f, map->forward(m), other}, 1);
   return torch::cat({f, other}, 1);
 }
 
-ActorCriticImpl::Output ActorCriticImpl::forward(const torch::Tensor& vec, const torch::Tensor& map) {
+torch::Tensor ActorCriticImpl::mean(const torch::Tensor& vec, const MapWindow& map) {
   auto a = torch::relu(actor_fc(features(actor_scan, actor_map, vec, map)));
   auto o = actor_out(a);
-  auto mean = torch::stack({torch::sigmoid(o.select(1, 0)), torch::tanh(o.select(1, 1))}, 1);
-  return {mean, value(vec, map)};
+  return torch::stack({torch::sigmoid(o.select(1, 0)), torch::tanh(o.select(1, 1))}, 1);
 }
 
-torch::Tensor ActorCriticImpl::value(const torch::Tensor& vec, const torch::Tensor& map) {
+ActorCriticImpl::Output ActorCriticImpl::forward(const torch::Tensor& vec, const MapWindow& map) {
+  return {mean(vec, map), value(vec, map)};
+}
+
+torch::Tensor ActorCriticImpl::value(const torch::Tensor& vec, const MapWindow& map) {
   auto c = torch::relu(critic_fc(features(critic_scan, critic_map, vec, map)));
   return critic_out(c).squeeze(1);
 }
@@ -103,6 +210,30 @@ void ActorCriticImpl::init_from_local(ActorCriticImpl& local) {
     dst->weight.slice(1, in - 4, in).copy_(src->weight.slice(1, 256, 260));
     dst->bias.copy_(src->bias);
   }
+}
+
+MapWindow make_window(std::span<const SparseMap> maps, int cells, bool crop) {
+  const auto n = static_cast<int64_t>(maps.size());
+  int64_t r0 = cells, r1 = 0, c0 = cells, c1 = 0;
+  const std::uint32_t per = static_cast<std::uint32_t>(cells) * static_cast<std::uint32_t>(cells);
+  for (const auto& m : maps)
+    for (const auto& [idx, v] : m.entries) {
+      const int64_t rc = idx % per, r = rc / cells, c = rc % cells;
+      r0 = std::min(r0, r); r1 = std::max(r1, r + 1);
+      c0 = std::min(c0, c); c1 = std::max(c1, c + 1);
+    }
+  if (r1 <= r0) r0 = c0 = 0, r1 = c1 = 1;  // all empty: any 1-cell window
+  // A window over half the map saves little: evaluate densely.
+  if (!crop || 2 * (r1 - r0) * (c1 - c0) > int64_t{cells} * cells) r0 = c0 = 0, r1 = c1 = cells;
+  const int64_t h = r1 - r0, w = c1 - c0;
+  auto t = torch::zeros({n, 1, h, w});
+  float* d = t.data_ptr<float>();
+  for (int64_t k = 0; k < n; ++k)
+    for (const auto& [idx, v] : maps[static_cast<std::size_t>(k)].entries) {
+      const int64_t rc = idx % per, r = rc / cells - r0, c = rc % cells - c0;
+      d[(k * h + r) * w + c] = v;
+    }
+  return {t, r0, c0};
 }
 
 torch::Tensor gaussian_log_prob(const torch::Tensor& mean, const torch::Tensor& log_std, const torch::Tensor& a) {

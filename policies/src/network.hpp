@@ -4,7 +4,10 @@
 
 #include <torch/torch.h>
 
+#include <span>
 #include <string>
+
+#include "mnav/core/policy.hpp"
 
 namespace mnav::policies {
 
@@ -28,16 +31,51 @@ struct ScanBranchImpl : torch::nn::Module {
 };
 TORCH_MODULE(ScanBranch);
 
+/// A batch of maps given by the window that holds all their non-zero cells:
+/// `crop` is [N, C, rows, cols], the cells of rows [r0, r0 + rows) and
+/// columns [c0, c0 + cols) of every map; every cell outside is 0. A dense
+/// batch is the window (0, 0, cells, cells).
+struct MapWindow {
+  torch::Tensor crop;
+  int64_t r0 = 0, c0 = 0;
+  bool empty() const { return !crop.defined() || crop.size(2) == 0 || crop.size(3) == 0; }
+};
+
 /// The map branch of the paper's Table I: three times Conv2d 7x7 'SAME'
 /// (x8, x12, x20) + ReLU + 3x3/2 max-pool 'SAME', flatten, FC 128 + ReLU.
+///
+/// Motion-information maps are almost empty (a 90-robot circle covers 12 x
+/// 12 of the paper's 250 x 250 global cells), and a CNN maps an empty region
+/// to the same activations whatever lies elsewhere, except within its
+/// receptive field. forward(MapWindow) therefore computes each layer only on
+/// the window of cells that can differ from the empty map's activations
+/// (the input window grown by 3 cells per convolution and mapped through
+/// each pool), takes every other activation from one evaluation of the
+/// network on the empty map, and applies the FC layer as
+/// FC(empty) + W[:, window] (x - empty)[window]. The result equals the dense
+/// evaluation up to float rounding (tested) and costs in proportion to the
+/// window, not the map.
 struct MapBranchImpl : torch::nn::Module {
   MapBranchImpl(int channels, int cells);
-  torch::Tensor forward(const torch::Tensor& map);  // [N, C, h, w] -> [N, 128]
+  torch::Tensor forward(const torch::Tensor& map);  // dense [N, C, h, w] -> [N, 128]
+  torch::Tensor forward(const MapWindow& w);        // windowed, same result
   /// Cells per side after the three pools, and the flattened size.
   static int pooled(int cells);
   torch::nn::Conv2d conv1{nullptr}, conv2{nullptr}, conv3{nullptr};
   torch::nn::Linear fc{nullptr};
   int cells;
+
+ private:
+  // Activations of the empty map after each of the three blocks, and
+  // FC(empty); cached while the weights do not change and no gradient is
+  // being recorded.
+  struct Background {
+    std::vector<torch::Tensor> act;  // [1, C, n, n] after block 1, 2, 3
+    torch::Tensor fc_out;            // [1, 128] before the ReLU
+    int64_t version = -1;
+  };
+  const Background& background();
+  Background bg_;
 };
 TORCH_MODULE(MapBranch);
 
@@ -52,9 +90,14 @@ struct ActorCriticImpl : torch::nn::Module {
     torch::Tensor mean;   // [N, 2]: v in (0, 1), w in (-1, 1)
     torch::Tensor value;  // [N]
   };
-  /// vec: [N, frames*beams + 4] normalised; map: [N, C, h, w] or undefined.
-  Output forward(const torch::Tensor& vec, const torch::Tensor& map);
-  torch::Tensor value(const torch::Tensor& vec, const torch::Tensor& map);
+  /// vec: [N, frames*beams + 4] normalised; map: the maps' window (dense
+  /// or cropped), empty for local-drl.
+  Output forward(const torch::Tensor& vec, const MapWindow& map);
+  torch::Tensor value(const torch::Tensor& vec, const MapWindow& map);
+  /// The actor's mean alone (inference).
+  torch::Tensor mean(const torch::Tensor& vec, const MapWindow& map);
+  /// Dense convenience overloads.
+  Output forward(const torch::Tensor& vec, const torch::Tensor& map) { return forward(vec, MapWindow{map, 0, 0}); }
 
   /// Copies a local-drl network into this deepmnavigate one so that the two
   /// compute the same function: shared layers copied, the map columns of
@@ -68,9 +111,14 @@ struct ActorCriticImpl : torch::nn::Module {
   torch::Tensor log_std;  // [2]
 
  private:
-  torch::Tensor features(ScanBranch& scan, MapBranch& map, const torch::Tensor& vec, const torch::Tensor& m);
+  torch::Tensor features(ScanBranch& scan, MapBranch& map, const torch::Tensor& vec, const MapWindow& m);
 };
 TORCH_MODULE(ActorCritic);
+
+/// The window (or, with crop = false or when it would cover over half the
+/// map, the whole map) holding every non-zero cell of one-channel sparse
+/// maps, as a MapWindow.
+MapWindow make_window(std::span<const SparseMap> maps, int cells, bool crop = true);
 
 /// Gaussian log-density of `action` under N(mean, exp(log_std)^2), summed
 /// over the two action dimensions: [N].

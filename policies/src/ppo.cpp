@@ -284,19 +284,14 @@ class Trainer {
                             torch::kFloat32);
   }
 
-  // Dense [n, 1, c, c] from sparse maps (all of `maps`, or the listed indices).
-  torch::Tensor map_tensor(const std::vector<SparseMap>& maps, const std::vector<std::size_t>* idx) {
+  // The window of the maps (all of `maps`, or the listed indices).
+  MapWindow map_tensor(const std::vector<SparseMap>& maps, const std::vector<std::size_t>* idx) {
     if (!cfg_.obs.use_map) return {};
-    const int64_t c = cfg_.obs.map.cells;
+    if (!idx) return make_window(maps, static_cast<int>(cfg_.obs.map.cells));
     std::vector<SparseMap> pick;
-    if (idx) {
-      pick.reserve(idx->size());
-      for (std::size_t k : *idx) pick.push_back(maps[k]);
-    }
-    const auto& use = idx ? pick : maps;
-    auto t = torch::zeros({static_cast<int64_t>(use.size()), 1, c, c});
-    maps::materialize(use, std::span<float>(t.data_ptr<float>(), static_cast<std::size_t>(t.numel())));
-    return t;
+    pick.reserve(idx->size());
+    for (std::size_t k : *idx) pick.push_back(maps[k]);
+    return make_window(pick, static_cast<int>(cfg_.obs.map.cells));
   }
 
   Rollout collect(int it, const Stage& st) {

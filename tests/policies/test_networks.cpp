@@ -58,11 +58,11 @@ TEST(Networks, LocalDrlShapes) {
   EXPECT_EQ(net->actor_fc->weight.sizes(), (std::vector<int64_t>{128, 256 + 4}));
   EXPECT_EQ(net->actor_out->weight.sizes(), (std::vector<int64_t>{2, 128}));
   EXPECT_EQ(net->critic_out->weight.sizes(), (std::vector<int64_t>{1, 128}));
-  auto out = net->forward(torch::zeros({5, 3 * 512 + 4}), {});
+  auto out = net->forward(torch::zeros({5, 3 * 512 + 4}), MapWindow{});
   EXPECT_EQ(out.mean.sizes(), (std::vector<int64_t>{5, 2}));
   EXPECT_EQ(out.value.sizes(), (std::vector<int64_t>{5}));
   // v in (0, 1) by a sigmoid, w in (-1, 1) by a tanh.
-  auto big = net->forward(torch::randn({64, 3 * 512 + 4}) * 100, {}).mean;
+  auto big = net->forward(torch::randn({64, 3 * 512 + 4}) * 100, MapWindow{}).mean;
   EXPECT_TRUE((big.select(1, 0) >= 0).all().item<bool>() && (big.select(1, 0) <= 1).all().item<bool>());
   EXPECT_TRUE((big.select(1, 1).abs() <= 1).all().item<bool>());
 }
@@ -110,7 +110,7 @@ TEST(Networks, DeepMNavigateStartsAsLocalDrl) {
   torch::NoGradGuard ng;
   auto vec = torch::randn({16, 3 * 512 + 4});
   auto map = torch::randint(0, 5, {16, 1, 48, 48}).to(torch::kFloat32);
-  auto a = local->forward(vec, {});
+  auto a = local->forward(vec, MapWindow{});
   auto b = deep->forward(vec, map);
   EXPECT_TRUE(torch::allclose(a.mean, b.mean, 1e-5, 1e-6));
   EXPECT_TRUE(torch::allclose(a.value, b.value, 1e-5, 1e-5));
@@ -227,4 +227,61 @@ TEST(Plugins, LearnedPoliciesRunEpisodesDeterministically) {
     EXPECT_THROW(Simulation(s, reg, bad), Error);
   }
   fs::remove_all(d);
+}
+
+namespace {
+// Random sparse maps whose non-zero cells lie in [r0, r1) x [c0, c1).
+std::vector<SparseMap> random_maps(int n, int cells, int r0, int r1, int c0, int c1, std::uint64_t seed) {
+  torch::manual_seed(seed);
+  std::vector<SparseMap> maps(n);
+  for (auto& m : maps) {
+    m.cells = cells;
+    for (int r = r0; r < r1; ++r)
+      for (int c = c0; c < c1; ++c)
+        if (torch::rand({1}).item<float>() < 0.3f)
+          m.entries.emplace_back(r * cells + c, static_cast<float>(1 + torch::randint(0, 4, {1}).item<int>()));
+  }
+  return maps;
+}
+torch::Tensor dense(const std::vector<SparseMap>& maps, int cells) {
+  return make_window(maps, cells, false).crop;
+}
+}  // namespace
+
+// The windowed evaluation of the map branch equals the dense one, for
+// windows in the middle, at the borders and corners, and its gradients do
+// too (training uses it).
+TEST(Networks, WindowedMapBranchEqualsDense) {
+  for (int cells : {250, 48, 33}) {
+    torch::manual_seed(cells);
+    MapBranch m(1, cells);
+    const int q = cells / 10 + 1;
+    const std::vector<std::array<int, 4>> boxes{{cells / 2 - q, cells / 2 + q, cells / 2 - q, cells / 2 + q},
+                                                 {0, q, 0, q},
+                                                 {cells - q, cells, cells / 3, cells / 3 + 2},
+                                                 {5, 6, cells - 1, cells}};
+    for (const auto& b : boxes) {
+      const auto maps = random_maps(3, cells, b[0], b[1], b[2], b[3], 17);
+      const MapWindow w = make_window(maps, cells);
+      ASSERT_LT(w.crop.size(2), cells);
+      torch::NoGradGuard ng;
+      const auto a = m->forward(dense(maps, cells));
+      const auto c = m->forward(w);
+      EXPECT_TRUE(torch::allclose(a, c, 1e-4, 1e-5)) << cells << " max diff " << (a - c).abs().max().item<float>();
+    }
+    // Gradients through the windowed path match the dense ones.
+    const auto maps = random_maps(2, cells, 1, 1 + q, cells / 2, cells / 2 + q, 3);
+    m->zero_grad();
+    m->forward(dense(maps, cells)).sum().backward();
+    const auto g_dense = m->conv1->weight.grad().clone();
+    m->zero_grad();
+    m->forward(make_window(maps, cells)).sum().backward();
+    EXPECT_TRUE(torch::allclose(g_dense, m->conv1->weight.grad(), 1e-3, 1e-4)) << cells;
+  }
+  // An all-empty batch.
+  MapBranch m(1, 48);
+  std::vector<SparseMap> none(4);
+  for (auto& s : none) s.cells = 48;
+  torch::NoGradGuard ng;
+  EXPECT_TRUE(torch::allclose(m->forward(dense(none, 48)), m->forward(make_window(none, 48)), 1e-5, 1e-6));
 }
