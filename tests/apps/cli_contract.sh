@@ -103,6 +103,15 @@ expect_bad throwing "fixture_throwing.so: plugin registration failed: deliberate
 expect_bad duplicate "policy 'straight' registered twice" -- "$MNAV" --plugin "$FIX/fixture_duplicate.so" run good.yaml
 expect_bad pluginpath "fixture_wrong_abi.so: plugin ABI version 999" -- env MNAV_PLUGIN_PATH="$T/plugdir" "$MNAV" run good.yaml
 expect_bad nosuchplugin "nosuch.so: plugin file not found" -- "$MNAV" --plugin nosuch.so run good.yaml
+echo 'garbage' >w.pt
+echo '{"format": "mnav-weights"' >w.json
+echo 'x' >w2.pt
+echo '{"format": "mnav-weights", "version": 1, "network": "deepmnavigate"}' >w2.json
+printf 'network: local-drl\nstages: [{iterations: 0, scenes: [{family: free}]}]\n' >badtrain.yaml
+expect_bad noweights "nosuch.pt: weights file not found" -- "$MNAV" run good.yaml --policy local-drl --param weights=nosuch.pt
+expect_bad badsidecar "w.json: not valid JSON" -- "$MNAV" run good.yaml --policy local-drl --param weights=w.pt
+expect_bad wrongnet "w2.json: network: these are deepmnavigate weights, not local-drl" -- "$MNAV" run good.yaml --policy local-drl --param weights=w2.pt
+expect_bad badtrain "badtrain.yaml: stages[0].iterations: must be in" -- "$MNAV" train badtrain.yaml
 expect_bad_noout outisfile "afile: --out: exists and is not a directory" -- "$MNAV" run good.yaml --out afile
 expect_bad_noout command "frobnicate: unknown command" -- "$MNAV" frobnicate
 expect_bad_noout family "unknown scenario family 'maze'" -- "$MNAV" scenario maze --agents 3
