@@ -1,6 +1,7 @@
 // mnav observe: what one agent sees (laser scan and motion-information map).
 #include <cairo.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -104,7 +105,7 @@ double parse_extent(const std::string& text) {
 }  // namespace
 
 int cmd_observe(const std::vector<std::string>& argv) {
-  Args a(argv, {}, {"--agent", "--map", "--cells", "--extent", "--steps", "--policy", "--out"}, {});
+  Args a(argv, {}, {"--agent", "--map", "--cells", "--extent", "--extra", "--steps", "--policy", "--out"}, {});
   if (a.positional().size() != 1) throw Error("", "SCENARIO", "mnav observe needs exactly one scenario file");
   if (!a.has("--agent")) throw Error("", "--agent", "required (index of the observing agent)");
   if (!a.has("--out")) throw Error("", "--out", "required (output directory)");
@@ -115,6 +116,9 @@ int cmd_observe(const std::vector<std::string>& argv) {
   const std::optional<double> extent_opt =
       a.has("--extent") ? std::optional<double>(parse_extent(*a.get("--extent"))) : std::nullopt;
   const long long steps = a.get_int("--steps", 0, 0, 100000000);
+  const std::string extra = a.get("--extra").value_or("none");
+  if (extra != "none" && extra != "motion")
+    throw Error("", "--extra", "unknown extra channels '" + extra + "' (available: none, motion)");
 
   Scenario sc = load_scenario(a.positional()[0]);
   const long long agent = a.get_int("--agent", 0, 0, (1LL << 31));
@@ -128,6 +132,7 @@ int cmd_observe(const std::vector<std::string>& argv) {
   maps::MapConfig mc = maps::map_preset(frame, "paper");
   if (cells_opt != 0) mc.cells = static_cast<std::uint32_t>(cells_opt);
   if (extent_opt) mc.extent = *extent_opt;
+  if (extra == "motion") mc.extra = maps::MapExtra::Motion;
   maps::MotionMapEncoder encoder(mc);
   sensors::Laser2D laser;
 
@@ -144,8 +149,14 @@ int cmd_observe(const std::vector<std::string>& argv) {
   SparseMap sm;
   const AgentId ids[] = {id};
   encoder.encode(scene, ids, std::span<SparseMap>(&sm, 1));
-  std::vector<int> dense(std::size_t{mc.cells} * mc.cells, 0);
-  for (const auto& [idx, v] : sm.entries) dense[idx] = static_cast<int>(v);
+  // Channel 0 (codes) as ints; extra channels (if any) as floats.
+  const std::size_t plane = std::size_t{mc.cells} * mc.cells;
+  std::vector<int> dense(plane, 0);
+  std::vector<float> extra_dense(plane * (encoder.channels() - 1), 0.0f);
+  for (const auto& [idx, v] : sm.entries) {
+    if (idx < plane) dense[idx] = static_cast<int>(v);
+    else extra_dense[idx - plane] = v;
+  }
 
   const std::string dir = *a.get("--out");
   {
@@ -176,9 +187,28 @@ int cmd_observe(const std::vector<std::string>& argv) {
                 laser.config().beams);
   write_file_atomic(dir + "/scan.csv", scan);
   write_file_atomic(dir + "/map.csv", map);
+  // Extra channels: same layout as map.csv, 6 significant digits.
+  static const char* const kExtraFiles[] = {"map_heading_cos.csv", "map_heading_sin.csv", "map_speed.csv"};
+  for (std::uint32_t ch = 1; ch < encoder.channels() && ch <= 3; ++ch) {
+    const float* src = extra_dense.data() + (ch - 1) * plane;
+    std::string csv;
+    csv.reserve(plane * 2);
+    for (std::uint32_t r = 0; r < mc.cells; ++r) {
+      for (std::uint32_t c = 0; c < mc.cells; ++c) {
+        if (c) csv += ',';
+        std::snprintf(buf, sizeof buf, "%.6g", static_cast<double>(src[std::size_t{r} * mc.cells + c]));
+        csv += buf;
+      }
+      csv += '\n';
+    }
+    write_file_atomic(dir + "/" + kExtraFiles[ch - 1], csv);
+  }
   write_file_atomic(dir + "/observe.png", observe_png(dense, mc.cells, laser, ranges, title));
-  std::printf("agent %lld at t = %.2f s: %zu non-zero map cells, %s/scan.csv, map.csv, observe.png\n", agent,
-              scene.time(), sm.entries.size(), dir.c_str());
+  std::printf("agent %lld at t = %.2f s: %zu non-zero map cells, %s/scan.csv, map.csv, %sobserve.png\n", agent,
+              scene.time(), static_cast<std::size_t>(std::count_if(sm.entries.begin(), sm.entries.end(),
+                                                                  [&](const auto& e) { return e.first < plane; })),
+              dir.c_str(),
+              encoder.channels() > 1 ? "map_heading_cos.csv, map_heading_sin.csv, map_speed.csv, " : "");
   return 0;
 }
 

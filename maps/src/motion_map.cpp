@@ -73,6 +73,16 @@ void finish(std::vector<std::uint64_t>& v, std::uint32_t cells, SparseMap& out, 
   }
 }
 
+// Channels 1..3 of agent j in a map whose frame is rotated by `rel` (0 for
+// the global map, theta_i for agent i's local map): cos and sin of
+// theta_j - rel, and v_j / v_max_j clamped to [0, 1] (docs/sensing.md,
+// "Extra channels").
+std::array<float, 3> motion_values(const Scene& scene, AgentId j, double rel) {
+  const double d = scene.theta()[j] - rel;
+  const double sp = std::clamp(scene.v()[j] / scene.params(j).max_speed, 0.0, 1.0);
+  return {static_cast<float>(std::cos(d)), static_cast<float>(std::sin(d)), static_cast<float>(sp)};
+}
+
 }  // namespace
 
 MapConfig map_preset(MapFrame frame, const std::string& preset) {
@@ -95,6 +105,10 @@ MapConfig config_from(MapFrame frame, const Params& p) {
   MapConfig c = map_preset(frame, p.get_string("preset"));
   if (p.get_int("cells") != 0) c.cells = static_cast<std::uint32_t>(p.get_int("cells"));
   if (p.get_double("extent") != 0.0) c.extent = p.get_double("extent");
+  const std::string& extra = p.get_string("extra");
+  if (extra == "motion") c.extra = MapExtra::Motion;
+  else if (extra == "none") c.extra = MapExtra::None;
+  else throw Error("", "extra", "unknown extra channels '" + extra + "' (available: none, motion)");
   return c;
 }
 }  // namespace
@@ -109,6 +123,9 @@ std::vector<ParamSpec> MotionMapEncoder::params() {
                       "paper: global 500 m / local 250 m, 250 cells; compact: global 32 m / local 16 m, 64 cells"),
       ParamSpec::integer("cells", 0, 0, kMaxCells, "cells per side, h = w (0: the preset's)"),
       ParamSpec::real("extent", 0.0, 0.0, 1.0e7, "m", "side of the mapped square, H = W (0: the preset's)"),
+      ParamSpec::text("extra", "none", {"none", "motion"},
+                      "extra channels: none (1 channel, eq. map); motion (4 channels: codes, then on every agent "
+                      "disc cell that agent's heading cos, heading sin in the map frame and speed v / v_max)"),
   };
 }
 
@@ -162,6 +179,20 @@ void MotionMapEncoder::encode(const Scene& scene, std::span<const AgentId> agent
     base_.erase(std::unique(base_.begin(), base_.end(),
                             [](std::uint64_t a, std::uint64_t b) { return (a >> 3) == (b >> 3); }),
                 base_.end());
+    if (cfg_.extra == MapExtra::Motion) {
+      // Owner of every agent cell: the smallest id (agent i's own cells are
+      // given to i per map); values in the world frame, shared by all maps.
+      owner_base_.clear();
+      for (AgentId j = 0; j < n; ++j)
+        for (std::size_t k = agent_off_[j]; k < agent_off_[j + 1]; ++k)
+          owner_base_.push_back(std::uint64_t{agent_cells_[k]} << 32 | j);
+      std::sort(owner_base_.begin(), owner_base_.end());
+      owner_base_.erase(std::unique(owner_base_.begin(), owner_base_.end(),
+                                    [](std::uint64_t a, std::uint64_t b) { return (a >> 32) == (b >> 32); }),
+                        owner_base_.end());
+      motion_vals_.resize(n);
+      for (AgentId j = 0; j < n; ++j) motion_vals_[j] = motion_values(scene, j, 0.0);
+    }
     for (std::size_t k = 0; k < agents.size(); ++k) encode_global(scene, agents[k], out[k]);
   } else {
     // Bin agent centres: a disc that meets agent i's (rotated) map square has
@@ -174,6 +205,7 @@ void MotionMapEncoder::encode(const Scene& scene, std::span<const AgentId> agent
     for (AgentId j = 0; j < n; ++j)
       agent_bins_[j] = {key_of(cell_of(scene.px()[j], bin_cell_), cell_of(scene.py()[j], bin_cell_)), j};
     std::sort(agent_bins_.begin(), agent_bins_.end());
+    if (cfg_.extra == MapExtra::Motion) motion_vals_.resize(n);
     for (std::size_t k = 0; k < agents.size(); ++k) encode_local(scene, agents[k], out[k]);
   }
 }
@@ -202,6 +234,29 @@ void MotionMapEncoder::encode_global(const Scene& scene, AgentId i, SparseMap& o
     if (b == scratch_.size() || (a < base_.size() && base_[a] < scratch_[b])) emit(base_[a++]);
     else emit(scratch_[b++]);
   }
+  if (cfg_.extra != MapExtra::Motion) return;
+  // Agent i's own cells (ascending, a subset of the base's cells) go to i.
+  owners_.clear();
+  owners_.reserve(owner_base_.size());
+  std::size_t own = agent_off_[i];
+  const std::size_t own_end = agent_off_[i + 1];
+  for (std::uint64_t e : owner_base_) {
+    const std::uint64_t cell = e >> 32;
+    while (own < own_end && agent_cells_[own] < cell) ++own;
+    owners_.push_back(own < own_end && agent_cells_[own] == cell ? (cell << 32 | i) : e);
+  }
+  append_motion(out);
+}
+
+void MotionMapEncoder::append_motion(SparseMap& out) const {
+  out.channels = map_channels(cfg_.extra);
+  const std::uint64_t plane = std::uint64_t{cfg_.cells} * cfg_.cells;
+  for (std::uint64_t ch = 1; ch <= 3; ++ch)
+    for (std::uint64_t e : owners_) {
+      const float v = motion_vals_[static_cast<std::uint32_t>(e)][ch - 1];
+      if (v == 0.0f) continue;  // the implicit zero; entries are never 0
+      out.entries.emplace_back(static_cast<std::uint32_t>(ch * plane + (e >> 32)), v);
+    }
 }
 
 void MotionMapEncoder::encode_local(const Scene& scene, AgentId i, SparseMap& out) {
@@ -220,6 +275,8 @@ void MotionMapEncoder::encode_local(const Scene& scene, AgentId i, SparseMap& ou
     cell_scratch_.clear();
   };
   cell_scratch_.clear();
+  const bool motion = cfg_.extra == MapExtra::Motion;
+  owners_.clear();
 
   // Agents near enough to meet the map square.
   const std::int64_t bx = cell_of(px, bin_cell_), by = cell_of(py, bin_cell_);
@@ -237,6 +294,12 @@ void MotionMapEncoder::encode_local(const Scene& scene, AgentId i, SparseMap& ou
           to_local(scene.px()[j], scene.py()[j], lx, ly);
         }
         detail::raster_disc(g, lx, ly, scene.radius(j), cell_scratch_);
+        if (motion) {
+          // Rank 0 for the observer, j + 1 for the others: the smallest wins.
+          const std::uint64_t rank = j == i ? 0 : std::uint64_t{j} + 1;
+          for (std::uint32_t cell : cell_scratch_) owners_.push_back(std::uint64_t{cell} << 33 | rank);
+          motion_vals_[j] = motion_values(scene, j, h);
+        }
         push(j == i ? kOwn : kOther);
       }
     }
@@ -259,6 +322,16 @@ void MotionMapEncoder::encode_local(const Scene& scene, AgentId i, SparseMap& ou
   }
   push(kObstacle);
   finish(scratch_, cfg_.cells, out, row_start_, sort_tmp_);
+  if (!motion) return;
+  std::sort(owners_.begin(), owners_.end());
+  owners_.erase(std::unique(owners_.begin(), owners_.end(),
+                            [](std::uint64_t a, std::uint64_t b) { return (a >> 33) == (b >> 33); }),
+                owners_.end());
+  for (std::uint64_t& e : owners_) {
+    const std::uint64_t rank = e & ((std::uint64_t{1} << 33) - 1);
+    e = (e >> 33) << 32 | (rank == 0 ? i : rank - 1);
+  }
+  append_motion(out);
 }
 
 }  // namespace mnav::maps

@@ -15,6 +15,15 @@
 // Global map: world frame, centred on the world origin (north up).
 // Local map: agent i's frame, centred on its centre; +x is its heading
 // (drawn to the right), +y its left (drawn up).
+//
+// Extra channels (MapExtra::Motion, parameter `extra = motion`): channels
+// 1, 2, 3 hold, on every cell covered by an agent's disc (the cells with code
+// 1 or 2 in channel 0), that agent's heading cosine, heading sine (map frame:
+// theta_j in the global map, theta_j - theta_i in the local map) and forward
+// speed v_j / v_max_j clamped to [0, 1]. A cell met by several discs takes
+// the observer's values, else the smallest id's. Values that round to 0.0f
+// are not stored (SparseMap entries are never 0). Entry index =
+// (channel * n + row) * n + col. See docs/sensing.md, "Extra channels".
 #pragma once
 
 #include <array>
@@ -35,11 +44,19 @@ struct Grid;
 
 enum class MapFrame : std::uint8_t { Global, Local };
 
+/// Channels beyond eq. (map): None (1 channel) or Motion (4 channels:
+/// codes, heading cos, heading sin, speed / v_max).
+enum class MapExtra : std::uint8_t { None, Motion };
+
 struct MapConfig {
   MapFrame frame = MapFrame::Global;
   std::uint32_t cells = 250;  ///< h = w, in [1, 4096]
   double extent = 500.0;      ///< m, H = W, > 0
+  MapExtra extra = MapExtra::None;
 };
+
+/// Number of channels of a map with these extras: 1 (None) or 4 (Motion).
+constexpr std::uint32_t map_channels(MapExtra e) { return e == MapExtra::Motion ? 4u : 1u; }
 
 /// Presets: "paper" (global 500 m, local 250 m, both 250 cells) and
 /// "compact" (global 64 cells over 32 m, local 64 cells over 16 m).
@@ -56,7 +73,8 @@ MNAV_MAPS_API MapConfig map_preset(MapFrame frame, const std::string& preset);
 class MNAV_MAPS_API MotionMapEncoder final : public MapEncoder {
  public:
   explicit MotionMapEncoder(MapConfig config);
-  /// From registry parameters: preset, cells (0 = preset's), extent (0 = preset's).
+  /// From registry parameters: preset, cells (0 = preset's), extent (0 =
+  /// preset's), extra (none | motion).
   MotionMapEncoder(MapFrame frame, const Params& p);
   ~MotionMapEncoder() override;
 
@@ -64,6 +82,7 @@ class MNAV_MAPS_API MotionMapEncoder final : public MapEncoder {
 
   const MapConfig& config() const { return cfg_; }
   std::uint32_t cells() const override { return cfg_.cells; }
+  std::uint32_t channels() const override { return map_channels(cfg_.extra); }
   void reset(const Scene& scene) override;
   void encode(const Scene& scene, std::span<const AgentId> agents, std::span<SparseMap> out) override;
 
@@ -71,6 +90,9 @@ class MNAV_MAPS_API MotionMapEncoder final : public MapEncoder {
   void prepare(const Scene& scene);
   void encode_global(const Scene& scene, AgentId i, SparseMap& out);
   void encode_local(const Scene& scene, AgentId i, SparseMap& out);
+  // Appends channels 1..3 from owners_ (cell << 32 | agent, ascending by
+  // cell, one per cell) and the owners' values in motion_vals_.
+  void append_motion(SparseMap& out) const;
 
   MapConfig cfg_;
   std::unique_ptr<detail::Grid> grid_;  // tabulated cell boundaries
@@ -90,6 +112,10 @@ class MNAV_MAPS_API MotionMapEncoder final : public MapEncoder {
   std::vector<std::uint32_t> cell_scratch_;
   std::vector<std::uint32_t> row_start_;
   std::vector<std::uint64_t> sort_tmp_;
+  // Extra channels (MapExtra::Motion).
+  std::vector<std::uint64_t> owner_base_;  // global: (cell << 32 | smallest agent id), ascending, unique cells
+  std::vector<std::uint64_t> owners_;      // per map: (cell << 32 | agent), ascending, unique cells
+  std::vector<std::array<float, 3>> motion_vals_;  // (nagent) cos, sin, speed in the current map's frame
 };
 
 }  // namespace mnav::maps
