@@ -48,6 +48,33 @@ void add_agent(Scenario& s, Vec2 start, double theta, Vec2 goal) {
   s.agents.push_back(a);
 }
 
+// Rejection-samples n (start, goal) pairs: draw(k) proposes one for agent k;
+// it is kept when ok(start, goal) holds and start and goal are 0.3 m
+// (surface to surface) clear of the starts / goals kept so far; each kept
+// agent gets a random heading.
+template <class Draw, class Ok>
+void place_pairs(Scenario& s, Rng& rng, int n, const std::string& family, Draw draw, Ok ok) {
+  const double gap = 2 * s.robot.radius + 0.3;
+  std::vector<Vec2> starts, goals;
+  auto clear = [&](Vec2 p, const std::vector<Vec2>& others) {
+    for (const auto& q : others)
+      if (norm(p - q) < gap) return false;
+    return true;
+  };
+  for (int k = 0; k < n; ++k) {
+    for (int tries = 0;; ++tries) {
+      if (tries > 100000)
+        throw Error("", "--agents", family + ": cannot place " + std::to_string(n) + " agents");
+      const auto [st, g] = draw(k);
+      if (!ok(st, g) || !clear(st, starts) || !clear(g, goals)) continue;
+      starts.push_back(st);
+      goals.push_back(g);
+      add_agent(s, st, rng.uniform(-kPi, kPi), g);
+      break;
+    }
+  }
+}
+
 void check_count(const std::string& family, int n, int lo, int hi) {
   if (n < lo || n > hi)
     throw Error("", "--agents", family + " supports " + std::to_string(lo) + " to " +
@@ -164,26 +191,19 @@ Scenario random_scene(int n, std::uint64_t seed) {
   // Starts and goals uniform in [-6, 6]^2, 0.2 m clear of obstacles, 0.3 m
   // clear of each other, each goal at least 3 m from its start.
   const double area = 6.0 + 0.4 * std::max(0, n - 50) / 10.0;
-  auto free = [&](Vec2 p, const std::vector<Vec2>& others) {
+  auto off_obstacles = [&](Vec2 p) {
     for (const auto& o : s.obstacles)
       if (disc_meets_polygon(p, r + 0.2, o)) return false;
-    for (const auto& q : others)
-      if (norm(p - q) < 2 * r + 0.3) return false;
     return true;
   };
-  std::vector<Vec2> starts, goals;
-  for (int k = 0; k < n; ++k) {
-    for (int tries = 0;; ++tries) {
-      if (tries > 100000) throw Error("", "--agents", "random: cannot place " + std::to_string(n) + " agents");
-      const Vec2 st{rng.uniform(-area, area), rng.uniform(-area, area)};
-      const Vec2 g{rng.uniform(-area, area), rng.uniform(-area, area)};
-      if (norm(g - st) < 3.0 || !free(st, starts) || !free(g, goals)) continue;
-      starts.push_back(st);
-      goals.push_back(g);
-      add_agent(s, st, rng.uniform(-kPi, kPi), g);
-      break;
-    }
-  }
+  place_pairs(
+      s, rng, n, "random",
+      [&](int) {
+        const Vec2 st{rng.uniform(-area, area), rng.uniform(-area, area)};
+        const Vec2 g{rng.uniform(-area, area), rng.uniform(-area, area)};
+        return std::pair{st, g};
+      },
+      [&](Vec2 st, Vec2 g) { return norm(g - st) >= 3.0 && off_obstacles(st) && off_obstacles(g); });
   return s;
 }
 
@@ -230,26 +250,14 @@ Scenario free_space(int n, std::uint64_t seed) {
   const double half = std::max(3.0, std::sqrt(4.0 * n) / 2.0);
   s.config.time_limit = std::max(40.0, 6.0 * half);
   Rng rng(seed, 6);
-  const double r = s.robot.radius;
-  std::vector<Vec2> starts, goals;
-  auto clear = [&](Vec2 p, const std::vector<Vec2>& others) {
-    for (const auto& q : others)
-      if (norm(p - q) < 2 * r + 0.3) return false;
-    return true;
-  };
-  for (int k = 0; k < n; ++k) {
-    for (int tries = 0;; ++tries) {
-      if (tries > 100000) throw Error("", "--agents", "free: cannot place agents");
-      const Vec2 st{rng.uniform(-half, half), rng.uniform(-half, half)};
-      const Vec2 g{rng.uniform(-half, half), rng.uniform(-half, half)};
-      const double d = norm(g - st);
-      if (d < std::min(2.0, half) || !clear(st, starts) || !clear(g, goals)) continue;
-      starts.push_back(st);
-      goals.push_back(g);
-      add_agent(s, st, rng.uniform(-kPi, kPi), g);
-      break;
-    }
-  }
+  place_pairs(
+      s, rng, n, "free",
+      [&](int) {
+        const Vec2 st{rng.uniform(-half, half), rng.uniform(-half, half)};
+        const Vec2 g{rng.uniform(-half, half), rng.uniform(-half, half)};
+        return std::pair{st, g};
+      },
+      [&](Vec2 st, Vec2 g) { return norm(g - st) >= std::min(2.0, half); });
   return s;
 }
 
@@ -266,26 +274,15 @@ Scenario passage(int n, std::uint64_t seed) {
   const double t = rng.uniform(0.2, 1.0);  // wall thickness
   s.obstacles.push_back(rect(-t / 2, -4.0, t / 2, gy - gap / 2));
   s.obstacles.push_back(rect(-t / 2, gy + gap / 2, t / 2, 4.0));
-  const double r = s.robot.radius;
-  std::vector<Vec2> starts, goals;
-  auto clear = [&](Vec2 p, const std::vector<Vec2>& others) {
-    for (const auto& q : others)
-      if (norm(p - q) < 2 * r + 0.3) return false;
-    return true;
-  };
-  for (int k = 0; k < n; ++k) {
-    const double side = k % 2 == 0 ? -1.0 : 1.0;
-    for (int tries = 0;; ++tries) {
-      if (tries > 100000) throw Error("", "--agents", "passage: cannot place agents");
-      const Vec2 st{side * rng.uniform(1.5, 5.5), rng.uniform(-3.5, 3.5)};
-      const Vec2 g{-side * rng.uniform(1.5, 5.5), rng.uniform(-3.5, 3.5)};
-      if (!clear(st, starts) || !clear(g, goals)) continue;
-      starts.push_back(st);
-      goals.push_back(g);
-      add_agent(s, st, rng.uniform(-kPi, kPi), g);
-      break;
-    }
-  }
+  place_pairs(
+      s, rng, n, "passage",
+      [&](int k) {
+        const double side = k % 2 == 0 ? -1.0 : 1.0;
+        const Vec2 st{side * rng.uniform(1.5, 5.5), rng.uniform(-3.5, 3.5)};
+        const Vec2 g{-side * rng.uniform(1.5, 5.5), rng.uniform(-3.5, 3.5)};
+        return std::pair{st, g};
+      },
+      [](Vec2, Vec2) { return true; });
   return s;
 }
 
