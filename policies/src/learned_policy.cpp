@@ -79,7 +79,8 @@ class LearnedPolicy final : public Policy {
     torch::NoGradGuard ng;
     auto vec = torch::from_blob(vec_.data(), {static_cast<int64_t>(n), static_cast<int64_t>(vs)}, torch::kFloat32);
     MapWindow map;
-    if (w_.meta.obs.use_map) map = make_window(maps_, static_cast<int>(w_.meta.obs.map.cells));
+    if (w_.meta.obs.use_map)
+      map = make_window(maps_, static_cast<int>(w_.meta.obs.map.cells), w_.meta.obs.map_channels());
     const auto mean = w_.net->mean(vec, map).contiguous();
     const float* m = mean.data_ptr<float>();
     const auto std_dev = torch::exp(w_.net->log_std).contiguous();

@@ -212,8 +212,9 @@ void ActorCriticImpl::init_from_local(ActorCriticImpl& local) {
   }
 }
 
-MapWindow make_window(std::span<const SparseMap> maps, int cells, bool crop) {
+MapWindow make_window(std::span<const SparseMap> maps, int cells, int channels, bool crop) {
   const auto n = static_cast<int64_t>(maps.size());
+  const int64_t C = channels;
   int64_t r0 = cells, r1 = 0, c0 = cells, c1 = 0;
   const std::uint32_t per = static_cast<std::uint32_t>(cells) * static_cast<std::uint32_t>(cells);
   for (const auto& m : maps)
@@ -226,12 +227,12 @@ MapWindow make_window(std::span<const SparseMap> maps, int cells, bool crop) {
   // A window over half the map saves little: evaluate densely.
   if (!crop || 2 * (r1 - r0) * (c1 - c0) > int64_t{cells} * cells) r0 = c0 = 0, r1 = c1 = cells;
   const int64_t h = r1 - r0, w = c1 - c0;
-  auto t = torch::zeros({n, 1, h, w});
+  auto t = torch::zeros({n, C, h, w});
   float* d = t.data_ptr<float>();
   for (int64_t k = 0; k < n; ++k)
     for (const auto& [idx, v] : maps[static_cast<std::size_t>(k)].entries) {
-      const int64_t rc = idx % per, r = rc / cells - r0, c = rc % cells - c0;
-      d[(k * h + r) * w + c] = v;
+      const int64_t ch = idx / per, rc = idx % per, r = rc / cells - r0, c = rc % cells - c0;
+      if (ch < C) d[((k * C + ch) * h + r) * w + c] = v;
     }
   return {t, r0, c0};
 }

@@ -116,9 +116,9 @@ struct ActorCriticImpl : torch::nn::Module {
 TORCH_MODULE(ActorCritic);
 
 /// The window (or, with crop = false or when it would cover over half the
-/// map, the whole map) holding every non-zero cell of one-channel sparse
-/// maps, as a MapWindow.
-MapWindow make_window(std::span<const SparseMap> maps, int cells, bool crop = true);
+/// map, the whole map) holding every non-zero cell of sparse maps of
+/// `channels` channels, as a MapWindow [N, channels, rows, cols].
+MapWindow make_window(std::span<const SparseMap> maps, int cells, int channels = 1, bool crop = true);
 
 /// Gaussian log-density of `action` under N(mean, exp(log_std)^2), summed
 /// over the two action dimensions: [N].

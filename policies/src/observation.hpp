@@ -18,13 +18,17 @@ struct ObsSpec {
   sensors::LaserConfig laser;          ///< beams, fov, range, frames
   bool use_map = false;                ///< deepmnavigate: true
   std::string map_encoder = "local-map";
-  maps::MapConfig map;                 ///< cells, extent (frame from map_encoder)
+  maps::MapConfig map;                 ///< cells, extent, extra (frame from map_encoder)
+
+  int map_channels() const { return use_map ? static_cast<int>(maps::map_channels(map.extra)) : 0; }
 
   std::size_t scan_size() const { return std::size_t{laser.frames} * laser.beams; }
   /// scan, then goal distance (m), goal bearing (rad, relative to heading),
   /// forward speed (m/s), turn rate (rad/s).
   std::size_t vec_size() const { return scan_size() + 4; }
-  std::size_t map_size() const { return use_map ? std::size_t{map.cells} * map.cells : 0; }
+  std::size_t map_size() const {
+    return use_map ? static_cast<std::size_t>(map_channels()) * map.cells * map.cells : 0;
+  }
 };
 
 /// libtorch allocates and frees large buffers on every forward; with glibc's

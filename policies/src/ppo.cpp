@@ -76,6 +76,7 @@ class Trainer {
     nc.frames = static_cast<int>(cfg_.obs.laser.frames);
     nc.beams = static_cast<int>(cfg_.obs.laser.beams);
     nc.map_cells = cfg_.obs.use_map ? static_cast<int>(cfg_.obs.map.cells) : 0;
+    nc.map_channels = cfg_.obs.use_map ? cfg_.obs.map_channels() : 1;
     nc.init_log_std = cfg_.init_log_std;
     torch::manual_seed(cfg_.seed);  // initial weights
     net_ = ActorCritic(nc);
@@ -287,11 +288,12 @@ class Trainer {
   // The window of the maps (all of `maps`, or the listed indices).
   MapWindow map_tensor(const std::vector<SparseMap>& maps, const std::vector<std::size_t>* idx) {
     if (!cfg_.obs.use_map) return {};
-    if (!idx) return make_window(maps, static_cast<int>(cfg_.obs.map.cells));
+    const int cells = static_cast<int>(cfg_.obs.map.cells), ch = cfg_.obs.map_channels();
+    if (!idx) return make_window(maps, cells, ch);
     std::vector<SparseMap> pick;
     pick.reserve(idx->size());
     for (std::size_t k : *idx) pick.push_back(maps[k]);
-    return make_window(pick, static_cast<int>(cfg_.obs.map.cells));
+    return make_window(pick, cells, ch);
   }
 
   Rollout collect(int it, const Stage& st) {

@@ -111,12 +111,17 @@ TrainConfig load_train_config(const std::string& path) {
     c.obs.use_map = c.network == "deepmnavigate";
     if (const auto m = root["map"]) {
       if (!c.obs.use_map) in.fail("map", "only deepmnavigate uses a map");
-      in.keys(m, "map", {"encoder", "cells", "extent"});
+      in.keys(m, "map", {"encoder", "cells", "extent", "extra"});
       if (m["encoder"]) c.obs.map_encoder = in.text(m["encoder"], "map.encoder");
       if (c.obs.map_encoder != "global-map" && c.obs.map_encoder != "local-map")
         in.fail("map.encoder", "must be global-map or local-map");
       if (m["cells"]) c.obs.map.cells = static_cast<std::uint32_t>(in.integer(m["cells"], "map.cells", 8, 1024));
       if (m["extent"]) c.obs.map.extent = in.num(m["extent"], "map.extent", 0.1, 1e4);
+      if (m["extra"]) {
+        const std::string e = in.text(m["extra"], "map.extra");
+        if (e != "none" && e != "motion") in.fail("map.extra", "must be none or motion (heading and speed channels)");
+        c.obs.map.extra = e == "motion" ? maps::MapExtra::Motion : maps::MapExtra::None;
+      }
     } else if (c.obs.use_map) {
       c.obs.map.cells = 48;
       c.obs.map.extent = 12.0;

@@ -41,7 +41,10 @@ json to_json(const ObsSpec& s) {
   json j;
   j["laser"] = {{"beams", s.laser.beams}, {"fov", s.laser.fov}, {"range", s.laser.range},
                 {"frames", s.laser.frames}};
-  j["map"] = s.use_map ? json{{"encoder", s.map_encoder}, {"cells", s.map.cells}, {"extent", s.map.extent}}
+  j["map"] = s.use_map ? json{{"encoder", s.map_encoder},
+                               {"cells", s.map.cells},
+                               {"extent", s.map.extent},
+                               {"extra", s.map.extra == maps::MapExtra::Motion ? "motion" : "none"}}
                        : json(nullptr);
   return j;
 }
@@ -85,6 +88,9 @@ ObsSpec obs_from_json(const json& j, const std::string& file) {
     s.map.extent = get<double>(m, "extent", file, "obs.map.");
     if (s.map.cells < 8 || s.map.cells > 1024) bad(file, "obs.map.cells", "must be in [8, 1024]");
     if (!(s.map.extent > 0) || !std::isfinite(s.map.extent)) bad(file, "obs.map.extent", "must be > 0");
+    const std::string extra = m.contains("extra") ? get<std::string>(m, "extra", file, "obs.map.") : "none";
+    if (extra != "none" && extra != "motion") bad(file, "obs.map.extra", "must be none or motion");
+    s.map.extra = extra == "motion" ? maps::MapExtra::Motion : maps::MapExtra::None;
   }
   return s;
 }
@@ -161,7 +167,8 @@ LoadedWeights load_weights(const std::string& pt, const std::string& expect) {
       w.meta.net.beams != static_cast<int>(w.meta.obs.laser.beams))
     bad(sc, "net", "network shape does not match the laser configuration");
   if ((w.meta.net.network == "deepmnavigate") != w.meta.obs.use_map ||
-      (w.meta.obs.use_map && w.meta.net.map_cells != static_cast<int>(w.meta.obs.map.cells)))
+      (w.meta.obs.use_map && (w.meta.net.map_cells != static_cast<int>(w.meta.obs.map.cells) ||
+                              w.meta.net.map_channels != w.meta.obs.map_channels())))
     bad(sc, "obs.map", "map configuration does not match the network");
   const json& on = j.contains("obs_norm") ? j["obs_norm"] : json();
   w.meta.norm.count = get<double>(on, "count", sc, "obs_norm.");

@@ -244,7 +244,7 @@ std::vector<SparseMap> random_maps(int n, int cells, int r0, int r1, int c0, int
   return maps;
 }
 torch::Tensor dense(const std::vector<SparseMap>& maps, int cells) {
-  return make_window(maps, cells, false).crop;
+  return make_window(maps, cells, 1, false).crop;
 }
 }  // namespace
 

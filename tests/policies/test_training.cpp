@@ -126,3 +126,30 @@ TEST(TrainingStatistical, LearnsToReachTheGoal) {
   EXPECT_GE(after, 0.9);
   fs::remove_all(d);
 }
+
+// deepmnavigate with the map's extra motion channels (heading, speed): the
+// network gets 4 input channels, the weights say so, and the plugin runs.
+TEST(Training, DeepMNavigateWithMotionChannels) {
+  const fs::path d = temp_dir("motion");
+  const std::string p = (d / "m.yaml").string();
+  std::ofstream(p) << "network: deepmnavigate\nseed: 2\nenvs: 1\nhorizon: 8\nlaser: {beams: 64}\n"
+                      "map: {encoder: local-map, cells: 32, extent: 8, extra: motion}\n"
+                      "ppo: {epochs: 1, minibatch: 8}\n"
+                      "stages: [{iterations: 1, scenes: [{family: free, agents: 3}]}]\n";
+  train({p, (d / "out").string(), false, 1, true});
+  const std::string pt = (d / "out" / "model.pt").string();
+  LoadedWeights w = load_weights(pt, "deepmnavigate");
+  EXPECT_EQ(w.meta.obs.map_channels(), 4);
+  EXPECT_EQ(w.net->actor_map->conv1->weight.size(1), 4);
+  Registries reg;
+  register_policies(reg);
+  Scenario sc = generate_scenario("room", 5, 0);
+  sc.config.time_limit = 2.0;
+  RunOptions o;
+  o.policy = "deepmnavigate";
+  o.params = {{"weights", pt}};
+  Simulation sim(sc, reg, o);
+  sim.run();
+  EXPECT_EQ(sim.scene().steps(), 20u);
+  fs::remove_all(d);
+}
