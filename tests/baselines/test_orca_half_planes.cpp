@@ -68,7 +68,9 @@ TEST(OrcaHalfPlane, ClosestPointIsOnTheVoBoundaryAndSeparates) {
       const Vec2 w = (pb + Vec2{s * std::cos(a), s * std::sin(a)}) / t;  // in VO
       ASSERT_TRUE(in_vo(pb, w, r * (1 + 1e-9), tau));
       EXPECT_LE(slack(L, w + vb), 1e-9) << "trial " << trial;
-      if (!in_vo(pb, rel, r, tau)) EXPECT_GE(norm(w - rel), u - 1e-9) << "trial " << trial;
+      if (!in_vo(pb, rel, r, tau)) {
+        EXPECT_GE(norm(w - rel), u - 1e-9) << "trial " << trial;
+      }
     }
     ++checked;
   }

@@ -59,7 +59,7 @@ TEST(Metrics, NoArrivalGivesNullNotZero) {
   AgentSpec a;
   a.goal = {5, 0};
   s.agents.push_back(a);
-  Simulation sim(s, reg(), RunOptions{1, std::nullopt, {{"speed", "0"}}});
+  Simulation sim(s, reg(), RunOptions{.params = {{"speed", "0"}}});
   sim.run();
   const Metrics m = compute_metrics(sim.scene());
   EXPECT_TRUE(std::isnan(m.makespan));
@@ -70,7 +70,7 @@ TEST(Runner, UnknownPolicyAndBadParamsNameTheField) {
   Scenario s = generate_scenario("circle", 30, 0);
   s.source = "c.yaml";
   try {
-    Simulation sim(s, reg(), RunOptions{1, std::string("warp")});
+    Simulation sim(s, reg(), RunOptions{.policy = std::string("warp")});
     FAIL();
   } catch (const Error& e) {
     EXPECT_EQ(e.file(), "c.yaml");
@@ -78,9 +78,9 @@ TEST(Runner, UnknownPolicyAndBadParamsNameTheField) {
     EXPECT_NE(w.find("unknown policy 'warp' (available: "), std::string::npos) << w;
     EXPECT_NE(w.find("straight"), std::string::npos) << w;
   }
-  EXPECT_THROW(Simulation(s, reg(), RunOptions{1, std::nullopt, {{"speed", "2"}}}), Error);
-  EXPECT_THROW(Simulation(s, reg(), RunOptions{1, std::nullopt, {{"sped", "1"}}}), Error);
-  EXPECT_THROW(Simulation(s, reg(), RunOptions{1, std::nullopt, {{"speed", "nan"}}}), Error);
+  EXPECT_THROW(Simulation(s, reg(), RunOptions{.params = {{"speed", "2"}}}), Error);
+  EXPECT_THROW(Simulation(s, reg(), RunOptions{.params = {{"sped", "1"}}}), Error);
+  EXPECT_THROW(Simulation(s, reg(), RunOptions{.params = {{"speed", "nan"}}}), Error);
 }
 
 TEST(Registry, DuplicateNameWithAnotherFactoryIsAnError) {

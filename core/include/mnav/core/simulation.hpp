@@ -18,10 +18,10 @@ namespace mnav {
 struct RunOptions {
   std::size_t threads = 1;  ///< workers for the act phase; results do not depend on it
   /// Replaces every agent's policy (the scenario's and per-agent ones).
-  std::optional<std::string> policy;
+  std::optional<std::string> policy{};
   /// Merged into the scenario-level policy's parameters (or the --policy one).
-  std::map<std::string, std::string> params;
-  std::optional<std::uint64_t> seed;  ///< replaces the scenario's seed
+  std::map<std::string, std::string> params{};
+  std::optional<std::uint64_t> seed{};  ///< replaces the scenario's seed
   bool record = false;                ///< keep every step's state (trajectories.csv)
 };
 
