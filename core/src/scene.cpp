@@ -199,6 +199,18 @@ StepReport Scene::step(std::span<const Action> actions) {
   return rep;
 }
 
+std::uint64_t Scene::obstacle_hash() const {
+  std::uint64_t h = 0x84222325CBF29CE4ull ^ obstacles_.size();
+  for (const auto& poly : obstacles_) {
+    h = (h ^ poly.size()) * 0x100000001B3ull;
+    for (const Vec2& v : poly) {
+      h = (h ^ std::bit_cast<std::uint64_t>(v.x)) * 0x100000001B3ull;
+      h = (h ^ std::bit_cast<std::uint64_t>(v.y)) * 0x100000001B3ull;
+    }
+  }
+  return h;
+}
+
 std::uint64_t Scene::state_hash() const {
   // FNV-1a over the bit patterns, in id order (ids are stable, so this is
   // independent of how the state was computed).

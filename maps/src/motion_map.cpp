@@ -16,18 +16,6 @@ namespace {
 constexpr std::uint32_t kMaxCells = 4096;
 constexpr std::uint64_t kOwn = 1, kOther = 2, kGoal = 3, kObstacle = 4;
 
-std::uint64_t hash_obstacles(const Scene& scene) {
-  std::uint64_t h = 0x84222325CBF29CE4ull ^ scene.obstacles().size();
-  for (const auto& poly : scene.obstacles()) {
-    h = (h ^ poly.size()) * 0x100000001B3ull;
-    for (const Vec2& v : poly) {
-      h = (h ^ std::bit_cast<std::uint64_t>(v.x)) * 0x100000001B3ull;
-      h = (h ^ std::bit_cast<std::uint64_t>(v.y)) * 0x100000001B3ull;
-    }
-  }
-  return h;
-}
-
 std::int64_t cell_of(double v, double cell) {
   return static_cast<std::int64_t>(std::clamp(std::floor(v / cell), -2.0e9, 2.0e9));
 }
@@ -130,7 +118,7 @@ std::vector<ParamSpec> MotionMapEncoder::params() {
 }
 
 void MotionMapEncoder::prepare(const Scene& scene) {
-  const std::uint64_t h = hash_obstacles(scene);
+  const std::uint64_t h = scene.obstacle_hash();
   if (prepared_ && h == obstacle_hash_) return;
   prepared_ = true;
   obstacle_hash_ = h;

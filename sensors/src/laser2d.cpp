@@ -36,18 +36,6 @@ std::uint64_t key_of(std::int64_t ix, std::int64_t iy) {
          static_cast<std::uint32_t>(iy);
 }
 
-std::uint64_t hash_obstacles(const Scene& scene) {
-  std::uint64_t h = 0x84222325CBF29CE4ull ^ scene.obstacles().size();
-  for (const auto& poly : scene.obstacles()) {
-    h = (h ^ poly.size()) * 0x100000001B3ull;
-    for (const Vec2& v : poly) {
-      h = (h ^ std::bit_cast<std::uint64_t>(v.x)) * 0x100000001B3ull;
-      h = (h ^ std::bit_cast<std::uint64_t>(v.y)) * 0x100000001B3ull;
-    }
-  }
-  return h;
-}
-
 // Calls f(k) for every beam whose angle may lie in [lo, hi] (relative to the
 // heading, lo <= hi, both within (-2 pi, 2 pi]); one beam of padding on each
 // side absorbs rounding in the interval, the exact test decides.
@@ -126,7 +114,7 @@ double Laser2D::beam_angle(std::uint32_t k) const {
 }
 
 void Laser2D::prepare(const Scene& scene) {
-  const std::uint64_t h = hash_obstacles(scene);
+  const std::uint64_t h = scene.obstacle_hash();
   if (prepared_ && h == obstacle_hash_) return;
   obstacle_hash_ = h;
   prepared_ = true;

@@ -96,6 +96,9 @@ class MNAV_CORE_API Scene {
   double path_length(AgentId i) const { return path_length_[i]; }
 
   const std::vector<Polygon>& obstacles() const { return obstacles_; }
+  /// 64-bit hash of every obstacle vertex's bit pattern: sensors and maps
+  /// precompute per obstacle set and use it to notice a new one.
+  std::uint64_t obstacle_hash() const;
 
   /// Integrates one step with `actions` (num_agents entries; entries of
   /// inactive agents are ignored), then checks collisions, arrivals and the
