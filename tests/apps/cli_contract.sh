@@ -112,6 +112,11 @@ expect_bad noweights "nosuch.pt: weights file not found" -- "$MNAV" run good.yam
 expect_bad badsidecar "w.json: not valid JSON" -- "$MNAV" run good.yaml --policy local-drl --param weights=w.pt
 expect_bad wrongnet "w2.json: network: these are deepmnavigate weights, not local-drl" -- "$MNAV" run good.yaml --policy local-drl --param weights=w2.pt
 expect_bad badtrain "badtrain.yaml: stages[0].iterations: must be in" -- "$MNAV" train badtrain.yaml
+expect_bad obsagent "--agent: index 5 out of range" -- "$MNAV" observe good.yaml --agent 5
+expect_bad obscells "--cells: must be in [1, 4096]" -- "$MNAV" observe good.yaml --agent 0 --cells 0
+expect_bad obsextent "--extent" -- "$MNAV" observe good.yaml --agent 0 --extent nan
+expect_bad obsmap "--map: unknown map 'street-map'" -- "$MNAV" observe good.yaml --agent 0 --map street-map
+expect_bad obsextra "--extra: unknown extra channels" -- "$MNAV" observe good.yaml --agent 0 --extra colour
 expect_bad_noout outisfile "afile: --out: exists and is not a directory" -- "$MNAV" run good.yaml --out afile
 expect_bad_noout command "frobnicate: unknown command" -- "$MNAV" frobnicate
 expect_bad_noout family "unknown scenario family 'maze'" -- "$MNAV" scenario maze --agents 3
@@ -155,6 +160,16 @@ PY
   ls res | grep -q tmp && bad "temporary files left in res/" || ok
 else
   bad "run --out failed"
+fi
+
+# Observe: scan.csv with 512 beams, map.csv of cells x cells, the extra channels.
+if "$MNAV" observe room.yaml --agent 2 --map local-map --cells 40 --extent 10 --extra motion --steps 3 --out obs >/dev/null; then
+  [ "$(wc -l <obs/scan.csv)" -eq 513 ] && head -1 obs/scan.csv | grep -qx 'beam,angle,range' && ok || bad "observe scan.csv"
+  [ "$(wc -l <obs/map.csv)" -eq 40 ] && [ "$(head -1 obs/map.csv | tr ',' '\n' | wc -l)" -eq 40 ] && ok || bad "observe map.csv shape"
+  grep -q 1 obs/map.csv && ok || bad "observe: own disc (1) missing from the local map"
+  for f in map_heading_cos.csv map_heading_sin.csv map_speed.csv observe.png; do [ -s obs/$f ] && ok || bad "observe: no $f"; done
+else
+  bad "observe failed"
 fi
 
 # Plugins: --plugin, MNAV_PLUGIN_PATH, listing.
