@@ -10,6 +10,7 @@ namespace mnav::policies {
 void tune_allocator() {
   static const bool done = [] {
     mallopt(M_MMAP_THRESHOLD, 32 << 20);  // glibc's maximum on 64-bit
+    mallopt(M_MMAP_MAX, 0);               // and above it: the heap too (training batches exceed 32 MB)
     mallopt(M_TRIM_THRESHOLD, 1 << 30);
     mallopt(M_TOP_PAD, 64 << 20);
     return true;

@@ -33,7 +33,9 @@ struct ObsSpec {
 
 /// libtorch allocates and frees large buffers on every forward; with glibc's
 /// defaults each becomes an mmap/munmap pair and page faults dominate (3x
-/// the run time measured here). Raise the thresholds once per process.
+/// the run time measured here). Raise the thresholds once per process and
+/// keep even the largest buffers on the heap (another 1.5x for deepmnavigate
+/// training batches, whose activations exceed glibc's 32 MB mmap maximum).
 void tune_allocator();
 
 /// Per-agent observation of one scene. One instance per scene (the laser
