@@ -1,8 +1,9 @@
 # The embedded default scenario of `mnav compare`: 16 robots swap places
-# across a circle of radius 4 m around a 1 m square pillar.
+# across a circle of radius 4 m, past four small pillars placed between
+# their straight-line paths.
 name: default-crossing-16
 dt: 0.1
-time_limit: 60
+time_limit: 90
 goal_tolerance: 0.1
 robot: {radius: 0.12, max_speed: 1.0, max_angular: 1.0, kinematics: differential}
 policy: {type: straight}
@@ -24,4 +25,7 @@ agents:
   - {start: [2.8284, -2.8284, 2.3562], goal: [-2.8284, 2.8284]}
   - {start: [3.6955, -1.5307, 2.7489], goal: [-3.6955, 1.5307]}
 obstacles:
-  - [[-0.5, -0.5], [0.5, -0.5], [0.5, 0.5], [-0.5, 0.5]]
+  - [[2.3020, 0.3377], [2.6020, 0.3377], [2.6020, 0.6377], [2.3020, 0.6377]]
+  - [[-0.6377, 2.3020], [-0.3377, 2.3020], [-0.3377, 2.6020], [-0.6377, 2.6020]]
+  - [[-2.6020, -0.6377], [-2.3020, -0.6377], [-2.3020, -0.3377], [-2.6020, -0.3377]]
+  - [[0.3377, -2.6020], [0.6377, -2.6020], [0.6377, -2.3020], [0.3377, -2.3020]]
