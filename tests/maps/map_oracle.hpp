@@ -90,18 +90,22 @@ inline bool polygon_meets(const std::vector<Vec2>& poly, const Sq& s) {
   return false;
 }
 
+// A world point in agent i's map frame: unchanged for the global map; for
+// the local map, relative to the agent, rotated into its heading.
+inline Vec2 to_map_frame(const Scene& sc, AgentId i, bool local, Vec2 q) {
+  if (!local) return q;
+  const double c = std::cos(sc.theta()[i]), s = std::sin(sc.theta()[i]);
+  const double dx = q.x - sc.px()[i], dy = q.y - sc.py()[i];
+  return {c * dx + s * dy, -s * dx + c * dy};
+}
+
 // Dense reference map (row-major, h x w) of agent i, per the documented
 // layout and frames.
 inline std::vector<int> reference(const Scene& sc, AgentId i, const MapConfig& cfg) {
   const std::uint32_t n = cfg.cells;
   const double E = cfg.extent;
   const bool local = cfg.frame == MapFrame::Local;
-  const double c = std::cos(sc.theta()[i]), s = std::sin(sc.theta()[i]);
-  auto tf = [&](Vec2 q) -> Vec2 {
-    if (!local) return q;
-    const double dx = q.x - sc.px()[i], dy = q.y - sc.py()[i];
-    return {c * dx + s * dy, -s * dx + c * dy};
-  };
+  auto tf = [&](Vec2 q) { return to_map_frame(sc, i, local, q); };
   std::vector<std::vector<Vec2>> polys;
   for (const auto& p : sc.obstacles()) {
     std::vector<Vec2> q;

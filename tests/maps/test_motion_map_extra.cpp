@@ -16,12 +16,7 @@ std::vector<float> reference_motion(const Scene& sc, AgentId i, const MapConfig&
   const std::uint32_t n = cfg.cells;
   const double E = cfg.extent;
   const bool local = cfg.frame == MapFrame::Local;
-  const double c = std::cos(sc.theta()[i]), s = std::sin(sc.theta()[i]);
-  auto tf = [&](Vec2 q) -> Vec2 {
-    if (!local) return q;
-    const double dx = q.x - sc.px()[i], dy = q.y - sc.py()[i];
-    return {c * dx + s * dy, -s * dx + c * dy};
-  };
+  auto tf = [&](Vec2 q) { return to_map_frame(sc, i, local, q); };
   const std::size_t plane = std::size_t{n} * n;
   std::vector<float> out(3 * plane, 0.0f);
   for (std::uint32_t r = 0; r < n; ++r)
