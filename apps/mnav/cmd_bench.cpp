@@ -2,11 +2,13 @@
 // like the paper's Tables II and III.
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <mutex>
 #include <sstream>
@@ -53,10 +55,56 @@ struct Cell {
   double success, collision, stuck, extra, speed, makespan, step_ms;
 };
 
+// Published numbers to print beside ours (e.g. results/paper/paper.csv):
+// method,family,agents,success_rate,stuck_rate,collision_rate,extra_time,
+// average_speed; '#' lines are comments, '-' is "not reported".
+using Reference = std::map<std::tuple<std::string, int, std::string>, Cell>;
+
+Reference load_reference(const std::string& path, std::vector<std::string>& methods) {
+  std::ifstream in(path);
+  if (!in) throw Error(path, "--reference", "cannot open");
+  Reference ref;
+  std::string line;
+  int lineno = 0;
+  bool header = false;
+  while (std::getline(in, line)) {
+    ++lineno;
+    if (line.empty() || line[0] == '#') continue;
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
+    const std::string where = "line " + std::to_string(lineno);
+    if (!header) {
+      if (line != "method,family,agents,success_rate,stuck_rate,collision_rate,extra_time,average_speed")
+        throw Error(path, where, "expected the header method,family,agents,success_rate,stuck_rate,"
+                                 "collision_rate,extra_time,average_speed");
+      header = true;
+      continue;
+    }
+    if (f.size() != 8) throw Error(path, where, "expected 8 comma-separated fields");
+    auto num = [&](const std::string& t, const char* field) {
+      if (t == "-") return static_cast<double>(NAN);
+      char* end = nullptr;
+      const double v = std::strtod(t.c_str(), &end);
+      if (t.empty() || *end != '\0' || !std::isfinite(v)) throw Error(path, where + "." + field, "not a number: '" + t + "'");
+      return v;
+    };
+    const double n = num(f[2], "agents");
+    if (!(n >= 1 && n <= 100000 && n == std::floor(n))) throw Error(path, where + ".agents", "bad agent count");
+    const Cell c{num(f[3], "success_rate"), num(f[5], "collision_rate"), num(f[4], "stuck_rate"),
+                 num(f[6], "extra_time"),   num(f[7], "average_speed"),  NAN, NAN};
+    if (!ref.emplace(std::make_tuple(f[1], static_cast<int>(n), f[0]), c).second)
+      throw Error(path, where, "duplicate row for " + f[0] + " " + f[1] + "-" + f[2]);
+    if (std::find(methods.begin(), methods.end(), f[0]) == methods.end()) methods.push_back(f[0]);
+  }
+  if (!header) throw Error(path, "--reference", "empty (no header)");
+  return ref;
+}
+
 }  // namespace
 
 int cmd_bench(const std::vector<std::string>& argv) {
-  Args a(argv, {"--no-progress"}, {"--seeds", "--first-seed", "--threads", "--out"},
+  Args a(argv, {"--no-progress"}, {"--seeds", "--first-seed", "--threads", "--out", "--reference"},
          {"--policies", "--families", "--agents", "--param"});
   if (!a.positional().empty()) throw Error("", a.positional()[0], "unexpected argument");
   std::vector<std::string> policies = a.list("--policies");
@@ -77,6 +125,9 @@ int cmd_bench(const std::vector<std::string>& argv) {
       a.get_int("--threads", std::max(1u, std::thread::hardware_concurrency()), 1, 256));
   const auto params = a.params();
   const auto out = a.get("--out");
+  std::vector<std::string> ref_methods;
+  Reference ref;
+  if (const auto r = a.get("--reference")) ref = load_reference(*r, ref_methods);
 
   std::vector<Job> jobs;
   for (const auto& f : families) {
@@ -173,6 +224,17 @@ int cmd_bench(const std::vector<std::string>& argv) {
         md << "\n";
         first_row = false;
       }
+      for (const auto& p : ref_methods) {
+        bool any = false;
+        for (int n : ns) any = any || ref.count({f, n, p});
+        if (!any) continue;
+        md << "| | *" << p << "* |";
+        for (int n : ns) {
+          const auto it = ref.find({f, n, p});
+          md << " " << (it == ref.end() ? std::string("n/a") : row.show(it->second)) << " |";
+        }
+        md << "\n";
+      }
     }
   }
   std::fputs(md.str().c_str(), stdout);
@@ -203,6 +265,24 @@ int cmd_bench(const std::vector<std::string>& argv) {
     write_file_atomic(*out + "/episodes.csv", ep.str());
     write_file_atomic(*out + "/summary.csv", su.str());
     write_file_atomic(*out + "/tables.md", md.str());
+    // Wall time per simulation step against the number of agents, one curve
+    // per policy (median over the episodes with that count, all families).
+    std::vector<CurveSeries> curves;
+    for (const auto& p : policies) {
+      std::map<int, std::vector<double>> by_n;
+      for (const auto& j : jobs)
+        if (j.policy == p && j.m.steps) by_n[j.agents].push_back(j.step_ms);
+      CurveSeries c{p, {}, {}};
+      for (auto& [n, v] : by_n) {
+        std::sort(v.begin(), v.end());
+        const std::size_t m = v.size();
+        c.x.push_back(n);
+        c.y.push_back(m % 2 ? v[m / 2] : 0.5 * (v[m / 2 - 1] + v[m / 2]));
+      }
+      curves.push_back(std::move(c));
+    }
+    write_curve_png(*out + "/time_per_step.png",
+                    "wall time per step (ms), " + std::to_string(threads) + " episode(s) at a time", "agents", curves);
   }
   return 0;
 }

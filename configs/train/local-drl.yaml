@@ -1,8 +1,11 @@
-# Training recipe for local-drl (Long et al. 2018), two stages as in the
-# paper's curriculum. Sized from BENCHMARKS.md ("Learned policies"): about
-# 10 000 agent-steps per iteration at ~800 agent-steps/s on this 2-core
-# machine, so stage 1 takes about an hour and stage 2 about another; resume
-# across sessions with --resume.
+# Training recipe for local-drl (Long et al. 2018): the paper's two stages,
+# then a third that lengthens the episodes and adds position exchanges.
+# Sized from BENCHMARKS.md ("Learned policies"): ~800 agent-steps/s on this
+# 2-core machine; stages 1-2 (10 000 agent-steps per iteration) take about
+# 70 minutes, stage 3 (~14 000 per iteration) about 40; resume across
+# sessions with --resume. Why stage 3 exists: after stage 2 the mean policy
+# collided in every circle crossing (episodes of 128 steps never reach the
+# crowded centre of a long crossing), see docs/learning.md.
 network: local-drl
 seed: 1
 threads: 1
@@ -19,8 +22,19 @@ stages:
       - {family: free, agents: 20}
   # Stage 2: mixed scenes with narrow passages and random obstacles.
   - name: stage2
-    iterations: 250
+    iterations: 50
     scenes:
       - {family: free, agents: 20}
       - {family: passage, agents: 10, weight: 2}
       - {family: random, agents: 20, weight: 2}
+  # Stage 3: whole episodes (320 steps = 32 s) and crowded exchanges.
+  - name: stage3
+    iterations: 120
+    envs: 2
+    horizon: 320
+    scenes:
+      - {family: swap, agents: 20, weight: 2}
+      - {family: swap, agents: 32}
+      - {family: free, agents: 20}
+      - {family: passage, agents: 10}
+      - {family: random, agents: 20}

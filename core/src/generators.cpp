@@ -286,10 +286,32 @@ Scenario passage(int n, std::uint64_t seed) {
   return s;
 }
 
+// Training: position exchange. Robots on a ring of random radius (3-6 m) at
+// random angles, each heading for the far side of the ring, its goal turned
+// by up to 0.3 rad from the antipode, so all paths meet near the centre
+// (the crossing the benchmarks' circle family tests, with neither its radius
+// nor its even spacing).
+Scenario swap(int n, std::uint64_t seed) {
+  check_count("swap", n, 2, 60);
+  Scenario s = base("swap", n, seed);
+  Rng rng(seed, 8);
+  const double radius = std::max(rng.uniform(3.0, 6.0), (2 * s.robot.radius + 0.3) * n / kPi);
+  s.config.time_limit = 10.0 * radius;
+  place_pairs(
+      s, rng, n, "swap",
+      [&](int) {
+        const double a = rng.uniform(-kPi, kPi), b = a + kPi + rng.uniform(-0.3, 0.3);
+        return std::pair{Vec2{radius * std::cos(a), radius * std::sin(a)},
+                         Vec2{radius * std::cos(b), radius * std::sin(b)}};
+      },
+      [](Vec2, Vec2) { return true; });
+  return s;
+}
+
 }  // namespace
 
 const std::vector<std::string>& training_families() {
-  static const std::vector<std::string> f{"free", "passage"};
+  static const std::vector<std::string> f{"free", "passage", "swap"};
   return f;
 }
 
@@ -306,9 +328,10 @@ std::vector<int> paper_agent_counts(const std::string& family) {
   if (family == "evacuation") return {6};
   if (family == "free") return {20};
   if (family == "passage") return {10};
+  if (family == "swap") return {20};
   throw Error("", "family", "unknown scenario family '" + family +
                                 "' (available: circle, corridor, room, random, evacuation; "
-                                "training: free, passage)");
+                                "training: free, passage, swap)");
 }
 
 Scenario generate_scenario(const std::string& family, int agents, std::uint64_t seed) {
@@ -320,6 +343,7 @@ Scenario generate_scenario(const std::string& family, int agents, std::uint64_t 
   else if (family == "evacuation") s = evacuation(agents, seed);
   else if (family == "free") s = free_space(agents, seed);
   else if (family == "passage") s = passage(agents, seed);
+  else if (family == "swap") s = swap(agents, seed);
   else paper_agent_counts(family);  // throws the unknown-family error
   for (auto& o : s.obstacles) o = normalize_polygon(o, "obstacles");
   validate_scenario(s);

@@ -299,7 +299,8 @@ class Trainer {
   Rollout collect(int it, const Stage& st) {
     Rollout ro;
     ro.vs = cfg_.obs.vec_size();
-    const std::size_t E = static_cast<std::size_t>(cfg_.envs);
+    const std::size_t E = static_cast<std::size_t>(st.envs > 0 ? st.envs : cfg_.envs);
+    const int horizon = st.horizon > 0 ? st.horizon : cfg_.horizon;
     std::vector<Env> envs(E);
     std::vector<int> episode(E, 0);
     for (std::size_t e = 0; e < E; ++e) new_episode(envs[e], it, e, 0, st);
@@ -309,7 +310,7 @@ class Trainer {
     const double ls0 = net_->log_std[0].item<double>(), ls1 = net_->log_std[1].item<double>();
     std::vector<float> vec;
     std::vector<SparseMap> maps;
-    for (int t = 0; t < cfg_.horizon; ++t) {
+    for (int t = 0; t < horizon; ++t) {
       // Observe every active agent of every env, then one batched forward.
       std::vector<std::pair<std::size_t, AgentId>> who;
       std::size_t first = ro.size();

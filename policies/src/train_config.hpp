@@ -18,6 +18,8 @@ struct SceneMix {
 struct Stage {
   std::string name;
   int iterations = 1;
+  int envs = 0;     ///< 0: the configuration's `envs`
+  int horizon = 0;  ///< 0: the configuration's `horizon`
   std::vector<SceneMix> scenes;
 };
 

@@ -123,6 +123,11 @@ expect_bad_noout family "unknown scenario family 'maze'" -- "$MNAV" scenario maz
 expect_bad_noout agents0 "--agents: must be in" -- "$MNAV" scenario circle --agents 0
 expect_bad_noout corridorbig "--agents: corridor supports" -- "$MNAV" scenario corridor --agents 500
 expect_bad_noout benchpolicy "unknown policy 'warp'" -- "$MNAV" bench --policies warp --families circle --agents 30
+printf 'method,family\n' >refhead.csv
+expect_bad_noout refhead "refhead.csv: line 1: expected the header" -- "$MNAV" bench --families circle --agents 3 --reference refhead.csv
+printf 'method,family,agents,success_rate,stuck_rate,collision_rate,extra_time,average_speed\nm,circle,30,x,0,0,1,1\n' >refnum.csv
+expect_bad_noout refnum "refnum.csv: line 2.success_rate: not a number: 'x'" -- "$MNAV" bench --families circle --agents 3 --reference refnum.csv
+expect_bad_noout refmissing "nothere.csv: --reference: cannot open" -- "$MNAV" bench --families circle --agents 3 --reference nothere.csv
 
 # ---- good input -----------------------------------------------------------
 for fam in circle corridor room random evacuation; do
@@ -185,6 +190,7 @@ if "$MNAV" bench --policies straight --families circle,corridor --agents 8 --see
   [ "$(wc -l <b/episodes.csv)" -eq 5 ] && ok || bad "bench episodes.csv rows"
   "$MNAV" bench --policies straight --families circle,corridor --agents 8 --seeds 2 --threads 1 >bench1.txt
   cmp -s bench.txt bench1.txt && ok || bad "bench tables depend on --threads"
+  [ -s b/time_per_step.png ] && ok || bad "bench time_per_step.png"
 else
   bad "bench failed: $(cat bench.err)"
 fi
