@@ -126,6 +126,9 @@ class Trainer {
     for (int it = start_; it < total; ++it) {
       const auto t0 = std::chrono::steady_clock::now();
       const std::size_t si = cfg_.stage_of(it);
+      // The stage's learning rate (Adam keeps its moments across stages).
+      const double lr = cfg_.stages[si].lr > 0 ? cfg_.stages[si].lr : cfg_.lr;
+      for (auto& g : opt_->param_groups()) static_cast<torch::optim::AdamOptions&>(g.options()).lr(lr);
       Rollout ro = collect(it, cfg_.stages[si]);
       gae(ro);
       // Statistics change only between iterations, from this iteration's data.

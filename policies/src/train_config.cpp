@@ -152,13 +152,14 @@ TrainConfig load_train_config(const std::string& path) {
     if (!st || !st.IsSequence() || st.size() == 0) in.fail("stages", "missing or empty (a sequence of stages)");
     for (std::size_t k = 0; k < st.size(); ++k) {
       const std::string f = "stages[" + std::to_string(k) + "]";
-      in.keys(st[k], f, {"name", "iterations", "envs", "horizon", "scenes"});
+      in.keys(st[k], f, {"name", "iterations", "envs", "horizon", "lr", "scenes"});
       Stage s;
       s.name = st[k]["name"] ? in.text(st[k]["name"], f + ".name") : "stage" + std::to_string(k + 1);
       if (!st[k]["iterations"]) in.fail(f + ".iterations", "missing");
       s.iterations = in.integer(st[k]["iterations"], f + ".iterations", 1, 10000000);
       if (st[k]["envs"]) s.envs = in.integer(st[k]["envs"], f + ".envs", 1, 256);
       if (st[k]["horizon"]) s.horizon = in.integer(st[k]["horizon"], f + ".horizon", 1, 100000);
+      if (st[k]["lr"]) s.lr = in.num(st[k]["lr"], f + ".lr", 1e-8, 1.0);
       const auto sc = st[k]["scenes"];
       if (!sc || !sc.IsSequence() || sc.size() == 0) in.fail(f + ".scenes", "missing or empty");
       for (std::size_t j = 0; j < sc.size(); ++j) {

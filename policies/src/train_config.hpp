@@ -20,6 +20,7 @@ struct Stage {
   int iterations = 1;
   int envs = 0;     ///< 0: the configuration's `envs`
   int horizon = 0;  ///< 0: the configuration's `horizon`
+  double lr = 0;    ///< 0: the configuration's `ppo.lr`
   std::vector<SceneMix> scenes;
 };
 
