@@ -19,7 +19,7 @@ network: deepmnavigate
 init: models/local-drl/model.pt
 map: {encoder: local-map, cells: 32, extent: 16}
 seed: 2
-threads: 1
+threads: 2
 checkpoint_every: 5
 envs: 2
 horizon: 320

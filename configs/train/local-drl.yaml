@@ -2,7 +2,7 @@
 # then two that lengthen the episodes and add position exchanges.
 # Sized from BENCHMARKS.md ("Learned policies"): ~800 agent-steps/s on this
 # 2-core machine; stages 1-2 (10 000 agent-steps per iteration) take about
-# 70 minutes, stages 3-4 (~7 000 per iteration) about 45; resume across
+# 70 minutes, stages 3-4 (~7 000 per iteration) about 30; resume across
 # sessions with --resume. Why stage 3 exists: after stage 2 the mean policy
 # collided in every circle crossing (episodes of 128 steps never reach the
 # crowded centre of a long crossing), see docs/learning.md.

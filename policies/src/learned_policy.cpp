@@ -43,7 +43,7 @@ namespace {
 class LearnedPolicy final : public Policy {
  public:
   LearnedPolicy(const std::string& network, const Params& p)
-      : stochastic_(p.get_bool("stochastic")), torch_threads_(static_cast<int>(p.get_int("torch_threads"))) {
+      : stochastic_(p.get_bool("stochastic")), noise_(p.get_double("noise")), torch_threads_(static_cast<int>(p.get_int("torch_threads"))) {
     std::string file = p.get_string("weights");
     if (file.empty()) file = default_weights(network);
     if (file.empty())
@@ -88,8 +88,8 @@ class LearnedPolicy final : public Policy {
     for (std::size_t k = 0; k < n; ++k) {
       double v = m[2 * k], w = m[2 * k + 1];
       if (stochastic_) {
-        v += sd[0] * rng_.normal();
-        w += sd[1] * rng_.normal();
+        v += noise_ * sd[0] * rng_.normal();
+        w += noise_ * sd[1] * rng_.normal();
       }
       const AgentParams& p = s.params(active_[k]);
       actions[slot[k]] = Action::unicycle(v * p.max_speed, w * p.max_angular);
@@ -99,6 +99,7 @@ class LearnedPolicy final : public Policy {
  private:
   LoadedWeights w_;
   bool stochastic_;
+  double noise_;
   int torch_threads_;
   std::unique_ptr<ObservationBuilder> obs_;
   Rng rng_;
@@ -109,7 +110,11 @@ class LearnedPolicy final : public Policy {
 
 std::vector<ParamSpec> learned_params() {
   return {ParamSpec::text("weights", "", {}, "weights file (model.pt with its model.json); default: the shipped model"),
-          ParamSpec::boolean("stochastic", false, "sample actions from the Gaussian policy instead of its mean"),
+          ParamSpec::boolean("stochastic", true,
+                             "sample actions from the trained Gaussian policy (seeded by the episode seed); "
+                             "false: its mean"),
+          ParamSpec::real("noise", 1.0, 0.0, 4.0, "",
+                          "when sampling: multiple of the trained standard deviation (1 = the trained policy)"),
           ParamSpec::integer("torch_threads", 1, 1, 64,
                              "libtorch intra-op threads (results are bit-identical only at a fixed value)")};
 }

@@ -221,6 +221,19 @@ TEST(Plugins, LearnedPoliciesRunEpisodesDeterministically) {
       EXPECT_GT(moved, 0.1) << net;
     }
     EXPECT_EQ(h[0], h[1]) << net;
+    // Sampling (the default) differs from the mean; zero noise is the mean.
+    auto run = [&](std::map<std::string, std::string> extra) {
+      RunOptions o;
+      o.policy = net;
+      o.params = {{"weights", pt}};
+      o.params.insert(extra.begin(), extra.end());
+      Simulation sim(s, reg, o);
+      sim.run();
+      return sim.scene().state_hash();
+    };
+    const std::uint64_t mean = run({{"stochastic", "false"}});
+    EXPECT_NE(mean, h[0]) << net;
+    EXPECT_EQ(run({{"noise", "0"}}), mean) << net;
     RunOptions bad;
     bad.policy = net;
     bad.params = {{"weights", (d / "nothing.pt").string()}};

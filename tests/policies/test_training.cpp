@@ -93,7 +93,7 @@ double success_on_free_one(const std::string& pt, int n) {
     Scenario sc = generate_scenario("free", 1, 1000 + k);
     RunOptions o;
     o.policy = "local-drl";
-    o.params = {{"weights", pt}};
+    o.params = {{"weights", pt}, {"stochastic", "false"}};  // the mean: no luck involved
     Simulation sim(sc, reg, o);
     sim.run();
     s += compute_metrics(sim.scene()).success_rate;
