@@ -30,6 +30,4 @@ mnav_module(policies)
 target_link_libraries(mnav_policies
   PUBLIC mnav_core mnav_sensors mnav_maps
   PRIVATE ${TORCH_LIBRARIES} yaml-cpp PkgConfig::CAIRO)
-if(EXISTS ${PROJECT_SOURCE_DIR}/models)
-  install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mnav/models)
-endif()
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mnav/models)

@@ -13,8 +13,8 @@
 # docs/learning.md. The paper preset still loads and runs (`--param
 # weights=...` with a model trained at that preset).
 #
-# Sized to ~250 agent-steps/s: ~7 000 agent-steps per iteration (two scenes
-# of whole 32 s episodes), ~20-25 s per iteration, 240 iterations ~ 90 min.
+# Sized to ~430 agent-steps/s (two libtorch threads): ~7 000 agent-steps per iteration (two scenes
+# of whole 32 s episodes), ~15 s per iteration, 360 iterations ~ 90 min.
 network: deepmnavigate
 init: models/local-drl/model.pt
 map: {encoder: local-map, cells: 32, extent: 16}
@@ -35,7 +35,7 @@ stages:
   # Stage 2: narrow passages, random obstacles and exchanges, where what lies
   # beyond the laser's 4 m matters.
   - name: stage2
-    iterations: 200
+    iterations: 320
     scenes:
       - {family: passage, agents: 10, weight: 2}
       - {family: random, agents: 20, weight: 2}

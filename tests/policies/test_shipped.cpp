@@ -1,0 +1,67 @@
+// The shipped models (models/<network>/) are what their recipes produce:
+// the weights say which recipe and iteration made them, the copy of the
+// recipe beside them is the recipe in configs/train/, the training log
+// covers every iteration of it, and the plugins find them by default.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "mnav/core/simulation.hpp"
+#include "mnav/policies/policies.hpp"
+#include "train_config.hpp"
+#include "weights.hpp"
+
+using namespace mnav;
+using namespace mnav::policies;
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+class Shipped : public ::testing::TestWithParam<std::string> {};
+
+}  // namespace
+
+TEST_P(Shipped, ModelMatchesItsRecipe) {
+  const std::string net = GetParam();
+  const fs::path src = MNAV_SOURCE_DIR, dir = src / "models" / net;
+  const fs::path recipe = src / "configs" / "train" / (net + ".yaml");
+  ASSERT_TRUE(fs::is_regular_file(dir / "model.pt")) << dir;
+  const LoadedWeights w = load_weights((dir / "model.pt").string(), net);
+  EXPECT_EQ(w.meta.net.network, net);
+  // Provenance: the recipe by its repository path, run to its end.
+  EXPECT_EQ(w.meta.provenance.at("config").get<std::string>(), "configs/train/" + net + ".yaml");
+  const TrainConfig cfg = load_train_config(recipe.string());
+  EXPECT_EQ(w.meta.provenance.at("iteration").get<int>(), cfg.total_iterations());
+  EXPECT_EQ(slurp(dir / "config.yaml"), slurp(recipe)) << "models/" << net << "/config.yaml is not the recipe";
+  // The observation the weights expect is the recipe's.
+  EXPECT_EQ(w.meta.obs.laser.beams, cfg.obs.laser.beams);
+  EXPECT_EQ(w.meta.obs.laser.frames, cfg.obs.laser.frames);
+  EXPECT_EQ(w.meta.obs.use_map, cfg.obs.use_map);
+  if (cfg.obs.use_map) {
+    EXPECT_EQ(w.meta.obs.map.cells, cfg.obs.map.cells);
+    EXPECT_EQ(w.meta.obs.map.extent, cfg.obs.map.extent);
+    EXPECT_EQ(w.meta.obs.map_encoder, cfg.obs.map_encoder);
+  }
+  // One log row per iteration, in order.
+  std::ifstream log(dir / "log.csv");
+  std::string line;
+  std::getline(log, line);
+  int rows = 0;
+  while (std::getline(log, line))
+    if (!line.empty()) EXPECT_EQ(std::stoi(line.substr(0, line.find(','))), rows++);
+  EXPECT_EQ(rows, cfg.total_iterations());
+  EXPECT_TRUE(fs::is_regular_file(dir / "reward.png"));
+  // The plugin finds the model without being told where it is.
+  EXPECT_EQ(fs::canonical(default_weights(net)), fs::canonical(dir / "model.pt"));
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, Shipped, ::testing::Values("local-drl", "deepmnavigate"));
