@@ -35,9 +35,20 @@ stages:
   # Stage 2: narrow passages, random obstacles and exchanges, where what lies
   # beyond the laser's 4 m matters.
   - name: stage2
-    iterations: 320
+    iterations: 160
     scenes:
       - {family: passage, agents: 10, weight: 2}
+      - {family: random, agents: 20, weight: 2}
+      - {family: swap, agents: 20}
+      - {family: free, agents: 20}
+  # Stage 3: walls with two gaps as well. Added at iteration 200 after the
+  # stage-2 policy drove both groups of the corridor benchmark into the same
+  # corridor (docs/learning.md).
+  - name: stage3
+    iterations: 160
+    scenes:
+      - {family: passages, agents: 10, weight: 2}
+      - {family: passage, agents: 10}
       - {family: random, agents: 20, weight: 2}
       - {family: swap, agents: 20}
       - {family: free, agents: 20}

@@ -286,6 +286,37 @@ Scenario passage(int n, std::uint64_t seed) {
   return s;
 }
 
+// Training: a wall across the hall with two gaps (0.5-1.0 m wide, centres at
+// least 2 m apart, random heights); half the robots start on each side and
+// cross to random goals on the other side, so a robot must pick a gap and
+// meet the robots coming the other way in it or avoid them.
+Scenario passages(int n, std::uint64_t seed) {
+  check_count("passages", n, 1, 40);
+  Scenario s = base("passages", n, seed);
+  s.config.time_limit = 80.0;
+  Rng rng(seed, 9);
+  enclose(s, -6.0, -4.0, 6.0, 4.0, 0.2);
+  const double t = rng.uniform(0.5, 2.0);  // wall thickness: the corridors' length
+  double w1 = rng.uniform(0.5, 1.0), w2 = rng.uniform(0.5, 1.0);
+  double y1 = rng.uniform(-3.0, 3.0), y2 = 0.0;
+  do y2 = rng.uniform(-3.0, 3.0);
+  while (std::abs(y2 - y1) < 2.0);
+  if (y1 > y2) std::swap(y1, y2), std::swap(w1, w2);
+  s.obstacles.push_back(rect(-t / 2, -4.0, t / 2, y1 - w1 / 2));
+  s.obstacles.push_back(rect(-t / 2, y1 + w1 / 2, t / 2, y2 - w2 / 2));
+  s.obstacles.push_back(rect(-t / 2, y2 + w2 / 2, t / 2, 4.0));
+  place_pairs(
+      s, rng, n, "passages",
+      [&](int k) {
+        const double side = k % 2 == 0 ? -1.0 : 1.0;
+        const Vec2 st{side * rng.uniform(t / 2 + 1.0, 5.5), rng.uniform(-3.5, 3.5)};
+        const Vec2 g{-side * rng.uniform(t / 2 + 1.0, 5.5), rng.uniform(-3.5, 3.5)};
+        return std::pair{st, g};
+      },
+      [](Vec2, Vec2) { return true; });
+  return s;
+}
+
 // Training: position exchange. Robots on a ring of random radius (3-6 m) at
 // random angles, each heading for the far side of the ring, its goal turned
 // by up to 0.3 rad from the antipode, so all paths meet near the centre
@@ -311,7 +342,7 @@ Scenario swap(int n, std::uint64_t seed) {
 }  // namespace
 
 const std::vector<std::string>& training_families() {
-  static const std::vector<std::string> f{"free", "passage", "swap"};
+  static const std::vector<std::string> f{"free", "passage", "passages", "swap"};
   return f;
 }
 
@@ -329,9 +360,10 @@ std::vector<int> paper_agent_counts(const std::string& family) {
   if (family == "free") return {20};
   if (family == "passage") return {10};
   if (family == "swap") return {20};
+  if (family == "passages") return {10};
   throw Error("", "family", "unknown scenario family '" + family +
                                 "' (available: circle, corridor, room, random, evacuation; "
-                                "training: free, passage, swap)");
+                                "training: free, passage, passages, swap)");
 }
 
 Scenario generate_scenario(const std::string& family, int agents, std::uint64_t seed) {
@@ -344,6 +376,7 @@ Scenario generate_scenario(const std::string& family, int agents, std::uint64_t 
   else if (family == "free") s = free_space(agents, seed);
   else if (family == "passage") s = passage(agents, seed);
   else if (family == "swap") s = swap(agents, seed);
+  else if (family == "passages") s = passages(agents, seed);
   else paper_agent_counts(family);  // throws the unknown-family error
   for (auto& o : s.obstacles) o = normalize_polygon(o, "obstacles");
   validate_scenario(s);

@@ -152,7 +152,7 @@ TEST_P(Families, PaperCountsAreValidAndReproducible) {
 }
 
 INSTANTIATE_TEST_SUITE_P(All, Families,
-                         ::testing::Values("circle", "corridor", "room", "random", "evacuation", "free", "passage", "swap"));
+                         ::testing::Values("circle", "corridor", "room", "random", "evacuation", "free", "passage", "passages", "swap"));
 
 TEST(Families, CircleRadiusFollowsThePaper) {
   const Scenario c70 = generate_scenario("circle", 70, 0);
