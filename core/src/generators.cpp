@@ -261,6 +261,33 @@ Scenario free_space(int n, std::uint64_t seed) {
   return s;
 }
 
+// The training halls: [-6, 6] x [-4, 4] behind walls, split at x = 0 by a
+// wall of thickness t with the given gaps (centre height, width), sorted by
+// height.
+void hall_with_wall(Scenario& s, double t, const std::vector<std::pair<double, double>>& gaps) {
+  enclose(s, -6.0, -4.0, 6.0, 4.0, 0.2);
+  double y = -4.0;
+  for (const auto& [gy, w] : gaps) {
+    s.obstacles.push_back(rect(-t / 2, y, t / 2, gy - w / 2));
+    y = gy + w / 2;
+  }
+  s.obstacles.push_back(rect(-t / 2, y, t / 2, 4.0));
+}
+
+// Robots alternate sides of the hall's wall; each starts `near` to 5.5 m from
+// x = 0 and goes to a random point as far on the other side.
+void cross_the_wall(Scenario& s, Rng& rng, int n, const std::string& family, double near) {
+  place_pairs(
+      s, rng, n, family,
+      [&](int k) {
+        const double side = k % 2 == 0 ? -1.0 : 1.0;
+        const Vec2 st{side * rng.uniform(near, 5.5), rng.uniform(-3.5, 3.5)};
+        const Vec2 g{-side * rng.uniform(near, 5.5), rng.uniform(-3.5, 3.5)};
+        return std::pair{st, g};
+      },
+      [](Vec2, Vec2) { return true; });
+}
+
 // Training: a wall across the hall with one gap (0.5-1.2 m wide, random
 // height); half the robots start on each side and cross to random goals on
 // the other side (stage 2: narrow passages).
@@ -269,20 +296,10 @@ Scenario passage(int n, std::uint64_t seed) {
   Scenario s = base("passage", n, seed);
   s.config.time_limit = 80.0;
   Rng rng(seed, 7);
-  enclose(s, -6.0, -4.0, 6.0, 4.0, 0.2);
   const double gap = rng.uniform(0.5, 1.2), gy = rng.uniform(-2.5, 2.5);
   const double t = rng.uniform(0.2, 1.0);  // wall thickness
-  s.obstacles.push_back(rect(-t / 2, -4.0, t / 2, gy - gap / 2));
-  s.obstacles.push_back(rect(-t / 2, gy + gap / 2, t / 2, 4.0));
-  place_pairs(
-      s, rng, n, "passage",
-      [&](int k) {
-        const double side = k % 2 == 0 ? -1.0 : 1.0;
-        const Vec2 st{side * rng.uniform(1.5, 5.5), rng.uniform(-3.5, 3.5)};
-        const Vec2 g{-side * rng.uniform(1.5, 5.5), rng.uniform(-3.5, 3.5)};
-        return std::pair{st, g};
-      },
-      [](Vec2, Vec2) { return true; });
+  hall_with_wall(s, t, {{gy, gap}});
+  cross_the_wall(s, rng, n, "passage", 1.5);
   return s;
 }
 
@@ -295,25 +312,14 @@ Scenario passages(int n, std::uint64_t seed) {
   Scenario s = base("passages", n, seed);
   s.config.time_limit = 80.0;
   Rng rng(seed, 9);
-  enclose(s, -6.0, -4.0, 6.0, 4.0, 0.2);
   const double t = rng.uniform(0.5, 2.0);  // wall thickness: the corridors' length
   double w1 = rng.uniform(0.5, 1.0), w2 = rng.uniform(0.5, 1.0);
   double y1 = rng.uniform(-3.0, 3.0), y2 = 0.0;
   do y2 = rng.uniform(-3.0, 3.0);
   while (std::abs(y2 - y1) < 2.0);
   if (y1 > y2) std::swap(y1, y2), std::swap(w1, w2);
-  s.obstacles.push_back(rect(-t / 2, -4.0, t / 2, y1 - w1 / 2));
-  s.obstacles.push_back(rect(-t / 2, y1 + w1 / 2, t / 2, y2 - w2 / 2));
-  s.obstacles.push_back(rect(-t / 2, y2 + w2 / 2, t / 2, 4.0));
-  place_pairs(
-      s, rng, n, "passages",
-      [&](int k) {
-        const double side = k % 2 == 0 ? -1.0 : 1.0;
-        const Vec2 st{side * rng.uniform(t / 2 + 1.0, 5.5), rng.uniform(-3.5, 3.5)};
-        const Vec2 g{-side * rng.uniform(t / 2 + 1.0, 5.5), rng.uniform(-3.5, 3.5)};
-        return std::pair{st, g};
-      },
-      [](Vec2, Vec2) { return true; });
+  hall_with_wall(s, t, {{y1, w1}, {y2, w2}});
+  cross_the_wall(s, rng, n, "passages", t / 2 + 1.0);
   return s;
 }
 
