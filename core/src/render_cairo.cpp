@@ -88,10 +88,11 @@ void write_curve_png(const std::string& path, const std::string& title, const st
   cairo_set_font_size(cr, 16);
   cairo_move_to(cr, L, 25);
   cairo_show_text(cr, title.c_str());
-  const double colours[][3] = {{0.85, 0.1, 0.1}, {0.1, 0.35, 0.85}, {0.1, 0.6, 0.2}, {0.6, 0.3, 0.7}};
+  const double colours[][3] = {{0.85, 0.1, 0.1}, {0.1, 0.35, 0.85}, {0.1, 0.6, 0.2},
+                               {0.6, 0.3, 0.7}, {0.95, 0.55, 0.0}, {0.0, 0.0, 0.0}};
   cairo_set_font_size(cr, 12);
   for (std::size_t s = 0; s < series.size(); ++s) {
-    const auto* c = colours[s % 4];
+    const auto* c = colours[s % 6];
     cairo_set_source_rgb(cr, c[0], c[1], c[2]);
     cairo_set_line_width(cr, 1.8);
     bool pen = false;
