@@ -17,7 +17,9 @@ target_include_directories(mnav_policies_objects PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_BINARY_DIR}/include)
 target_link_libraries(mnav_policies_objects PUBLIC
   mnav_core mnav_sensors mnav_maps ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json yaml-cpp PkgConfig::CAIRO)
+file(RELATIVE_PATH MNAV_LIB_TO_MODELS ${CMAKE_INSTALL_FULL_LIBDIR} ${CMAKE_INSTALL_FULL_DATADIR}/mnav/models)
 target_compile_definitions(mnav_policies_objects PRIVATE
+  MNAV_LIB_TO_MODELS="${MNAV_LIB_TO_MODELS}"
   mnav_policies_EXPORTS
   MNAV_SOURCE_MODELS_DIR="${PROJECT_SOURCE_DIR}/models"
   MNAV_INSTALL_MODELS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/mnav/models")

@@ -2,6 +2,8 @@
 // batched forward per step for every agent of the group.
 #include <torch/torch.h>
 
+#include <dlfcn.h>
+
 #include <filesystem>
 #include <memory>
 
@@ -20,6 +22,9 @@
 #ifndef MNAV_INSTALL_MODELS_DIR
 #define MNAV_INSTALL_MODELS_DIR ""
 #endif
+#ifndef MNAV_LIB_TO_MODELS
+#define MNAV_LIB_TO_MODELS ""
+#endif
 
 namespace mnav::policies {
 
@@ -27,6 +32,11 @@ std::string default_weights(const std::string& network) {
   namespace fs = std::filesystem;
   std::vector<std::string> dirs;
   if (const char* env = std::getenv("MNAV_MODELS_DIR")) dirs.emplace_back(env);
+  // Beside the library this code was loaded from, so an installed tree
+  // finds its own models wherever it was installed or moved to.
+  Dl_info info{};
+  if (*MNAV_LIB_TO_MODELS && dladdr(reinterpret_cast<void*>(&default_weights), &info) && info.dli_fname)
+    dirs.push_back((fs::path(info.dli_fname).parent_path() / MNAV_LIB_TO_MODELS).lexically_normal().string());
   dirs.emplace_back(MNAV_INSTALL_MODELS_DIR);
   dirs.emplace_back(MNAV_SOURCE_MODELS_DIR);
   for (const auto& d : dirs) {

@@ -18,6 +18,19 @@ MNAV_PLUGIN_PATH="$T/plugin" "$T/prefix/bin/mnav" run "$T/c.yaml" --policy templ
 grep -q "policy template-seek" "$T/run.txt"
 grep -q "success rate" "$T/run.txt"
 echo "template plugin: out-of-tree build and run OK"
+# The installed tool uses the installed models (found beside its library,
+# whatever the prefix): break the installed sidecar and it must say so.
+unset MNAV_MODELS_DIR
+"$T/prefix/bin/mnav" run "$T/c.yaml" --policy local-drl >"$T/ld.txt"
+grep -q "policy local-drl" "$T/ld.txt"
+echo "{" >"$T/prefix/share/mnav/models/local-drl/model.json"
+set +e
+"$T/prefix/bin/mnav" run "$T/c.yaml" --policy local-drl >"$T/ld2.txt" 2>"$T/ld2.err"
+rc=$?
+set -e
+[ $rc -eq 2 ] || { echo "broken installed model: exit $rc, want 2"; exit 1; }
+grep -q "$T/prefix/share/mnav/models/local-drl/model.json" "$T/ld2.err" || { echo "installed model not used: $(cat "$T/ld2.err")"; exit 1; }
+echo "installed models: found beside the installed library"
 cmake -S "$SRC/tests/cmake_export" -B "$T/consumer" -DCMAKE_PREFIX_PATH="$T/prefix" >"$T/ccfg.log"
 cmake --build "$T/consumer" -j2 >"$T/cbuild.log"
 "$T/consumer/consumer"
