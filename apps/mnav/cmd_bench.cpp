@@ -61,6 +61,8 @@ struct Cell {
 using Reference = std::map<std::tuple<std::string, int, std::string>, Cell>;
 
 Reference load_reference(const std::string& path, std::vector<std::string>& methods) {
+  static const std::string kHeader =
+      "method,family,agents,success_rate,stuck_rate,collision_rate,extra_time,average_speed";
   std::ifstream in(path);
   if (!in) throw Error(path, "--reference", "cannot open");
   Reference ref;
@@ -75,9 +77,7 @@ Reference load_reference(const std::string& path, std::vector<std::string>& meth
     for (std::string x; std::getline(ss, x, ',');) f.push_back(x);
     const std::string where = "line " + std::to_string(lineno);
     if (!header) {
-      if (line != "method,family,agents,success_rate,stuck_rate,collision_rate,extra_time,average_speed")
-        throw Error(path, where, "expected the header method,family,agents,success_rate,stuck_rate,"
-                                 "collision_rate,extra_time,average_speed");
+      if (line != kHeader) throw Error(path, where, "expected the header " + kHeader);
       header = true;
       continue;
     }
