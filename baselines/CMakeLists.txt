@@ -6,6 +6,7 @@ add_library(mnav_baselines SHARED
   src/orca_lp.cpp
   src/orca_constraints.cpp
   src/neighbors.cpp
+  src/roadmap.cpp
   src/orca_engine.cpp
   src/orca.cpp
   src/nh_orca.cpp)

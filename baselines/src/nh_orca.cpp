@@ -248,7 +248,7 @@ void NhOrcaPolicy::act(const StepContext& ctx, std::span<const AgentId> agents, 
         continue;
       }
       const AgentParams& p = s.params(i);
-      const Vec2 pref = im.engine.preferred(s, i, ctx.seed);
+      const Vec2 pref = im.engine.preferred(s, i, ctx.seed, w);
       const std::vector<Vec2>* poly = im.agent_polygon[i];
       if (!poly) {  // holonomic: plain ORCA
         actions[k] = Action::velocity(im.engine.solve(s, i, pref, 0.0, p.max_speed, {}, w).velocity);

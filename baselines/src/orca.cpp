@@ -24,6 +24,8 @@ OrcaOptions OrcaOptions::from(const Params& p) {
   o.safety_margin = p.get_double("safety_margin");
   o.perturbation = p.get_double("perturbation");
   o.step_guard = p.get_bool("step_guard");
+  o.roadmap = p.get_bool("roadmap");
+  o.roadmap_clearance = p.get_double("roadmap_clearance");
   return o;
 }
 
@@ -48,6 +50,12 @@ std::vector<ParamSpec> OrcaPolicy::params() {
       ParamSpec::boolean("step_guard", d.step_guard,
                          "slow down so one step closes at most half the real gap to any neighbour "
                          "(our addition; off = the published algorithm)"),
+      ParamSpec::boolean("roadmap", d.roadmap,
+                         "aim the preferred velocity at the next waypoint of the shortest path "
+                         "through a visibility graph of the obstacles instead of straight at the goal "
+                         "(our addition; off = the published algorithm)"),
+      ParamSpec::real("roadmap_clearance", d.roadmap_clearance, 0.0, 10.0, "m",
+                      "roadmap paths keep the group's largest radius plus this from obstacles"),
   };
 }
 
@@ -78,7 +86,7 @@ void OrcaPolicy::act(const StepContext& ctx, std::span<const AgentId> agents, st
         continue;
       }
       const AgentParams& p = s.params(i);
-      const Vec2 u = eng.solve(s, i, eng.preferred(s, i, ctx.seed), 0.0, p.max_speed, {}, w).velocity;
+      const Vec2 u = eng.solve(s, i, eng.preferred(s, i, ctx.seed, w), 0.0, p.max_speed, {}, w).velocity;
       if (p.kinematics == Kinematics::Holonomic) {
         actions[k] = Action::velocity(eng.options().step_guard ? u * eng.step_scale(s, i, u * dt, w) : u);
         continue;

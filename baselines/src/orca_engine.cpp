@@ -18,29 +18,49 @@ void OrcaEngine::index_obstacles(const Scene& s) {
   indexed_obstacles_ = s.obstacles().size();
 }
 
+// The graph for the group's largest radius, and the distance field of
+// every group agent's goal (goals are fixed for the episode).
+void OrcaEngine::build_roadmap(const Scene& s, std::span<const AgentId> group) {
+  double r = 0.0;
+  for (AgentId i : group) r = std::max(r, s.radius(i));
+  roadmap_.build(s.obstacles(), r + opt_.roadmap_clearance);
+  field_.assign(s.num_agents(), 0);
+  for (AgentId i : group) field_[i] = roadmap_.field_for(s.goal(i));
+}
+
 void OrcaEngine::reset(const Scene& s, std::span<const AgentId> group) {
   index_obstacles(s);
   in_group_.clear();  // a new episode may bring a new group
+  field_.clear();
   prepare(s, group);
 }
 
 void OrcaEngine::prepare(const Scene& s, std::span<const AgentId> group) {
-  if (indexed_obstacles_ != s.obstacles().size()) index_obstacles(s);
+  const bool new_obstacles = indexed_obstacles_ != s.obstacles().size();
+  if (new_obstacles) index_obstacles(s);
   if (in_group_.size() != s.num_agents()) {
     in_group_.assign(s.num_agents(), 0);
     for (AgentId i : group) in_group_[i] = 1;
   }
+  if (opt_.roadmap && (new_obstacles || field_.size() != s.num_agents())) build_roadmap(s, group);
   tree_.build(s.px(), s.py());
 }
 
-Vec2 OrcaEngine::preferred(const Scene& s, AgentId i, std::uint64_t seed) const {
+Vec2 OrcaEngine::preferred(const Scene& s, AgentId i, std::uint64_t seed, Scratch& w) const {
   const Vec2 to_goal = s.goal(i) - s.position(i);
   const double dist = norm(to_goal);
   Vec2 pref;
   if (dist > 0.0) {
     const double cruise = opt_.pref_speed > 0.0 ? std::min(opt_.pref_speed, s.params(i).max_speed)
                                                 : s.params(i).max_speed;
-    pref = to_goal * (std::min(cruise, dist / s.config().dt) / dist);
+    // The heading: the goal, or the roadmap's waypoint (the goal itself when
+    // it is in view or nothing is). The speed: cruise, slowed only so the
+    // goal is not overshot (the path is never shorter than `dist`).
+    Vec2 dir = to_goal;
+    if (opt_.roadmap && !roadmap_.empty())
+      dir = roadmap_.waypoint(field_[i], s.position(i), s.radius(i), w.route) - s.position(i);
+    const double len = norm(dir);
+    if (len > 0.0) pref = dir * (std::min(cruise, dist / s.config().dt) / len);
   }
   if (opt_.perturbation > 0.0) {
     // One stream per (episode seed, step, agent): independent of threads.

@@ -9,6 +9,7 @@
 #include "mnav/baselines/orca_geometry.hpp"
 #include "mnav/core/scene.hpp"
 #include "neighbors.hpp"
+#include "roadmap.hpp"
 
 namespace mnav::baselines::detail {
 
@@ -25,13 +26,15 @@ class OrcaEngine {
     std::vector<Hit> hits;
     std::vector<std::uint32_t> edges;
     std::vector<OrcaLine> lines;
+    Roadmap::Scratch route;
   };
 
-  /// The preferred velocity: toward the goal at pref_speed (or max_speed),
-  /// never overshooting it within one step.
+  /// The preferred velocity: toward the goal (with `roadmap`, toward the
+  /// roadmap's next waypoint) at pref_speed (or max_speed), never
+  /// overshooting the goal within one step.
   /// Plus a random vector of length <= perturbation from the stream
   /// (seed, step, agent), which breaks perfectly symmetric deadlocks.
-  Vec2 preferred(const Scene& s, AgentId i, std::uint64_t seed) const;
+  Vec2 preferred(const Scene& s, AgentId i, std::uint64_t seed, Scratch& w) const;
 
   /// ORCA's new holonomic velocity for agent i. `inflate` (m) is added to
   /// the agent's radius in every constraint (and to its reciprocal
@@ -53,6 +56,7 @@ class OrcaEngine {
 
  private:
   void index_obstacles(const Scene& s);
+  void build_roadmap(const Scene& s, std::span<const AgentId> group);
 
   OrcaOptions opt_;
   AgentTree tree_;
@@ -60,6 +64,8 @@ class OrcaEngine {
   EdgeGrid grid_;
   std::size_t indexed_obstacles_ = static_cast<std::size_t>(-1);
   std::vector<unsigned char> in_group_;  // (nagent) 1 if driven by this policy instance
+  Roadmap roadmap_;                      // with opt_.roadmap
+  std::vector<std::uint32_t> field_;     // (nagent) roadmap distance field of each group agent's goal
 };
 
 }  // namespace mnav::baselines::detail

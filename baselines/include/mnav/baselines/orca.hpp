@@ -40,6 +40,14 @@ struct OrcaOptions {
   /// program; in jams the 3-D fallback relaxes agent constraints. Off by
   /// default for `orca` (the published algorithm), on for `nh-orca`.
   bool step_guard = false;
+  /// Our addition: a global guide. The preferred velocity points at the
+  /// next waypoint of the shortest path to the goal through a visibility
+  /// graph of the static obstacles (built once per scene in reset()),
+  /// instead of straight at the goal. Off by default (the published algorithm).
+  bool roadmap = false;
+  /// m, >= 0: the roadmap's paths keep the group's largest radius plus this
+  /// from every obstacle (used only with `roadmap`).
+  double roadmap_clearance = 0.1;
 
   static OrcaOptions from(const Params& p);
 };

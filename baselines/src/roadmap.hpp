@@ -1,0 +1,102 @@
+// A global guide for the ORCA policies (internal): a visibility graph over
+// the static obstacles whose paths keep a clearance c from every polygon,
+// shortest distances to each goal, and the per-step waypoint query.
+//
+// Nodes: each convex vertex of each polygon pushed outward. When the
+// interior angle is at least 60 degrees, one node on the outer bisector at
+// c / sin(angle / 2) (the vertex of the polygon offset by c with mitred
+// corners, so the segment between the nodes of an edge's two ends runs
+// parallel to it at exactly c); sharper vertices get two nodes, c beyond the
+// tip along each edge and c outward (a square cap, so the miter stays
+// bounded). Nodes closer than c to any polygon (inside another obstacle,
+// in a joint of two walls) are dropped.
+//
+// Edges: node pairs whose segment keeps distance >= c from every polygon,
+// decided exactly (segment-to-edge distances, no sampling). Agent positions
+// and goals connect to nodes with the clearance min(c, their own), so a
+// robot already closer than c to a wall may still move along or away
+// from it, never closer.
+//
+// Distances to a goal come from Dijkstra over the graph, computed once per
+// distinct goal. A query from p then needs at most one visibility test per
+// node, tried in increasing order of |p - n| + dist(n), stopping at the
+// first visible one.
+#pragma once
+
+#include <cstdint>
+#include <map>
+#include <utility>
+#include <vector>
+
+#include "mnav/core/scene.hpp"
+#include "mnav/core/types.hpp"
+
+namespace mnav::baselines::detail {
+
+class Roadmap {
+ public:
+  /// Largest number of nodes accepted; build() throws mnav::Error beyond it
+  /// (the graph costs O(nodes^2 * obstacles) to build).
+  static constexpr std::size_t kMaxNodes = 3000;
+
+  /// Builds nodes and edges for clearance c > 0 (m) around `obstacles`
+  /// (simple CCW polygons, as the Scene stores them). Clears the goal cache.
+  void build(const std::vector<Polygon>& obstacles, double clearance);
+
+  /// Index of the distance field for `goal`, computed on first use
+  /// (not thread-safe: call before the parallel part of a step).
+  std::uint32_t field_for(Vec2 goal);
+
+  /// Scratch for waypoint(): (cost, node) candidates.
+  using Scratch = std::vector<std::pair<double, std::uint32_t>>;
+
+  /// Where an agent at `p` (radius `radius`) should head to reach the goal
+  /// of field `f`: the goal when it is visible, else the visible node with
+  /// the least |p - n| + dist(n, goal) ("visible": the segment keeps
+  /// min(c, clearance(p)) from every polygon; if none is, then the agent's
+  /// radius). When nothing is visible, or p is inside or touching an
+  /// obstacle, the goal (the caller's straight-line fallback). Sets
+  /// `*found` (if given) to whether a path was found. Thread-safe.
+  Vec2 waypoint(std::uint32_t f, Vec2 p, double radius, Scratch& w, bool* found = nullptr) const;
+
+  /// The whole route from p: p, the waypoints, the goal; empty when there
+  /// is no path. Follows waypoint()'s first choice, then the graph.
+  std::vector<Vec2> route(std::uint32_t f, Vec2 p, double radius) const;
+
+  /// Distance from p to the nearest polygon (0 inside one), capped at `cap`.
+  double clearance(Vec2 p, double cap) const;
+  /// Whether segment [a, b] keeps distance >= need from every polygon. The
+  /// end points must be outside every polygon.
+  bool segment_clear(Vec2 a, Vec2 b, double need) const;
+
+  double clearance_m() const { return c_; }
+  std::size_t num_nodes() const { return nodes_.size(); }
+  Vec2 node(std::size_t k) const { return nodes_[k]; }
+  bool empty() const { return polys_.empty(); }
+
+ private:
+  struct Poly {
+    std::vector<Vec2> v;
+    double x0, y0, x1, y1;  // bounding box
+  };
+  struct Field {
+    Vec2 goal;
+    double goal_clearance;      // min(c, clearance(goal))
+    std::vector<double> dist;   // (nnode) path length to the goal, inf if unreachable
+    std::vector<std::int32_t> next;  // (nnode) next node toward the goal, -1 = the goal itself
+  };
+
+  static constexpr std::int32_t kGoal = -1, kNone = -2;
+  // waypoint()'s choice: a node index, kGoal or kNone.
+  std::int32_t choose(const Field& fd, Vec2 p, double radius, Scratch& w) const;
+
+  double c_ = 0.0;
+  std::vector<Poly> polys_;
+  std::vector<Vec2> nodes_;                       // (nnode)
+  std::vector<std::uint32_t> adj_start_;          // (nnode + 1) CSR offsets
+  std::vector<std::pair<std::uint32_t, double>> adj_;  // (node, length)
+  std::vector<Field> fields_;
+  std::map<std::pair<double, double>, std::uint32_t> field_index_;  // goal -> fields_ index
+};
+
+}  // namespace mnav::baselines::detail

@@ -1,0 +1,249 @@
+// The roadmap (baselines/src/roadmap.hpp) against oracles that share no code
+// with it: a shortest path computed by hand around a square, point-to-polygon
+// distances sampled densely along every route, and Dijkstra on a fine grid
+// of cells far from the obstacles (an upper bound on the route's length and
+// a witness that a route must exist).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <queue>
+#include <vector>
+
+#include "mnav/core/rng.hpp"
+#include "roadmap.hpp"
+
+using namespace mnav;
+using mnav::baselines::detail::Roadmap;
+
+namespace {
+
+// ---- the independent geometry ------------------------------------------------
+
+// Distance from p to the closed polygon: 0 inside (winding by angle sum), else
+// the nearest edge, by projection.
+double poly_dist(const Polygon& v, Vec2 p) {
+  double winding = 0.0, best = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 0; k < v.size(); ++k) {
+    const Vec2 a = v[k] - p, b = v[(k + 1) % v.size()] - p;
+    winding += std::atan2(a.x * b.y - a.y * b.x, a.x * b.x + a.y * b.y);
+    const Vec2 e = b - a;
+    double t = -(a.x * e.x + a.y * e.y) / (e.x * e.x + e.y * e.y);
+    t = std::fmax(0.0, std::fmin(1.0, t));
+    best = std::fmin(best, std::hypot(a.x + t * e.x, a.y + t * e.y));
+  }
+  return std::fabs(winding) > 3.0 ? 0.0 : best;
+}
+
+double scene_dist(const std::vector<Polygon>& obs, Vec2 p) {
+  double d = std::numeric_limits<double>::infinity();
+  for (const Polygon& o : obs) d = std::fmin(d, poly_dist(o, p));
+  return d;
+}
+
+double length(const std::vector<Vec2>& r) {
+  double l = 0.0;
+  for (std::size_t k = 1; k < r.size(); ++k) l += std::hypot(r[k].x - r[k - 1].x, r[k].y - r[k - 1].y);
+  return l;
+}
+
+// The smallest sampled clearance along the route, every 2 mm.
+double sampled_clearance(const std::vector<Polygon>& obs, const std::vector<Vec2>& r) {
+  double m = std::numeric_limits<double>::infinity();
+  for (std::size_t k = 1; k < r.size(); ++k) {
+    const Vec2 a = r[k - 1], b = r[k];
+    const int n = 1 + static_cast<int>(std::hypot(b.x - a.x, b.y - a.y) / 0.002);
+    for (int j = 0; j <= n; ++j) m = std::fmin(m, scene_dist(obs, a + (b - a) * (double(j) / n)));
+  }
+  return m;
+}
+
+Polygon box(Vec2 c, double w, double h, double a) {
+  Polygon p;
+  const double ca = std::cos(a), sa = std::sin(a);
+  for (const Vec2 q : {Vec2{-w, -h}, Vec2{w, -h}, Vec2{w, h}, Vec2{-w, h}})
+    p.push_back({c.x + 0.5 * (ca * q.x - sa * q.y), c.y + 0.5 * (sa * q.x + ca * q.y)});
+  return p;  // CCW for any a
+}
+
+// Grid over [-L, L]^2, cell h; a cell is free when its centre is more than
+// `clear` + h from every obstacle, so the segment to an 8-neighbour (at most
+// h sqrt 2 long) keeps more than `clear`. dist() is Dijkstra between free cells.
+struct Grid {
+  double L, h;
+  int n;
+  std::vector<char> free;
+  Grid(const std::vector<Polygon>& obs, double L_, double h_, double clear) : L(L_), h(h_) {
+    n = static_cast<int>(2 * L / h);
+    free.resize(static_cast<std::size_t>(n) * n);
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) free[j * n + i] = scene_dist(obs, centre(i, j)) > clear + h;
+  }
+  Vec2 centre(int i, int j) const { return {-L + (i + 0.5) * h, -L + (j + 0.5) * h}; }
+  double dist(int a, int b) const {
+    std::vector<double> d(free.size(), std::numeric_limits<double>::infinity());
+    using It = std::pair<double, int>;
+    std::priority_queue<It, std::vector<It>, std::greater<It>> q;
+    d[a] = 0.0;
+    q.push({0.0, a});
+    while (!q.empty()) {
+      const auto [dk, k] = q.top();
+      q.pop();
+      if (k == b) return dk;
+      if (dk > d[k]) continue;
+      const int i = k % n, j = k / n;
+      for (int dj = -1; dj <= 1; ++dj)
+        for (int di = -1; di <= 1; ++di) {
+          const int ii = i + di, jj = j + dj;
+          if ((!di && !dj) || ii < 0 || jj < 0 || ii >= n || jj >= n || !free[jj * n + ii]) continue;
+          const double nd = dk + h * ((di && dj) ? std::sqrt(2.0) : 1.0);
+          if (nd < d[jj * n + ii]) d[jj * n + ii] = nd, q.push({nd, jj * n + ii});
+        }
+    }
+    return std::numeric_limits<double>::infinity();
+  }
+};
+
+}  // namespace
+
+// One square [-1, 1]^2 between start (-3, 0) and goal (3, 0). With mitred
+// nodes the path runs start -> (-1-c, 1+c) -> (1+c, 1+c) -> goal (or the
+// mirror image below); the true shortest path with clearance c (tangent,
+// arc of radius c round the corner, the top side, arc, tangent) is a lower
+// bound a little below it.
+TEST(Roadmap, SquareByHand) {
+  const double c = 0.22;
+  Roadmap rm;
+  rm.build({{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}}, c);
+  ASSERT_EQ(rm.num_nodes(), 4u);
+  const auto f = rm.field_for({3, 0});
+  const std::vector<Vec2> r = rm.route(f, {-3, 0}, 0.12);
+  ASSERT_EQ(r.size(), 4u);
+  const double by_hand = 2.0 * std::hypot(2.0 - c, 1.0 + c) + 2.0 * (1.0 + c);
+  EXPECT_NEAR(length(r), by_hand, 1e-9);
+  EXPECT_NEAR(std::fabs(r[1].x), 1.0 + c, 1e-6);
+  EXPECT_NEAR(std::fabs(r[1].y), 1.0 + c, 1e-6);
+  // Exact continuous optimum: tangent from (-3, 0) to the circle of radius c
+  // round (-1, 1) (centre distance sqrt 5), then the arc down to the top
+  // side (turning from the tangent's heading beta to 0), the side, mirrored.
+  const double beta = std::atan2(1.0, 2.0) + std::asin(c / std::sqrt(5.0));
+  const double exact = 2.0 * (std::sqrt(5.0 - c * c) + c * beta) + 2.0;
+  EXPECT_LT(exact, length(r));
+  // The mitre corners cost 0.058 m here (two corners, c = 0.22).
+  EXPECT_LT(length(r), exact + 0.07);
+  // The first waypoint from the start is that corner node.
+  Roadmap::Scratch w;
+  bool found = false;
+  const Vec2 wp = rm.waypoint(f, {-3, 0}, 0.12, w, &found);
+  EXPECT_TRUE(found);
+  EXPECT_NEAR(std::hypot(wp.x - r[1].x, wp.y - r[1].y), 0.0, 1e-12);
+  // Standing exactly on the node, the next one is chosen (not the node itself).
+  const Vec2 wp2 = rm.waypoint(f, wp, 0.12, w, &found);
+  EXPECT_TRUE(found);
+  EXPECT_NEAR(wp2.x, 1.0 + c, 1e-6);
+  EXPECT_NEAR(wp2.y, wp.y, 1e-6);
+}
+
+TEST(Roadmap, GoalInViewIsStraightAndNoObstaclesIsFine) {
+  Roadmap rm;
+  rm.build({{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}}, 0.2);
+  const auto f = rm.field_for({3, 3});
+  EXPECT_EQ(rm.route(f, {-3, 3}, 0.1).size(), 2u);
+  Roadmap empty;
+  empty.build({}, 0.2);
+  EXPECT_EQ(empty.num_nodes(), 0u);
+  EXPECT_EQ(empty.route(empty.field_for({1, 1}), {0, 0}, 0.1).size(), 2u);
+}
+
+// A closed hall (four touching walls) with a dividing wall and one gap:
+// nodes in wall joints and outside the hall are dropped or unreachable, the
+// route goes through the gap; with the gap narrower than 2c there is none.
+TEST(Roadmap, HallWithGap) {
+  const double c = 0.22;
+  std::vector<Polygon> obs = {
+      {{-6.2, -4.2}, {6.2, -4.2}, {6.2, -4}, {-6.2, -4}}, {{-6.2, 4}, {6.2, 4}, {6.2, 4.2}, {-6.2, 4.2}},
+      {{-6.2, -4}, {-6, -4}, {-6, 4}, {-6.2, 4}},         {{6, -4}, {6.2, -4}, {6.2, 4}, {6, 4}},
+      {{-0.2, -4}, {0.2, -4}, {0.2, 2}, {-0.2, 2}},       {{-0.2, 2.6}, {0.2, 2.6}, {0.2, 4}, {-0.2, 4}},
+  };
+  Roadmap rm;
+  rm.build(obs, c);
+  for (std::size_t k = 0; k < rm.num_nodes(); ++k) EXPECT_GE(scene_dist(obs, rm.node(k)), c * (1 - 1e-6));
+  const std::vector<Vec2> r = rm.route(rm.field_for({4, -3}), {-4, -3}, 0.12);
+  ASSERT_GE(r.size(), 3u);
+  bool through_gap = false;
+  for (const Vec2 q : r) through_gap = through_gap || (q.y > 2.0 && q.y < 2.6);
+  EXPECT_TRUE(through_gap);
+  EXPECT_GE(sampled_clearance(obs, r), c * (1 - 1e-6));
+  // The gap narrower than 2c: no route, and the waypoint falls back to the goal.
+  obs[5] = {{-0.2, 2.4}, {0.2, 2.4}, {0.2, 4}, {-0.2, 4}};
+  rm.build(obs, c);
+  const auto f = rm.field_for({4, -3});
+  EXPECT_TRUE(rm.route(f, {-4, -3}, 0.12).empty());
+  Roadmap::Scratch w;
+  bool found = true;
+  const Vec2 wp = rm.waypoint(f, {-4, -3}, 0.12, w, &found);
+  EXPECT_FALSE(found);
+  EXPECT_EQ(wp.x, 4.0);
+  EXPECT_EQ(wp.y, -3.0);
+}
+
+// Random boxes (overlapping allowed). For random start/goal pairs clear of
+// them: |p - g| <= route length <= grid Dijkstra length (through cells
+// > 2.2 c + h from the obstacles, where every mitred node offset, at most
+// 2c, leaves room), every route sample keeps min(c, clearance(p),
+// clearance(g)), and a route exists whenever the grid connects p and g.
+TEST(Roadmap, RandomScenesAgainstSamplingAndGrid) {
+  int routes = 0, detours = 0;
+  for (std::uint64_t seed = 0; seed < 12; ++seed) {
+    Rng rng(seed, 5);
+    const double c = rng.uniform(0.15, 0.35);
+    std::vector<Polygon> obs;
+    const int nb = 3 + static_cast<int>(rng.uniform() * 8);
+    for (int k = 0; k < nb; ++k)
+      obs.push_back(box({rng.uniform(-3.5, 3.5), rng.uniform(-3.5, 3.5)}, rng.uniform(0.2, 2.5),
+                        rng.uniform(0.2, 1.2), rng.uniform(0.0, 3.14159)));
+    Roadmap rm;
+    rm.build(obs, c);
+    for (std::size_t k = 0; k < rm.num_nodes(); ++k) ASSERT_GE(scene_dist(obs, rm.node(k)), c * (1 - 1e-6));
+    const Grid grid(obs, 5.0, 0.05, 2.2 * c);
+    for (int pair = 0; pair < 6; ++pair) {
+      // Start and goal on free grid cell centres.
+      int cell[2];
+      for (int& cl : cell) {
+        do cl = static_cast<int>(rng.uniform() * grid.free.size());
+        while (!grid.free[cl]);
+      }
+      const Vec2 p = grid.centre(cell[0] % grid.n, cell[0] / grid.n);
+      const Vec2 g = grid.centre(cell[1] % grid.n, cell[1] / grid.n);
+      const std::vector<Vec2> r = rm.route(rm.field_for(g), p, 0.1);
+      const double gd = grid.dist(cell[0], cell[1]);
+      SCOPED_TRACE(testing::Message() << "seed " << seed << " pair " << pair);
+      if (std::isfinite(gd)) {
+        ASSERT_FALSE(r.empty());
+      }
+      if (r.empty()) continue;
+      ++routes;
+      detours += r.size() > 2;
+      const double straight = std::hypot(g.x - p.x, g.y - p.y);
+      EXPECT_GE(length(r), straight - 1e-9);
+      EXPECT_LE(length(r), gd + 1e-9);
+      const double need = std::fmin(c, std::fmin(scene_dist(obs, p), scene_dist(obs, g)));
+      EXPECT_GE(sampled_clearance(obs, r), need * (1 - 1e-6));
+    }
+  }
+  EXPECT_GE(routes, 40);
+  EXPECT_GE(detours, 10);  // the scenes do make the routes bend
+}
+
+// Start and goal closer than c to a wall: the route leaves and reaches them
+// without going closer than they are.
+TEST(Roadmap, EndsCloserThanClearance) {
+  const double c = 0.3;
+  const std::vector<Polygon> obs = {{{-2, 0}, {2, 0}, {2, 0.4}, {-2, 0.4}}};
+  Roadmap rm;
+  rm.build(obs, c);
+  const Vec2 p{-1, 0.55}, g{1, -0.12};
+  const std::vector<Vec2> r = rm.route(rm.field_for(g), p, 0.1);
+  ASSERT_GE(r.size(), 3u);
+  EXPECT_GE(sampled_clearance(obs, r), 0.12 * (1 - 1e-6));
+}
