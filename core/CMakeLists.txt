@@ -4,6 +4,7 @@ add_library(mnav_core SHARED
   src/collision_fcl.cpp
   src/error.cpp
   src/generators.cpp
+  src/generators_training.cpp
   src/geometry.cpp
   src/geometry_cgal.cpp
   src/interfaces.cpp

@@ -22,3 +22,7 @@ foreach(module core sensors maps baselines policies apps)
     add_subdirectory(${module})
   endif()
 endforeach()
+# Scenes shared by tests of several modules (scenarios/tight/).
+if(TARGET mnav_baselines)
+  add_subdirectory(scenes)
+endif()

@@ -1,7 +1,9 @@
-// The paper's five benchmark families. Geometry and its reasons are in
-// docs/scenarios.md; keep the two in step.
+// The paper's five benchmark families and the first training families
+// (the tight-space ones are in generators_training.cpp). Geometry and its
+// reasons are in docs/scenarios.md; keep the two in step.
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <numeric>
 
 #include "mnav/core/error.hpp"
@@ -12,8 +14,11 @@
 namespace mnav {
 
 namespace {
-
 constexpr double kPi = 3.14159265358979323846;
+}  // namespace
+
+// Helpers shared with generators_training.cpp, which declares them again.
+namespace gen {
 
 // Axis-aligned rectangle [x0, x1] x [y0, y1], CCW.
 Polygon rect(double x0, double y0, double x1, double y1) {
@@ -52,8 +57,10 @@ void add_agent(Scenario& s, Vec2 start, double theta, Vec2 goal) {
 // it is kept when ok(start, goal) holds and start and goal are 0.3 m
 // (surface to surface) clear of the starts / goals kept so far; each kept
 // agent gets a random heading.
-template <class Draw, class Ok>
-void place_pairs(Scenario& s, Rng& rng, int n, const std::string& family, Draw draw, Ok ok) {
+using PairDraw = std::function<std::pair<Vec2, Vec2>(int)>;
+using PairOk = std::function<bool(Vec2, Vec2)>;
+void place_pairs(Scenario& s, Rng& rng, int n, const std::string& family, const PairDraw& draw,
+                 const PairOk& ok) {
   const double gap = 2 * s.robot.radius + 0.3;
   std::vector<Vec2> starts, goals;
   auto clear = [&](Vec2 p, const std::vector<Vec2>& others) {
@@ -91,6 +98,16 @@ Scenario base(const std::string& family, int n, std::uint64_t seed) {
   s.policy.type = "straight";
   return s;
 }
+
+/// Builds a member of the families in generators_training.cpp into `out`;
+/// false for another name.
+bool training_scene(const std::string& family, int n, std::uint64_t seed, Scenario& out);
+
+}  // namespace gen
+
+namespace {
+
+using namespace gen;
 
 Scenario circle(int n, std::uint64_t seed) {
   check_count("circle", n, 2, 1000);
@@ -348,7 +365,8 @@ Scenario swap(int n, std::uint64_t seed) {
 }  // namespace
 
 const std::vector<std::string>& training_families() {
-  static const std::vector<std::string> f{"free", "passage", "passages", "swap"};
+  static const std::vector<std::string> f{"free",    "passage",  "passages", "swap",
+                                          "hallway", "junction", "doorway",  "clutter"};
   return f;
 }
 
@@ -367,9 +385,14 @@ std::vector<int> paper_agent_counts(const std::string& family) {
   if (family == "passage") return {10};
   if (family == "swap") return {20};
   if (family == "passages") return {10};
+  if (family == "hallway") return {12};
+  if (family == "junction") return {12};
+  if (family == "doorway") return {12};
+  if (family == "clutter") return {20};
   throw Error("", "family", "unknown scenario family '" + family +
                                 "' (available: circle, corridor, room, random, evacuation; "
-                                "training: free, passage, passages, swap)");
+                                "training: free, passage, passages, swap, hallway, junction, "
+                                "doorway, clutter)");
 }
 
 Scenario generate_scenario(const std::string& family, int agents, std::uint64_t seed) {
@@ -383,6 +406,7 @@ Scenario generate_scenario(const std::string& family, int agents, std::uint64_t 
   else if (family == "passage") s = passage(agents, seed);
   else if (family == "swap") s = swap(agents, seed);
   else if (family == "passages") s = passages(agents, seed);
+  else if (gen::training_scene(family, agents, seed, s)) {}
   else paper_agent_counts(family);  // throws the unknown-family error
   for (auto& o : s.obstacles) o = normalize_polygon(o, "obstacles");
   validate_scenario(s);

@@ -152,7 +152,8 @@ TEST_P(Families, PaperCountsAreValidAndReproducible) {
 }
 
 INSTANTIATE_TEST_SUITE_P(All, Families,
-                         ::testing::Values("circle", "corridor", "room", "random", "evacuation", "free", "passage", "passages", "swap"));
+                         ::testing::Values("circle", "corridor", "room", "random", "evacuation", "free", "passage", "passages", "swap",
+                                           "hallway", "junction", "doorway", "clutter"));
 
 TEST(Families, CircleRadiusFollowsThePaper) {
   const Scenario c70 = generate_scenario("circle", 70, 0);

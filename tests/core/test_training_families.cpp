@@ -1,0 +1,158 @@
+// The tight-space training families (hallway, junction, doorway, clutter):
+// valid and reproducible for 2..30 agents over many seeds, every goal
+// reachable by a robot from its start, walled families closed, and seeds
+// that really differ in geometry.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <deque>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "mnav/core/error.hpp"
+#include "mnav/core/geometry.hpp"
+#include "mnav/core/scenario.hpp"
+
+using namespace mnav;
+
+namespace {
+
+const std::vector<std::string> kTight{"hallway", "junction", "doorway", "clutter"};
+
+// Free-space grid (5 cm cells) of the scenario's bounding box plus 1 m: a
+// cell is free when a robot centred there meets no obstacle.
+struct Grid {
+  double x0 = 0, y0 = 0, h = 0.05;
+  int nx = 0, ny = 0;
+  std::vector<char> free;
+
+  explicit Grid(const Scenario& s) {
+    double x1 = -1e300, y1 = -1e300;
+    x0 = y0 = 1e300;
+    auto grow = [&](Vec2 p) {
+      x0 = std::min(x0, p.x), y0 = std::min(y0, p.y), x1 = std::max(x1, p.x), y1 = std::max(y1, p.y);
+    };
+    for (const auto& o : s.obstacles)
+      for (const auto& v : o) grow(v);
+    for (const auto& a : s.agents) grow(a.start), grow(a.goal);
+    x0 -= 1.0, y0 -= 1.0, x1 += 1.0, y1 += 1.0;
+    nx = static_cast<int>(std::ceil((x1 - x0) / h)) + 1;
+    ny = static_cast<int>(std::ceil((y1 - y0) / h)) + 1;
+    free.assign(static_cast<std::size_t>(nx) * ny, 1);
+    const double r = s.robot.radius;
+    for (const auto& o : s.obstacles) {
+      double bx0 = 1e300, by0 = 1e300, bx1 = -1e300, by1 = -1e300;
+      for (const auto& v : o) bx0 = std::min(bx0, v.x), by0 = std::min(by0, v.y), bx1 = std::max(bx1, v.x), by1 = std::max(by1, v.y);
+      const int i0 = std::max(0, static_cast<int>((bx0 - r - x0) / h) - 1);
+      const int i1 = std::min(nx - 1, static_cast<int>((bx1 + r - x0) / h) + 1);
+      const int j0 = std::max(0, static_cast<int>((by0 - r - y0) / h) - 1);
+      const int j1 = std::min(ny - 1, static_cast<int>((by1 + r - y0) / h) + 1);
+      for (int j = j0; j <= j1; ++j)
+        for (int i = i0; i <= i1; ++i)
+          if (free[idx(i, j)] && disc_meets_polygon(centre(i, j), r, o)) free[idx(i, j)] = 0;
+    }
+  }
+  std::size_t idx(int i, int j) const { return static_cast<std::size_t>(j) * nx + i; }
+  Vec2 centre(int i, int j) const { return {x0 + h * i, y0 + h * j}; }
+  // The free cell nearest to p (p itself is free by validation, the cell
+  // centre may not be).
+  std::size_t cell(Vec2 p) const {
+    const int ci = static_cast<int>(std::lround((p.x - x0) / h)), cj = static_cast<int>(std::lround((p.y - y0) / h));
+    std::size_t best = idx(ci, cj);
+    double bd = 1e300;
+    for (int j = cj - 2; j <= cj + 2; ++j)
+      for (int i = ci - 2; i <= ci + 2; ++i)
+        if (free[idx(i, j)] && norm(centre(i, j) - p) < bd) bd = norm(centre(i, j) - p), best = idx(i, j);
+    return best;
+  }
+  // Cells reachable from `from` (4-connected); touches_border says whether
+  // the flood left the scene.
+  std::vector<char> flood(std::size_t from, bool& touches_border) const {
+    std::vector<char> seen(free.size(), 0);
+    std::deque<std::size_t> q{from};
+    seen[from] = 1;
+    touches_border = false;
+    while (!q.empty()) {
+      const std::size_t c = q.front();
+      q.pop_front();
+      const int i = static_cast<int>(c % nx), j = static_cast<int>(c / nx);
+      if (i == 0 || j == 0 || i == nx - 1 || j == ny - 1) {
+        touches_border = true;
+        continue;
+      }
+      for (const std::size_t n : {c - 1, c + 1, c - nx, c + nx})
+        if (free[n] && !seen[n]) seen[n] = 1, q.push_back(n);
+    }
+    return seen;
+  }
+};
+
+}  // namespace
+
+TEST(TrainingFamilies, ListedAndDistinctFromTheBenchmarks) {
+  const auto& train = training_families();
+  for (const auto& f : kTight) {
+    EXPECT_NE(std::find(train.begin(), train.end(), f), train.end()) << f;
+    EXPECT_NO_THROW(paper_agent_counts(f)) << f;
+  }
+  for (const auto& f : scenario_families()) EXPECT_EQ(std::find(train.begin(), train.end(), f), train.end()) << f;
+}
+
+TEST(TrainingFamilies, ValidReproducibleAndReachableFrom2To30Agents) {
+  for (const auto& f : kTight) {
+    for (int n : {2, 3, 5, 8, 12, 16, 20, 25, 30}) {
+      for (std::uint64_t seed = 0; seed < 12; ++seed) {
+        SCOPED_TRACE(f + " N=" + std::to_string(n) + " seed " + std::to_string(seed));
+        Scenario a;
+        ASSERT_NO_THROW(a = generate_scenario(f, n, seed));
+        ASSERT_EQ(a.agents.size(), static_cast<std::size_t>(n));
+        EXPECT_NO_THROW(validate_scenario(a));
+        EXPECT_EQ(to_yaml(a), to_yaml(generate_scenario(f, n, seed)));
+        EXPECT_EQ(to_yaml(parse_scenario(to_yaml(a), "gen.yaml")), to_yaml(a));
+        EXPECT_GT(a.config.time_limit, 0.0);
+        EXPECT_LE(a.config.time_limit, 400.0);
+        for (const auto& ag : a.agents) {
+          EXPECT_GT(norm(ag.goal - ag.start), a.config.goal_tolerance);
+          EXPECT_LE(ag.params.max_speed, a.robot.max_speed);
+        }
+        for (const auto& o : a.obstacles) EXPECT_GT(std::abs(signed_area(o)), 1e-4);
+        // Every goal reachable from its start; walled families are closed.
+        const Grid g(a);
+        for (const auto& ag : a.agents) {
+          bool out = false;
+          const auto seen = g.flood(g.cell(ag.start), out);
+          EXPECT_TRUE(seen[g.cell(ag.goal)]) << "goal unreachable from " << ag.start.x << "," << ag.start.y;
+          if (f != "clutter") {
+            EXPECT_FALSE(out) << "walls leave a way out";
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(TrainingFamilies, SeedsDrawDifferentGeometry) {
+  for (const auto& f : kTight) {
+    std::set<std::size_t> obstacle_counts;
+    std::set<long> extents;
+    for (std::uint64_t seed = 0; seed < 20; ++seed) {
+      const Scenario s = generate_scenario(f, 10, seed);
+      obstacle_counts.insert(s.obstacles.size());
+      double x1 = -1e300, x0 = 1e300;
+      for (const auto& o : s.obstacles)
+        for (const auto& v : o) x0 = std::min(x0, v.x), x1 = std::max(x1, v.x);
+      extents.insert(std::lround(10 * (x1 - x0)));
+    }
+    EXPECT_GE(obstacle_counts.size(), 3u) << f;
+    EXPECT_GE(extents.size(), 15u) << f;
+  }
+}
+
+TEST(TrainingFamilies, BadCountsAreRefused) {
+  for (const auto& f : kTight) {
+    EXPECT_THROW(generate_scenario(f, 0, 0), Error) << f;
+    EXPECT_THROW(generate_scenario(f, 1000, 0), Error) << f;
+  }
+}
