@@ -15,6 +15,7 @@ int cmd_train(const std::vector<std::string>& argv) {
   o.resume = a.has("--resume");
   o.quiet = a.has("--quiet");
   o.threads = static_cast<int>(a.get_int("--threads", 0, 1, 64));
+  o.registries = &registries();
   policies::train(o);
   return 0;
 }

@@ -5,7 +5,9 @@
 #include <dlfcn.h>
 
 #include <filesystem>
+#include <algorithm>
 #include <memory>
+#include <optional>
 
 #include "mnav/core/error.hpp"
 #include "mnav/core/parallel.hpp"
@@ -53,7 +55,10 @@ namespace {
 class LearnedPolicy final : public Policy {
  public:
   LearnedPolicy(const std::string& network, const Params& p)
-      : stochastic_(p.get_bool("stochastic")), noise_(p.get_double("noise")), torch_threads_(static_cast<int>(p.get_int("torch_threads"))) {
+      : stochastic_(p.get_bool("stochastic")),
+        noise_(p.get_double("noise")),
+        guard_(p.get_double("guard")),
+        torch_threads_(static_cast<int>(p.get_int("torch_threads"))) {
     std::string file = p.get_string("weights");
     if (file.empty()) file = default_weights(network);
     if (file.empty())
@@ -61,6 +66,7 @@ class LearnedPolicy final : public Policy {
                   "no weights given and no shipped " + network + " model found (set weights=FILE.pt or MNAV_MODELS_DIR)");
     tune_allocator();
     w_ = load_weights(file, network);
+    laser_guard_.emplace(w_.meta.obs.laser);
   }
 
   void reset(const Scene& scene, std::span<const AgentId> agents, std::uint64_t seed) override {
@@ -84,6 +90,11 @@ class LearnedPolicy final : public Policy {
     const std::size_t n = active_.size(), vs = w_.meta.obs.vec_size();
     vec_.resize(n * vs);
     obs_->build(s, active_, vec_, w_.meta.obs.use_map ? &maps_ : nullptr);
+    const std::size_t beams = w_.meta.obs.laser.beams, newest = w_.meta.obs.scan_size() - beams;
+    if (guard_ > 0.0) {  // the newest raw frames, before normalisation
+      frames_.resize(n * beams);
+      for (std::size_t k = 0; k < n; ++k) std::copy_n(vec_.data() + k * vs + newest, beams, frames_.data() + k * beams);
+    }
     w_.meta.norm.apply(vec_, vs);
     if (torch::get_num_threads() != torch_threads_) torch::set_num_threads(torch_threads_);
     torch::NoGradGuard ng;
@@ -102,7 +113,10 @@ class LearnedPolicy final : public Policy {
         w += noise_ * sd[1] * rng_.normal();
       }
       const AgentParams& p = s.params(active_[k]);
-      actions[slot[k]] = Action::unicycle(v * p.max_speed, w * p.max_angular);
+      Action a = Action::unicycle(std::clamp(v, 0.0, 1.0) * p.max_speed, std::clamp(w, -1.0, 1.0) * p.max_angular);
+      if (guard_ > 0.0)
+        a.a *= laser_guard_->scale({frames_.data() + k * beams, beams}, p.radius, a.a, a.b, s.config().dt, guard_);
+      actions[slot[k]] = a;
     }
   }
 
@@ -110,7 +124,10 @@ class LearnedPolicy final : public Policy {
   LoadedWeights w_;
   bool stochastic_;
   double noise_;
+  double guard_;
   int torch_threads_;
+  std::optional<LaserGuard> laser_guard_;
+  std::vector<float> frames_;
   std::unique_ptr<ObservationBuilder> obs_;
   Rng rng_;
   std::vector<AgentId> active_;
@@ -125,6 +142,9 @@ std::vector<ParamSpec> learned_params() {
                              "false: its mean"),
           ParamSpec::real("noise", 1.0, 0.0, 4.0, "",
                           "when sampling: multiple of the trained standard deviation (1 = the trained policy)"),
+          ParamSpec::real("guard", 0.0, 0.0, 1.0, "",
+                          "laser guard (our addition): scale the forward speed so that a step closes at most this "
+                          "fraction of the gap to anything the newest scan sees; 0: off (the network alone)"),
           ParamSpec::integer("torch_threads", 1, 1, 64,
                              "libtorch intra-op threads (results are bit-identical only at a fixed value)")};
 }

@@ -56,6 +56,58 @@ void ObservationBuilder::build(const Scene& scene, std::span<const AgentId> agen
   }
 }
 
+double proximity_term(std::span<const float> frame, double max_range, double radius, double coef, double distance) {
+  if (coef == 0.0 || frame.empty()) return 0.0;
+  const double clear = *std::min_element(frame.begin(), frame.end()) * max_range - radius;
+  return coef * std::max(0.0, 1.0 - clear / distance);
+}
+
+namespace {
+constexpr double kGuardMargin = 0.01;  // m
+}  // namespace
+
+LaserGuard::LaserGuard(const sensors::LaserConfig& cfg) : range_(cfg.range) {
+  const sensors::Laser2D laser(cfg);
+  for (std::uint32_t k = 0; k < cfg.beams; ++k) {
+    cos_.push_back(std::cos(laser.beam_angle(k)));
+    sin_.push_back(std::sin(laser.beam_angle(k)));
+  }
+}
+
+double LaserGuard::scale(std::span<const float> frame, double radius, double v, double w, double dt,
+                         double fraction) const {
+  if (!(v > 0.0) || fraction <= 0.0) return 1.0;
+  // Displacement of the whole step in the robot frame (exact arc), scaled by s.
+  double dx, dy;
+  if (std::abs(w) < 1e-9) {
+    dx = v * dt;
+    dy = 0.0;
+  } else {
+    dx = v / w * std::sin(w * dt);
+    dy = v / w * (1.0 - std::cos(w * dt));
+  }
+  const double dd = dx * dx + dy * dy;
+  double s = 1.0;
+  for (std::size_t k = 0; k < frame.size() && k < cos_.size(); ++k) {
+    if (frame[k] >= 1.0f) continue;  // nothing within range
+    const double r = frame[k] * range_;
+    const double qx = r * cos_[k], qy = r * sin_[k];
+    const double qd = qx * dx + qy * dy;
+    if (qd <= 0.0) continue;  // the step moves away from this point
+    // Smallest t > 0 with |q - t d| = R, the distance allowed at the end.
+    // Half (fraction) of the gap may be closed, down to kGuardMargin; below
+    // that the gap may not shrink at all.
+    const double R = std::min(r, radius + std::max(kGuardMargin, (1.0 - fraction) * (r - radius)));
+    const double c = r * r - R * R;
+    if (c <= 0.0) return 0.0;  // already at (or within) the allowed distance
+    const double disc = qd * qd - dd * c;
+    if (disc < 0.0) continue;  // the chord passes farther than R
+    const double t = c / (qd + std::sqrt(disc));  // = (qd - sqrt(disc)) / dd, stably
+    s = std::min(s, t);
+  }
+  return std::max(0.0, s);
+}
+
 void RunningNorm::update(std::span<const float> rows, std::size_t width) {
   const std::size_t n = rows.size() / width;
   if (n == 0) return;

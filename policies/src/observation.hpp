@@ -58,6 +58,34 @@ class ObservationBuilder {
   std::vector<float> scan_;
 };
 
+/// The reward's proximity term (our addition, off in the paper's reward):
+/// coef * max(0, 1 - clearance / distance), where clearance is the distance
+/// from the robot's surface to the nearest surface seen in `frame`, one laser
+/// frame of normalised ranges (range / max_range) measured from the centre.
+double proximity_term(std::span<const float> frame, double max_range, double radius, double coef, double distance);
+
+/// The learned policies' laser guard (our addition, not in the papers;
+/// docs/learning.md "Guard"). The forward speed v of a command (v, w) is
+/// scaled by the largest s in [0, 1] such that, along the step's arc
+/// (approximated by its chord, which it leaves by at most v w dt^2 / 2),
+/// the robot's surface comes at most `fraction` of the current gap closer to
+/// any point its newest laser frame sees. Both robots of a pair seeing each
+/// other close at most half the gap each with fraction 0.5, so it never
+/// reaches zero; below 1 cm a gap may not shrink at all (float ranges and
+/// the collision test's zero tolerance). A differential robot only moves forward (v >= 0) and turns
+/// by at most w_max dt per step, so with a 180 degree laser it never moves
+/// toward what it cannot see. It uses only the robot's own observation.
+class LaserGuard {
+ public:
+  explicit LaserGuard(const sensors::LaserConfig& cfg);
+  /// `frame`: one frame of normalised ranges (range / max_range).
+  double scale(std::span<const float> frame, double radius, double v, double w, double dt, double fraction) const;
+
+ private:
+  double range_;
+  std::vector<double> cos_, sin_;  // (beams) beam directions in the robot frame
+};
+
 /// Running mean and variance per feature (Chan et al. parallel update), the
 /// normalisation of Long et al.; x' = clip((x - mean) / sqrt(var + 1e-8), -5, 5).
 struct RunningNorm {

@@ -20,6 +20,8 @@
 
 #include "mnav/core/error.hpp"
 #include "mnav/core/io.hpp"
+#include "mnav/core/parallel.hpp"
+#include "mnav/core/policy.hpp"
 #include "mnav/core/rng.hpp"
 #include "mnav/core/scenario.hpp"
 #include "mnav/maps/maps.hpp"
@@ -50,6 +52,8 @@ struct Rollout {
   std::vector<float> vec, raw;       // (nsample x vs) normalised / raw
   std::vector<SparseMap> maps;       // (nsample) when the network has a map
   std::vector<float> act, logp, value, reward;  // act: (nsample x 2)
+  std::vector<float> expert;                    // (nsample x 2) the expert's action, normalised; when labelled
+  std::vector<float> proximity;                 // (nsample) proximity term of the state observed
   std::vector<std::uint8_t> terminal;           // (nsample)
   std::vector<std::vector<std::size_t>> seqs;   // sample indices in time order
   std::vector<float> bootstrap;                 // (nseq) value after the last sample
@@ -65,12 +69,24 @@ struct Env {
   std::vector<AgentId> ids;
   std::vector<double> prev_dist;
   std::vector<long> seq;  // current sequence of each agent, -1 when none
+  std::unique_ptr<Policy> expert;  // labels (imitation stages, bc); null otherwise
+  std::uint64_t expert_seed = 0;
 };
 
 class Trainer {
  public:
-  Trainer(TrainConfig cfg, std::string out, bool quiet)
-      : cfg_(std::move(cfg)), out_(std::move(out)), quiet_(quiet), norm_(cfg_.obs.vec_size()) {
+  Trainer(TrainConfig cfg, std::string out, bool quiet, const Registries* reg)
+      : cfg_(std::move(cfg)), out_(std::move(out)), quiet_(quiet), reg_(reg), norm_(cfg_.obs.vec_size()) {
+    bool labels = false;
+    for (const auto& st : cfg_.stages) labels = labels || st.needs_expert();
+    if (labels) {
+      if (!reg_) throw Error(cfg_.source, "expert", "imitation needs a policy registry (run it through mnav train)");
+      try {
+        reg_->policies.create(cfg_.expert.policy, cfg_.expert.params, "expert");  // checked now, not hours later
+      } catch (const Error& e) {
+        throw Error(cfg_.source, e.field(), e.message());
+      }
+    }
     NetConfig nc;
     nc.network = cfg_.network;
     nc.frames = static_cast<int>(cfg_.obs.laser.frames);
@@ -143,15 +159,17 @@ class Trainer {
       double rsum = 0;
       for (float r : ro.reward) rsum += r;
       const double mean_ret = eps ? rsum / eps : NAN;
-      std::snprintf(row, sizeof row, "%d,%s,%.0f,%.1f,%.4f,%.4f,%.4f,%.0f,%.5f,%.5f,%.5f,%.6f,%.3f", it,
+      std::snprintf(row, sizeof row, "%d,%s,%.0f,%.1f,%.4f,%.4f,%.4f,%.0f,%.5f,%.5f,%.5f,%.6f,%.3f,%.5f", it,
                     cfg_.stages[si].name.c_str(), agent_steps_, static_cast<double>(ro.size()) / secs, mean_ret,
-                    eps ? ro.arrived / eps : NAN, eps ? ro.collided / eps : NAN, eps, st.pi, st.v, st.ent, st.kl, secs);
+                    eps ? ro.arrived / eps : NAN, eps ? ro.collided / eps : NAN, eps, st.pi, st.v, st.ent, st.kl, secs,
+                    cfg_.stages[si].needs_expert() ? st.bc : NAN);
       log_rows_.emplace_back(row);
       if (!quiet_) {
         std::printf("[%s] it %d/%d  %.0f agent-steps/s  return %.2f  success %.3f  collision %.3f  "
-                    "pi %.4f  v %.3f  ent %.3f  kl %.5f\n",
+                    "pi %.4f  v %.3f  ent %.3f  kl %.5f  bc %.4f\n",
                     cfg_.stages[si].name.c_str(), it + 1, total, static_cast<double>(ro.size()) / secs, mean_ret,
-                    eps ? ro.arrived / eps : NAN, eps ? ro.collided / eps : NAN, st.pi, st.v, st.ent, st.kl);
+                    eps ? ro.arrived / eps : NAN, eps ? ro.collided / eps : NAN, st.pi, st.v, st.ent, st.kl,
+                    cfg_.stages[si].needs_expert() ? st.bc : NAN);
         std::fflush(stdout);
       }
       write_log();
@@ -164,7 +182,7 @@ class Trainer {
 
  private:
   struct Stats {
-    double pi = 0, v = 0, ent = 0, kl = 0;
+    double pi = 0, v = 0, ent = 0, kl = 0, bc = 0;
   };
 
   void init_from(const std::string& file) {
@@ -224,7 +242,7 @@ class Trainer {
   void write_log() const {
     std::string s =
         "iteration,stage,agent_steps,agent_steps_per_s,mean_return,success_rate,collision_rate,episodes,"
-        "policy_loss,value_loss,entropy,approx_kl,seconds\n";
+        "policy_loss,value_loss,entropy,approx_kl,seconds,imitation_loss\n";
     for (const auto& r : log_rows_) s += r + "\n";
     write_file_atomic((fs::path(out_) / "log.csv").string(), s);
   }
@@ -269,6 +287,12 @@ class Trainer {
     e.prev_dist.resize(e.ids.size());
     for (AgentId i : e.ids) e.prev_dist[i] = norm(e.scene.goal(i) - e.scene.position(i));
     e.seq.assign(e.ids.size(), -1);
+    e.expert.reset();
+    if (st.needs_expert()) {
+      e.expert = reg_->policies.create(cfg_.expert.policy, cfg_.expert.params, "expert");
+      e.expert_seed = mix(cfg_.seed, it, env, episode) ^ 0xE4BE27ull;
+      e.expert->reset(e.scene, e.ids, e.expert_seed);
+    }
   }
 
   // Values of the current observations of `agents` of one env (for bootstrapping).
@@ -308,6 +332,15 @@ class Trainer {
     std::vector<int> episode(E, 0);
     for (std::size_t e = 0; e < E; ++e) new_episode(envs[e], it, e, 0, st);
     Rng noise(mix(cfg_.seed, it, 0xAC7), 31);
+    Rng choose(mix(cfg_.seed, it, 0xDA66E5), 37);  // imitation: whose action is executed
+    const bool labels = st.needs_expert();
+    double beta = 0.0;
+    if (st.imitation) {
+      const int first_it = cfg_.stage_start(cfg_.stage_of(it));
+      const double frac = std::min(1.0, static_cast<double>(it - first_it) / st.anneal);
+      beta = st.beta + (st.beta_end - st.beta) * frac;
+    }
+    const std::size_t newest = static_cast<std::size_t>(cfg_.obs.laser.frames - 1) * cfg_.obs.laser.beams;
     torch::NoGradGuard ng;
     const double sd0 = std::exp(net_->log_std[0].item<double>()), sd1 = std::exp(net_->log_std[1].item<double>());
     const double ls0 = net_->log_std[0].item<double>(), ls1 = net_->log_std[1].item<double>();
@@ -328,6 +361,13 @@ class Trainer {
         norm_.apply(vec, ro.vs);
         ro.vec.insert(ro.vec.end(), vec.begin(), vec.end());
         if (cfg_.obs.use_map) ro.maps.insert(ro.maps.end(), maps.begin(), maps.end());
+        for (std::size_t k = 0; k < act.size(); ++k) {
+          // Proximity: from the newest raw frame (normalised ranges from the centre).
+          const float* fr = ro.raw.data() + ro.raw.size() - (act.size() - k) * ro.vs + newest;
+          ro.proximity.push_back(static_cast<float>(
+              proximity_term({fr, cfg_.obs.laser.beams}, cfg_.obs.laser.range, envs[e].scene.radius(act[k]),
+                             cfg_.r_proximity, cfg_.proximity_distance)));
+        }
         for (AgentId i : act) who.emplace_back(e, i);
         ro.logp.resize(ro.logp.size() + act.size());
       }
@@ -341,18 +381,41 @@ class Trainer {
       const auto val = out.value.contiguous();
       const float* m = mean.data_ptr<float>();
       const float* v = val.data_ptr<float>();
-      std::vector<std::vector<Action>> actions(E);
+      std::vector<std::vector<Action>> actions(E), expert(E);
       for (std::size_t e = 0; e < E; ++e) actions[e].assign(envs[e].scene.num_agents(), Action{});
+      if (labels) {
+        // The expert acts on the same state (its whole group: every agent of the scene).
+        for (std::size_t e = 0; e < E; ++e) {
+          expert[e].assign(envs[e].scene.num_agents(), Action{});
+          if (envs[e].scene.done()) continue;
+          const StepContext ctx{envs[e].scene, pool_, envs[e].expert_seed};
+          envs[e].expert->act(ctx, envs[e].ids, expert[e]);
+        }
+      }
       for (std::size_t k = 0; k < n; ++k) {
         const auto [e, i] = who[k];
         const double z0 = noise.normal(), z1 = noise.normal();
-        const double a0 = m[2 * k] + sd0 * z0, a1 = m[2 * k + 1] + sd1 * z1;
+        double a0 = m[2 * k] + sd0 * z0, a1 = m[2 * k + 1] + sd1 * z1;
+        if (labels) {
+          const AgentParams& p = envs[e].scene.params(i);
+          const Action x = expert[e][i];
+          const double e0 = std::clamp(std::isfinite(x.a) ? x.a / p.max_speed : 0.0, 0.0, 1.0);
+          const double e1 = std::clamp(std::isfinite(x.b) ? x.b / p.max_angular : 0.0, -1.0, 1.0);
+          ro.expert.push_back(static_cast<float>(e0));
+          ro.expert.push_back(static_cast<float>(e1));
+          if (st.imitation && choose.uniform() < beta) a0 = e0, a1 = e1;
+        }
         ro.act.push_back(static_cast<float>(a0));
         ro.act.push_back(static_cast<float>(a1));
         ro.logp[first + k] = static_cast<float>(-0.5 * (z0 * z0 + z1 * z1) - ls0 - ls1 - 2 * 0.91893853320467274178);
         ro.value.push_back(v[k]);
         const AgentParams& p = envs[e].scene.params(i);
-        actions[e][i] = Action::unicycle(a0 * p.max_speed, a1 * p.max_angular);
+        Action cmd = Action::unicycle(std::clamp(a0, 0.0, 1.0) * p.max_speed, std::clamp(a1, -1.0, 1.0) * p.max_angular);
+        if (cfg_.guard > 0.0) {
+          const float* fr = ro.raw.data() + (first + k) * ro.vs + newest;
+          cmd.a *= guard_.scale({fr, cfg_.obs.laser.beams}, p.radius, cmd.a, cmd.b, envs[e].scene.config().dt, cfg_.guard);
+        }
+        actions[e][i] = cmd;
         Env& en = envs[e];
         if (en.seq[i] < 0) {
           en.seq[i] = static_cast<long>(ro.seqs.size());
@@ -377,6 +440,7 @@ class Trainer {
           if (s == AgentStatus::Arrived) r = cfg_.r_arrival;
           else if (s == AgentStatus::Collided) r = cfg_.r_collision;
           else r = cfg_.r_approaching * (en.prev_dist[i] - d);
+          r += ro.proximity[first + k];
           const AgentParams& p = en.scene.params(i);
           const double w = std::clamp(static_cast<double>(ro.act[2 * (first + k) + 1]) * p.max_angular,
                                       -p.max_angular, p.max_angular);
@@ -435,6 +499,8 @@ class Trainer {
   }
 
   Stats update(Rollout& ro, int it) {
+    const Stage& stage = cfg_.stages[cfg_.stage_of(it)];
+    const bool labels = stage.needs_expert();
     Stats st;
     const std::size_t n = ro.size();
     if (n == 0) return st;
@@ -458,9 +524,13 @@ class Trainer {
         std::vector<std::size_t> sel(idx.begin() + static_cast<std::ptrdiff_t>(b),
                                      idx.begin() + static_cast<std::ptrdiff_t>(e));
         const std::size_t B = sel.size();
-        std::vector<float> vec(B * ro.vs), act(2 * B), oldlp(B), A(B), R(B);
+        std::vector<float> vec(B * ro.vs), act(2 * B), oldlp(B), A(B), R(B), X(labels ? 2 * B : 0);
         for (std::size_t j = 0; j < B; ++j) {
           const std::size_t s = sel[j];
+          if (labels) {
+            X[2 * j] = ro.expert[2 * s];
+            X[2 * j + 1] = ro.expert[2 * s + 1];
+          }
           std::copy_n(ro.vec.data() + s * ro.vs, ro.vs, vec.data() + j * ro.vs);
           act[2 * j] = ro.act[2 * s];
           act[2 * j + 1] = ro.act[2 * s + 1];
@@ -481,7 +551,13 @@ class Trainer {
         auto pi_loss = -surr.mean();
         auto v_loss = (out.value - tR).pow(2).mean();
         auto entropy = (net_->log_std + 0.5 * std::log(2.0 * M_PI * M_E)).sum();
-        auto loss = pi_loss + cfg_.value_coef * v_loss - cfg_.entropy * entropy;
+        // Imitation: the expert's action's negative log-likelihood (fits the
+        // mean to the labels and the std to what is left).
+        torch::Tensor bc_loss;
+        if (labels) bc_loss = -gaussian_log_prob(out.mean, net_->log_std, torch::from_blob(X.data(), {Bi, 2})).mean();
+        torch::Tensor loss = stage.imitation ? bc_loss + cfg_.value_coef * v_loss
+                                             : pi_loss + cfg_.value_coef * v_loss - cfg_.entropy * entropy;
+        if (!stage.imitation && stage.bc > 0.0) loss = loss + stage.bc * bc_loss;
         opt_->zero_grad();
         loss.backward();
         torch::nn::utils::clip_grad_norm_(net_->parameters(), cfg_.max_grad_norm);
@@ -490,6 +566,7 @@ class Trainer {
         st.v += v_loss.item<double>();
         st.ent += entropy.item<double>();
         st.kl += (tol - lp).mean().item<double>();
+        if (labels) st.bc += bc_loss.item<double>();
         ++batches;
         if (e == n) break;
       }
@@ -500,6 +577,7 @@ class Trainer {
       st.v /= batches;
       st.ent /= batches;
       st.kl /= batches;
+      st.bc /= batches;
     }
     return st;
   }
@@ -507,6 +585,9 @@ class Trainer {
   TrainConfig cfg_;
   std::string out_;
   bool quiet_;
+  const Registries* reg_;
+  ThreadPool pool_{1};
+  LaserGuard guard_{cfg_.obs.laser};  // the expert's act() (one thread: labels independent of the machine)
   RunningNorm norm_;
   ActorCritic net_{nullptr};
   std::unique_ptr<torch::optim::Adam> opt_;
@@ -523,7 +604,7 @@ void train(const TrainOptions& o) {
   if (o.threads > 0) cfg.threads = o.threads;
   torch::set_num_threads(cfg.threads);
   if (o.out_dir.empty()) throw Error("", "--out", "missing output directory");
-  Trainer t(cfg, o.out_dir, o.quiet);
+  Trainer t(cfg, o.out_dir, o.quiet, o.registries);
   if (o.resume) t.resume();
   t.run();
 }

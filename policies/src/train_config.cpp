@@ -27,6 +27,12 @@ std::size_t TrainConfig::stage_of(int it) const {
   return stages.size() - 1;
 }
 
+int TrainConfig::stage_start(std::size_t k) const {
+  int acc = 0;
+  for (std::size_t j = 0; j < k && j < stages.size(); ++j) acc += stages[j].iterations;
+  return acc;
+}
+
 namespace {
 
 struct In {
@@ -91,7 +97,8 @@ TrainConfig load_train_config(const std::string& path) {
   c.source = path;
   try {
     in.keys(root, "", {"network", "init", "seed", "threads", "checkpoint_every", "envs", "horizon", "laser", "map",
-                       "ppo", "reward", "stages", "description"});
+                       "ppo", "reward", "expert", "guard", "stages", "description"});
+    if (root["guard"]) c.guard = in.num(root["guard"], "guard", 0.0, 1.0);
     if (root["network"]) c.network = in.text(root["network"], "network");
     if (c.network != "local-drl" && c.network != "deepmnavigate")
       in.fail("network", "must be local-drl or deepmnavigate, got '" + c.network + "'");
@@ -141,18 +148,35 @@ TrainConfig load_train_config(const std::string& path) {
       if (p["init_log_std"]) c.init_log_std = in.num(p["init_log_std"], "ppo.init_log_std", -10.0, 2.0);
     }
     if (const auto r = root["reward"]) {
-      in.keys(r, "reward", {"arrival", "collision", "approaching", "smooth", "smooth_threshold"});
+      in.keys(r, "reward", {"arrival", "collision", "approaching", "smooth", "smooth_threshold", "proximity",
+                            "proximity_distance"});
       if (r["arrival"]) c.r_arrival = in.num(r["arrival"], "reward.arrival", -1e6, 1e6);
       if (r["collision"]) c.r_collision = in.num(r["collision"], "reward.collision", -1e6, 1e6);
       if (r["approaching"]) c.r_approaching = in.num(r["approaching"], "reward.approaching", -1e6, 1e6);
       if (r["smooth"]) c.r_smooth = in.num(r["smooth"], "reward.smooth", -1e6, 1e6);
       if (r["smooth_threshold"]) c.smooth_threshold = in.num(r["smooth_threshold"], "reward.smooth_threshold", 0, 1e3);
+      if (r["proximity"]) c.r_proximity = in.num(r["proximity"], "reward.proximity", -1e6, 1e6);
+      if (r["proximity_distance"])
+        c.proximity_distance = in.num(r["proximity_distance"], "reward.proximity_distance", 1e-6, 1e3);
+    }
+    if (const auto x = root["expert"]) {
+      in.keys(x, "expert", {"policy", "params"});
+      if (!x["policy"]) in.fail("expert.policy", "missing (a registered policy name, e.g. nh-orca)");
+      c.expert.policy = in.text(x["policy"], "expert.policy");
+      if (const auto pp = x["params"]) {
+        if (!pp.IsMap()) in.fail("expert.params", "expected a mapping");
+        for (const auto& kv : pp) {
+          const std::string k = kv.first.Scalar();
+          if (c.expert.params.count(k)) in.fail("expert.params." + k, "given twice");
+          c.expert.params[k] = in.text(kv.second, "expert.params." + k);
+        }
+      }
     }
     const auto st = root["stages"];
     if (!st || !st.IsSequence() || st.size() == 0) in.fail("stages", "missing or empty (a sequence of stages)");
     for (std::size_t k = 0; k < st.size(); ++k) {
       const std::string f = "stages[" + std::to_string(k) + "]";
-      in.keys(st[k], f, {"name", "iterations", "envs", "horizon", "lr", "scenes"});
+      in.keys(st[k], f, {"name", "iterations", "envs", "horizon", "lr", "imitation", "bc", "scenes"});
       Stage s;
       s.name = st[k]["name"] ? in.text(st[k]["name"], f + ".name") : "stage" + std::to_string(k + 1);
       if (!st[k]["iterations"]) in.fail(f + ".iterations", "missing");
@@ -160,6 +184,17 @@ TrainConfig load_train_config(const std::string& path) {
       if (st[k]["envs"]) s.envs = in.integer(st[k]["envs"], f + ".envs", 1, 256);
       if (st[k]["horizon"]) s.horizon = in.integer(st[k]["horizon"], f + ".horizon", 1, 100000);
       if (st[k]["lr"]) s.lr = in.num(st[k]["lr"], f + ".lr", 1e-8, 1.0);
+      if (const auto im = st[k]["imitation"]) {
+        in.keys(im, f + ".imitation", {"beta", "beta_end", "anneal"});
+        s.imitation = true;
+        if (im["beta"]) s.beta = in.num(im["beta"], f + ".imitation.beta", 0.0, 1.0);
+        s.beta_end = im["beta_end"] ? in.num(im["beta_end"], f + ".imitation.beta_end", 0.0, 1.0) : s.beta;
+        if (im["anneal"]) s.anneal = in.integer(im["anneal"], f + ".imitation.anneal", 1, 10000000);
+      }
+      if (st[k]["bc"]) s.bc = in.num(st[k]["bc"], f + ".bc", 0.0, 1e3);
+      if (s.imitation && s.bc > 0.0) in.fail(f + ".bc", "an imitation stage has no PPO loss to add it to");
+      if (s.needs_expert() && c.expert.policy.empty())
+        in.fail(f, "imitation needs an expert (top-level `expert: {policy: ..., params: ...}`)");
       const auto sc = st[k]["scenes"];
       if (!sc || !sc.IsSequence() || sc.size() == 0) in.fail(f + ".scenes", "missing or empty");
       for (std::size_t j = 0; j < sc.size(); ++j) {

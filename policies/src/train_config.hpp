@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,26 @@ struct Stage {
   int horizon = 0;  ///< 0: the configuration's `horizon`
   double lr = 0;    ///< 0: the configuration's `ppo.lr`
   std::vector<SceneMix> scenes;
+  /// Imitation stage (DAgger, Ross et al. 2011) instead of PPO: every
+  /// agent-step is labelled with the expert's action; the executed action is
+  /// the expert's with probability beta (linear from `beta` at the stage's
+  /// first iteration to `beta_end` after `anneal` iterations, then constant;
+  /// never dependent on the stage's length, so a recipe cut short still
+  /// reproduces its run), else the learner's sample;
+  /// the actor fits the labels by Gaussian likelihood, the critic the
+  /// returns of the executed actions.
+  bool imitation = false;
+  double beta = 1.0, beta_end = 1.0;
+  int anneal = 1;
+  /// PPO stages: weight of the same imitation loss added to PPO's (0: none).
+  double bc = 0.0;
+  bool needs_expert() const { return imitation || bc > 0.0; }
+};
+
+/// The privileged expert of imitation stages: any registered policy.
+struct ExpertSpec {
+  std::string policy;  ///< registry name, "" when the recipe has none
+  std::map<std::string, std::string> params;
 };
 
 struct TrainConfig {
@@ -40,11 +61,23 @@ struct TrainConfig {
   int epochs = 4, minibatch = 1024;
   // Reward (paper, Section III-B and V-A)
   double r_arrival = 15.0, r_collision = -15.0, r_approaching = 2.5, r_smooth = -0.1, smooth_threshold = 0.7;
+  /// Our addition (not the paper's, off by default): per step, proximity *
+  /// max(0, 1 - clearance / proximity_distance), clearance being the
+  /// distance from the robot's surface to the nearest surface its newest
+  /// laser frame sees.
+  double r_proximity = 0.0, proximity_distance = 0.2;
+  ExpertSpec expert;
+  /// The learned policies' laser guard in the training loop (LaserGuard;
+  /// the plugins' `guard` parameter), 0: off. Part of the environment: PPO's
+  /// log-probabilities are those of the sampled command.
+  double guard = 0.0;
   std::vector<Stage> stages;
 
   int total_iterations() const;
   /// Index of the stage iteration `it` (0-based) belongs to.
   std::size_t stage_of(int it) const;
+  /// First iteration (0-based) of stage k.
+  int stage_start(std::size_t k) const;
 };
 
 /// Reads and checks a configuration; mnav::Error names the file and field.

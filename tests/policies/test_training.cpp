@@ -8,6 +8,7 @@
 #include "mnav/core/metrics.hpp"
 #include "mnav/core/simulation.hpp"
 #include "mnav/policies/policies.hpp"
+#include "observation.hpp"
 #include "weights.hpp"
 
 using namespace mnav;
@@ -80,10 +81,59 @@ TEST(Training, BadConfigurationsNameTheField) {
   EXPECT_EQ(field_of("stages: []\n"), "stages");
   EXPECT_EQ(field_of("stages: [{iterations: 1, scenes: [{family: maze}]}]\n"), "stages[0].scenes[0]");
   EXPECT_EQ(field_of("init: /nonexistent.pt\n" + st), "/nonexistent.pt|");
+  // Imitation: an expert is needed, bc only in PPO stages, the expert must exist.
+  const std::string im = "stages: [{iterations: 1, imitation: {beta: 1}, scenes: [{family: free, agents: 2}]}]\n";
+  EXPECT_EQ(field_of(im), "stages[0]");
+  EXPECT_EQ(field_of("expert: {policy: nh-orca}\nstages: [{iterations: 1, imitation: {beta: 1}, bc: 0.1, "
+                     "scenes: [{family: free, agents: 2}]}]\n"),
+            "stages[0].bc");
+  EXPECT_EQ(field_of("expert: {policy: nh-orca}\nstages: [{iterations: 1, imitation: {beta: 1.5}, "
+                     "scenes: [{family: free, agents: 2}]}]\n"),
+            "stages[0].imitation.beta");
+  EXPECT_EQ(field_of("expert: {params: {roadmap: true}}\n" + im), "expert.policy");
+  EXPECT_EQ(field_of("reward: {proximity_distance: 0}\n" + st), "reward.proximity_distance");
   fs::remove_all(d);
 }
 
+// The expert is looked up in the registry before training starts.
+TEST(Training, UnknownExpertIsRefusedBeforeTraining) {
+  const fs::path d = temp_dir("expert");
+  Registries reg;
+  baselines::register_baselines(reg);
+  auto field_of = [&](const std::string& expert) {
+    const std::string p = (d / "c.yaml").string();
+    std::ofstream(p) << "expert: " << expert
+                     << "\nstages: [{iterations: 1, imitation: {beta: 1}, scenes: [{family: free, agents: 2}]}]\n";
+    try {
+      TrainOptions o{p, (d / "out").string(), false, 1, true};
+      o.registries = &reg;
+      train(o);
+    } catch (const Error& e) {
+      return e.file() + "|" + e.field();
+    }
+    return std::string("<no error>");
+  };
+  const std::string p = (d / "c.yaml").string();
+  EXPECT_EQ(field_of("{policy: warp}"), p + "|expert");
+  EXPECT_EQ(field_of("{policy: nh-orca, params: {roadmap: sometimes}}"), p + "|expert.params.roadmap");
+  EXPECT_FALSE(fs::exists(d / "out" / "model.pt"));
+  fs::remove_all(d);
+}
+
+// The proximity term, by hand: a frame whose nearest return is 0.1 of a 4 m
+// range (0.4 m from the centre) leaves 0.28 m to a 0.12 m robot.
+TEST(Training, ProximityTermByHand) {
+  const std::vector<float> frame = {0.9f, 0.1f, 0.5f, 1.0f};
+  const double clear = 0.1f * 4.0 - 0.12;
+  EXPECT_NEAR(proximity_term(frame, 4.0, 0.12, -0.5, 0.56), -0.5 * (1.0 - clear / 0.56), 1e-12);
+  EXPECT_EQ(proximity_term(frame, 4.0, 0.12, -0.5, 0.2), 0.0);  // clearance beyond the distance
+  EXPECT_EQ(proximity_term(frame, 4.0, 0.12, 0.0, 0.56), 0.0);  // off
+  const std::vector<float> touching = {0.03f, 1.0f};            // 0.12 m: the surface touches
+  EXPECT_NEAR(proximity_term(touching, 4.0, 0.12, -0.5, 0.2), -0.5, 1e-6);
+}
+
 namespace {
+constexpr int IMITATION_ITERATIONS = 12;
 // Deterministic success rate of weights on `n` fresh one-robot scenes.
 double success_on_free_one(const std::string& pt, int n) {
   Registries reg;
@@ -124,6 +174,47 @@ TEST(TrainingStatistical, LearnsToReachTheGoal) {
   std::printf("success before %.2f, after %.2f\n", before, after);
   EXPECT_LE(before, 0.2);
   EXPECT_GE(after, 0.9);
+  fs::remove_all(d);
+}
+
+// Imitation (DAgger) of nh-orca teaches local-drl to drive one robot to its
+// goal: success from about 0 to >= 0.9 on 20 unseen scenes, with far fewer
+// samples than PPO needs (learn_one_robot.yaml). A resumed imitation run
+// equals an uninterrupted one.
+TEST(TrainingStatistical, ImitationLearnsTheExpert) {
+  const fs::path d = temp_dir("imitate");
+  Registries reg;
+  baselines::register_baselines(reg);
+  auto cfg = [&](const std::string& name, int iterations) {
+    const std::string p = (d / name).string();
+    std::ofstream(p) << "network: local-drl\nseed: 5\nthreads: 1\ncheckpoint_every: 2\nenvs: 4\nhorizon: 128\n"
+                        "laser: {beams: 64, frames: 3, range: 4.0}\n"
+                        "ppo: {lr: 1.0e-3, epochs: 8, minibatch: 128, init_log_std: -1.0}\n"
+                        "expert: {policy: nh-orca}\n"
+                        "stages:\n  - {name: im, iterations: "
+                     << iterations << ", imitation: {beta: 1.0, beta_end: 0.5, anneal: 8}, scenes: [{family: free, agents: 1}]}\n";
+    return p;
+  };
+  auto run = [&](const std::string& config, const std::string& out, bool resume) {
+    TrainOptions o{config, (d / out).string(), resume, 1, true};
+    o.registries = &reg;
+    train(o);
+  };
+  run(cfg("one.yaml", 1), "before", false);
+  const double before = success_on_free_one((d / "before" / "model.pt").string(), 20);
+  run(cfg("full.yaml", IMITATION_ITERATIONS), "after", false);
+  const double after = success_on_free_one((d / "after" / "model.pt").string(), 20);
+  std::printf("imitation: success before %.2f, after %.2f\n", before, after);
+  EXPECT_LE(before, 0.2);
+  EXPECT_GE(after, 0.9);
+  // Resume: stop at iteration 4, continue to the end.
+  run(cfg("part.yaml", 4), "resumed", false);
+  run(cfg("full.yaml", IMITATION_ITERATIONS), "resumed", true);
+  LoadedWeights wa = load_weights((d / "after" / "model.pt").string());
+  LoadedWeights wb = load_weights((d / "resumed" / "model.pt").string());
+  auto pa = wa.net->named_parameters(), pb = wb.net->named_parameters();
+  for (const auto& p : pa) EXPECT_TRUE(torch::equal(p.value(), pb[p.key()])) << p.key();
+  EXPECT_EQ(wa.meta.norm.mean, wb.meta.norm.mean);
   fs::remove_all(d);
 }
 

@@ -26,6 +26,9 @@ struct TrainOptions {
   bool resume = false;  ///< continue from out_dir/checkpoints/latest
   int threads = 0;      ///< 0: the config's value
   bool quiet = false;   ///< no progress lines
+  /// Where an imitation stage's expert policy is looked up (the recipe's
+  /// `expert.policy`); required only by recipes that name an expert.
+  const Registries* registries = nullptr;
 };
 
 /// Runs PPO training (see docs/training.md). Throws mnav::Error for bad
