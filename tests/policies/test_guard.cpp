@@ -1,0 +1,96 @@
+// The learned policies' laser guard: the speed scale against a brute-force
+// oracle, and the property it exists for (no collisions in tight scenes).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "../common/tight_scenes.hpp"
+#include "mnav/policies/policies.hpp"
+#include "observation.hpp"
+
+using namespace mnav;
+using namespace mnav::policies;
+
+namespace {
+
+// End of the step with (s v, w) for dt in the robot frame (exact arc).
+std::pair<double, double> end_of_step(double v, double w, double dt) {
+  if (std::abs(w) < 1e-9) return {v * dt, 0.0};
+  return {v / w * std::sin(w * dt), v / w * (1.0 - std::cos(w * dt))};
+}
+
+// Brute force: is the position t * d (t in [0, s]) within the allowed
+// distance of any seen point? Sampled finely along the chord.
+bool violates(const std::vector<float>& frame, const sensors::LaserConfig& cfg, double radius, double v, double w,
+              double dt, double fraction, double s) {
+  const sensors::Laser2D laser(cfg);
+  const auto [dx, dy] = end_of_step(v, w, dt);
+  for (std::uint32_t k = 0; k < cfg.beams; ++k) {
+    if (frame[k] >= 1.0f) continue;
+    const double r = frame[k] * cfg.range, a = laser.beam_angle(k);
+    const double qx = r * std::cos(a), qy = r * std::sin(a);
+    const double allowed = std::min(r, radius + std::max(0.01, (1.0 - fraction) * (r - radius)));
+    for (int j = 1; j <= 200; ++j) {
+      const double t = s * j / 200.0;
+      if (std::hypot(qx - t * dx, qy - t * dy) < allowed - 1e-9) return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+TEST(LaserGuard, ScaleIsSafeAndMaximalAgainstBruteForce) {
+  sensors::LaserConfig cfg;
+  cfg.beams = 64;
+  cfg.range = 4.0;
+  const LaserGuard guard(cfg);
+  std::mt19937_64 gen(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  int limited = 0;
+  for (int trial = 0; trial < 300; ++trial) {
+    std::vector<float> frame(cfg.beams, 1.0f);
+    // A few nearby returns (0.13 - 0.6 m from the centre), the rest empty.
+    const int hits = 1 + static_cast<int>(u(gen) * 6);
+    for (int h = 0; h < hits; ++h) {
+      const std::size_t k = static_cast<std::size_t>(u(gen) * cfg.beams) % cfg.beams;
+      frame[k] = static_cast<float>((0.13 + 0.47 * u(gen)) / cfg.range);
+    }
+    const double v = u(gen) * 1.0, w = (2 * u(gen) - 1) * 1.0, dt = 0.1 + 0.4 * u(gen), f = 0.5;
+    const double s = guard.scale(frame, 0.12, v, w, dt, f);
+    ASSERT_GE(s, 0.0);
+    ASSERT_LE(s, 1.0);
+    EXPECT_FALSE(violates(frame, cfg, 0.12, v, w, dt, f, s * (1 - 1e-9))) << "trial " << trial;
+    if (s < 1.0) {
+      ++limited;
+      EXPECT_TRUE(violates(frame, cfg, 0.12, v, w, dt, f, std::min(1.0, s + 0.02))) << "trial " << trial << " s " << s;
+    }
+  }
+  EXPECT_GT(limited, 30);  // the random cases do exercise the limit
+}
+
+TEST(LaserGuard, HandComputedHeadOn) {
+  // One return straight ahead at 0.52 m: gap 0.4 m for a 0.12 m robot, half of
+  // it may be closed -> at most 0.2 m of the 0.5 m step (v 1, dt 0.5): s 0.4.
+  sensors::LaserConfig cfg;
+  cfg.beams = 3;  // -90, 0, +90 degrees
+  const LaserGuard guard(cfg);
+  const std::vector<float> frame = {1.0f, static_cast<float>(0.52 / cfg.range), 1.0f};
+  EXPECT_NEAR(guard.scale(frame, 0.12, 1.0, 0.0, 0.5, 0.5), 0.4, 1e-6);
+  EXPECT_EQ(guard.scale(frame, 0.12, 1.0, 0.0, 0.5, 0.0), 1.0);  // off
+  EXPECT_EQ(guard.scale(frame, 0.12, 0.0, 0.5, 0.5, 0.5), 1.0);  // turning in place is never limited
+  // Beside the robot only: moving forward does not approach it.
+  const std::vector<float> side = {static_cast<float>(0.2 / cfg.range), 1.0f, 1.0f};
+  EXPECT_EQ(guard.scale(side, 0.12, 1.0, 0.0, 0.1, 0.5), 1.0);
+}
+
+// The property it is for: with the guard the shipped local-drl never
+// collides on the tight-space test scenes (jittered, several seeds).
+TEST(LaserGuardStatistical, ShippedLocalDrlNeverCollidesInTightScenes) {
+  if (default_weights("local-drl").empty()) GTEST_SKIP() << "no shipped local-drl model";
+  Registries reg;
+  register_policies(reg);
+  const auto res = mnav::tight::run_tight_scenes(reg, "local-drl", {{"guard", "0.5"}}, 3, 0, 0.1);
+  for (const auto& r : res) EXPECT_EQ(r.collided, 0) << r.scene;
+}
