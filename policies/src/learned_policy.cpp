@@ -142,9 +142,10 @@ std::vector<ParamSpec> learned_params() {
                              "false: its mean"),
           ParamSpec::real("noise", 1.0, 0.0, 4.0, "",
                           "when sampling: multiple of the trained standard deviation (1 = the trained policy)"),
-          ParamSpec::real("guard", 0.0, 0.0, 1.0, "",
+          ParamSpec::real("guard", 0.25, 0.0, 1.0, "",
                           "laser guard (our addition): scale the forward speed so that a step closes at most this "
-                          "fraction of the gap to anything the newest scan sees; 0: off (the network alone)"),
+                          "fraction of the gap to anything the newest scan sees (< 0.5: two guarded robots never "
+                          "touch; the shipped models are trained with 0.25); 0: off, the network alone"),
           ParamSpec::integer("torch_threads", 1, 1, 64,
                              "libtorch intra-op threads (results are bit-identical only at a fixed value)")};
 }

@@ -69,10 +69,11 @@ double proximity_term(std::span<const float> frame, double max_range, double rad
 /// scaled by the largest s in [0, 1] such that, along the step's arc
 /// (approximated by its chord, which it leaves by at most v w dt^2 / 2),
 /// the robot's surface comes at most `fraction` of the current gap closer to
-/// any point its newest laser frame sees. Both robots of a pair seeing each
-/// other close at most half the gap each with fraction 0.5, so it never
-/// reaches zero; below 1 cm a gap may not shrink at all (float ranges and
-/// the collision test's zero tolerance). A differential robot only moves forward (v >= 0) and turns
+/// any point its newest laser frame sees, and below 1 cm a gap may not
+/// shrink at all. Two robots that see each other close at most 2 x fraction
+/// of their gap per step together, so for fraction < 0.5 the gap never
+/// reaches zero (with the 1 cm floor: it stays >= min((1 - 2f) g, 2 cm - g)
+/// for a gap g >= 1 cm, and does not shrink below 1 cm). A differential robot only moves forward (v >= 0) and turns
 /// by at most w_max dt per step, so with a 180 degree laser it never moves
 /// toward what it cannot see. It uses only the robot's own observation.
 class LaserGuard {

@@ -85,12 +85,12 @@ TEST(LaserGuard, HandComputedHeadOn) {
   EXPECT_EQ(guard.scale(side, 0.12, 1.0, 0.0, 0.1, 0.5), 1.0);
 }
 
-// The property it is for: with the guard the shipped local-drl never
+// The property it is for: with the guard (on by default) the shipped local-drl never
 // collides on the tight-space test scenes (jittered, several seeds).
 TEST(LaserGuardStatistical, ShippedLocalDrlNeverCollidesInTightScenes) {
   if (default_weights("local-drl").empty()) GTEST_SKIP() << "no shipped local-drl model";
   Registries reg;
   register_policies(reg);
-  const auto res = mnav::tight::run_tight_scenes(reg, "local-drl", {{"guard", "0.5"}}, 3, 0, 0.1);
+  const auto res = mnav::tight::run_tight_scenes(reg, "local-drl", {}, 3, 0, 0.1);
   for (const auto& r : res) EXPECT_EQ(r.collided, 0) << r.scene;
 }

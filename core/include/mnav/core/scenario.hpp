@@ -72,9 +72,10 @@ MNAV_CORE_API Scene make_scene(const Scenario& s);
 
 /// Names: circle, corridor, room, random, evacuation.
 MNAV_CORE_API const std::vector<std::string>& scenario_families();
-/// Training-only families (the paper's curriculum, Section IV-D): `free`
-/// (random starts and goals in free space) and `passage` (crossing a wall
-/// through one narrow gap). Not part of the benchmark tables.
+/// Training-only families (the paper's curriculum, Section IV-D, and the
+/// tight-space situations it lacks): `free`, `passage`, `passages`, `swap`,
+/// `hallway`, `junction`, `doorway`, `clutter` (docs/scenarios.md). Not part
+/// of the benchmark tables, and never the tight-space test scenes.
 MNAV_CORE_API const std::vector<std::string>& training_families();
 /// The paper's agent counts for a family (Tables II and III); for the
 /// training families, their default size.

@@ -1,0 +1,85 @@
+// Episodes of the learned policies run concurrently, the way `mnav bench`
+// runs them (one episode per thread, each with its own policy instances),
+// give bit for bit the states of the same episodes run one after another.
+#include <gtest/gtest.h>
+
+#include <cstdlib>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "mnav/baselines/baselines.hpp"
+#include "mnav/core/scenario.hpp"
+#include "mnav/core/simulation.hpp"
+#include "mnav/policies/policies.hpp"
+
+using namespace mnav;
+using namespace mnav::policies;
+
+namespace {
+
+struct Episode {
+  std::string policy;
+  std::uint64_t seed;
+};
+
+// The scene's state hash after every step.
+std::vector<std::uint64_t> run_episode(const Registries& reg, const Scenario& s, const Episode& e) {
+  RunOptions opt;
+  opt.policy = e.policy;
+  opt.seed = e.seed;
+  Simulation sim(s, reg, opt);
+  std::vector<std::uint64_t> h{sim.scene().state_hash()};
+  for (bool active = true; active;) {
+    active = sim.step().active > 0;
+    h.push_back(sim.scene().state_hash());
+  }
+  return h;
+}
+
+}  // namespace
+
+TEST(Concurrency, LearnedEpisodesOnTwoThreadsMatchSerialRuns) {
+  for (const char* net : {"deepmnavigate", "local-drl"})
+    if (default_weights(net).empty()) GTEST_SKIP() << "no shipped " << net << " model";
+  Registries reg;
+  baselines::register_baselines(reg);
+  register_policies(reg);
+  // mnav bench --policies orca,deepmnavigate,local-drl --families circle --agents 8 --seeds 2
+  std::vector<Episode> jobs;
+  for (const char* p : {"orca", "deepmnavigate", "local-drl"})
+    for (std::uint64_t seed : {0, 1}) jobs.push_back({p, seed});
+  std::vector<Scenario> scenes;
+  for (const auto& j : jobs) scenes.push_back(generate_scenario("circle", 8, j.seed));
+  std::vector<std::vector<std::uint64_t>> serial;
+  for (std::size_t k = 0; k < jobs.size(); ++k) serial.push_back(run_episode(reg, scenes[k], jobs[k]));
+
+  const char* env = std::getenv("MNAV_CONCURRENCY_REPEATS");
+  const int repeats = env ? std::atoi(env) : 4;
+  int differing = 0;
+  for (int r = 0; r < repeats; ++r) {
+    std::vector<std::vector<std::uint64_t>> got(jobs.size());
+    // Two workers over the jobs, interleaved as in mnav bench; each round
+    // starts with a different job so that every pair meets.
+    auto worker = [&](std::size_t w) {
+      for (std::size_t k = w; k < jobs.size(); k += 2) {
+        const std::size_t j = (k + static_cast<std::size_t>(r)) % jobs.size();
+        got[j] = run_episode(reg, scenes[j], jobs[j]);
+      }
+    };
+    std::thread t0(worker, 0), t1(worker, 1);
+    t0.join();
+    t1.join();
+    bool any = false;
+    for (std::size_t k = 0; k < jobs.size(); ++k) {
+      std::size_t step = 0;
+      while (step < serial[k].size() && step < got[k].size() && serial[k][step] == got[k][step]) ++step;
+      const bool same = step == serial[k].size() && step == got[k].size();
+      EXPECT_TRUE(same) << "round " << r << ": " << jobs[k].policy << " seed " << jobs[k].seed
+                        << " departs from the serial run after step " << step << " of " << serial[k].size();
+      any = any || !same;
+    }
+    differing += any;
+  }
+  std::printf("concurrent rounds differing from the serial run: %d of %d\n", differing, repeats);
+}
