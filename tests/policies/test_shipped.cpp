@@ -57,7 +57,9 @@ TEST_P(Shipped, ModelMatchesItsRecipe) {
   std::getline(log, line);
   int rows = 0;
   while (std::getline(log, line))
-    if (!line.empty()) EXPECT_EQ(std::stoi(line.substr(0, line.find(','))), rows++);
+    if (!line.empty()) {
+      EXPECT_EQ(std::stoi(line.substr(0, line.find(','))), rows++);
+    }
   EXPECT_EQ(rows, cfg.total_iterations());
   EXPECT_TRUE(fs::is_regular_file(dir / "reward.png"));
   // The plugin finds the model without being told where it is.
