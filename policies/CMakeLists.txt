@@ -8,6 +8,7 @@
 find_package(Torch REQUIRED)
 add_library(mnav_policies_objects OBJECT
   src/learned_policy.cpp
+  src/map_cnn.cpp
   src/network.cpp
   src/observation.cpp
   src/ppo.cpp

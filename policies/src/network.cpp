@@ -104,6 +104,7 @@ const MapBranchImpl::Background& MapBranchImpl::background() {
 }
 
 torch::Tensor MapBranchImpl::forward(const MapWindow& w) {
+  if (w.sparse) return forward_sparse(*w.sparse);
   const int64_t batch = w.crop.size(0);
   if (w.crop.size(2) == cells && w.crop.size(3) == cells) return forward(w.crop);  // dense
   const Background& bg = background();
@@ -213,6 +214,42 @@ void ActorCriticImpl::init_from_local(ActorCriticImpl& local) {
 }
 
 MapWindow make_window(std::span<const SparseMap> maps, int cells, int channels, bool crop) {
+  auto b = std::make_shared<SparseMapBatch>();
+  b->cells = cells;
+  b->channels = channels;
+  b->n = static_cast<int64_t>(maps.size());
+  std::size_t total = 0;
+  for (const auto& m : maps) total += m.entries.size();
+  b->begin.reserve(maps.size() + 1);
+  b->index.reserve(total);
+  b->value.reserve(total);
+  const std::uint32_t lim = static_cast<std::uint32_t>(channels) * static_cast<std::uint32_t>(cells) * static_cast<std::uint32_t>(cells);
+  for (const auto& m : maps) {
+    for (const auto& [idx, v] : m.entries)
+      if (idx < lim) {
+        b->index.push_back(idx);
+        b->value.push_back(v);
+      }
+    b->begin.push_back(static_cast<int64_t>(b->index.size()));
+  }
+  if (!crop) return {b->dense(), 0, 0, nullptr};
+  MapWindow w;
+  w.sparse = std::move(b);
+  return w;
+}
+
+torch::Tensor SparseMapBatch::dense() const {
+  auto t = torch::zeros({n, channels, cells, cells});
+  float* d = t.data_ptr<float>();
+  const int64_t per = int64_t{channels} * cells * cells;
+  for (int64_t k = 0; k < n; ++k)
+    for (int64_t e = begin[static_cast<std::size_t>(k)]; e < begin[static_cast<std::size_t>(k + 1)]; ++e)
+      d[k * per + index[static_cast<std::size_t>(e)]] = value[static_cast<std::size_t>(e)];
+  return t;
+}
+
+MapWindow make_crop(std::span<const SparseMap> maps, int cells, int channels) {
+  const bool crop = true;
   const auto n = static_cast<int64_t>(maps.size());
   const int64_t C = channels;
   int64_t r0 = cells, r1 = 0, c0 = cells, c1 = 0;
@@ -234,7 +271,7 @@ MapWindow make_window(std::span<const SparseMap> maps, int cells, int channels, 
       const int64_t ch = idx / per, rc = idx % per, r = rc / cells - r0, c = rc % cells - c0;
       if (ch < C) d[((k * C + ch) * h + r) * w + c] = v;
     }
-  return {t, r0, c0};
+  return {t, r0, c0, nullptr};
 }
 
 torch::Tensor gaussian_log_prob(const torch::Tensor& mean, const torch::Tensor& log_std, const torch::Tensor& a) {

@@ -4,8 +4,10 @@
 
 #include <torch/torch.h>
 
+#include <memory>
 #include <span>
 #include <string>
+#include <vector>
 
 #include "mnav/core/policy.hpp"
 
@@ -31,14 +33,39 @@ struct ScanBranchImpl : torch::nn::Module {
 };
 TORCH_MODULE(ScanBranch);
 
-/// A batch of maps given by the window that holds all their non-zero cells:
-/// `crop` is [N, C, rows, cols], the cells of rows [r0, r0 + rows) and
-/// columns [c0, c0 + cols) of every map; every cell outside is 0. A dense
-/// batch is the window (0, 0, cells, cells).
+struct SparseMapPlan;  // map_cnn.cpp
+struct MapWindow;
+
+/// A batch of sparse maps as given (entries of map k in
+/// [begin[k], begin[k + 1])), for the sparse map branch. `plan` caches the
+/// index plan built from these maps (shared by the actor's and the critic's
+/// map branch, which see the same maps).
+struct SparseMapBatch {
+  int cells = 0, channels = 1;
+  int64_t n = 0;
+  std::vector<int64_t> begin{0};
+  std::vector<std::uint32_t> index;
+  std::vector<float> value;
+  mutable std::shared_ptr<SparseMapPlan> plan;
+  /// The dense [n, channels, cells, cells] tensor.
+  torch::Tensor dense() const;
+  /// The cells of rows [r0, r0 + h) x cols [c0, c0 + w) (all non-zero
+  /// cells must lie inside) as a windowed MapWindow.
+  MapWindow crop(int64_t r0, int64_t c0, int64_t h, int64_t w) const;
+  torch::Tensor crop_tensor(int64_t r0, int64_t c0, int64_t h, int64_t w) const;
+};
+
+/// A batch of maps, either given by the window that holds all their
+/// non-zero cells -- `crop` is [N, C, rows, cols], the cells of rows
+/// [r0, r0 + rows) and columns [c0, c0 + cols) of every map; every cell
+/// outside is 0; a dense batch is the window (0, 0, cells, cells) -- or,
+/// when `sparse` is set, by the sparse maps themselves (crop undefined).
 struct MapWindow {
   torch::Tensor crop;
   int64_t r0 = 0, c0 = 0;
-  bool empty() const { return !crop.defined() || crop.size(2) == 0 || crop.size(3) == 0; }
+  std::shared_ptr<const SparseMapBatch> sparse;
+  bool empty() const { return !sparse && (!crop.defined() || crop.size(2) == 0 || crop.size(3) == 0); }
+  int64_t batch() const { return sparse ? sparse->n : crop.size(0); }
 };
 
 /// The map branch of the paper's Table I: three times Conv2d 7x7 'SAME'
@@ -58,7 +85,12 @@ struct MapWindow {
 struct MapBranchImpl : torch::nn::Module {
   MapBranchImpl(int channels, int cells);
   torch::Tensor forward(const torch::Tensor& map);  // dense [N, C, h, w] -> [N, 128]
-  torch::Tensor forward(const MapWindow& w);        // windowed, same result
+  torch::Tensor forward(const MapWindow& w);        // windowed or sparse, same result
+  /// The sparse evaluation (map_cnn.cpp, docs/learning.md "Sparse map
+  /// branch"): every layer computed only on the cells that can differ from
+  /// the empty map's activations, exact, differentiable. `allow_dense`
+  /// lets it evaluate densely when the maps are mostly non-empty.
+  torch::Tensor forward_sparse(const SparseMapBatch& b, bool allow_dense = true);
   /// Cells per side after the three pools, and the flattened size.
   static int pooled(int cells);
   torch::nn::Conv2d conv1{nullptr}, conv2{nullptr}, conv3{nullptr};
@@ -76,6 +108,10 @@ struct MapBranchImpl : torch::nn::Module {
   };
   const Background& background();
   Background bg_;
+  // fc->weight transposed for the sparse FC (inference: cached by version).
+  torch::Tensor fc_t_;
+  int64_t fc_t_version_ = -1;
+  const void* fc_t_src_ = nullptr;
 };
 TORCH_MODULE(MapBranch);
 
@@ -97,7 +133,7 @@ struct ActorCriticImpl : torch::nn::Module {
   /// The actor's mean alone (inference).
   torch::Tensor mean(const torch::Tensor& vec, const MapWindow& map);
   /// Dense convenience overloads.
-  Output forward(const torch::Tensor& vec, const torch::Tensor& map) { return forward(vec, MapWindow{map, 0, 0}); }
+  Output forward(const torch::Tensor& vec, const torch::Tensor& map) { return forward(vec, MapWindow{map, 0, 0, nullptr}); }
 
   /// Copies a local-drl network into this deepmnavigate one so that the two
   /// compute the same function: shared layers copied, the map columns of
@@ -115,10 +151,19 @@ struct ActorCriticImpl : torch::nn::Module {
 };
 TORCH_MODULE(ActorCritic);
 
-/// The window (or, with crop = false or when it would cover over half the
-/// map, the whole map) holding every non-zero cell of sparse maps of
-/// `channels` channels, as a MapWindow [N, channels, rows, cols].
+/// The batch of sparse maps of `channels` channels as the network's input:
+/// with crop = true (default) the sparse maps themselves (MapWindow::sparse,
+/// evaluated by MapBranch::forward_sparse); with crop = false the dense
+/// tensor [N, channels, cells, cells] (MapWindow::crop).
 MapWindow make_window(std::span<const SparseMap> maps, int cells, int channels = 1, bool crop = true);
+/// The window (or, when it would cover over half the map, the whole map)
+/// holding every non-zero cell, as a MapWindow [N, channels, rows, cols]
+/// (the windowed evaluation, kept for comparison).
+MapWindow make_crop(std::span<const SparseMap> maps, int cells, int channels = 1);
+
+/// The number of shared levels of the sparse plan built for `b` (1: the
+/// empty map only; 2: with the batch's shared scene); 0 before any forward.
+int sparse_plan_levels(const SparseMapBatch& b);
 
 /// Gaussian log-density of `action` under N(mean, exp(log_std)^2), summed
 /// over the two action dimensions: [N].

@@ -275,7 +275,7 @@ TEST(Networks, WindowedMapBranchEqualsDense) {
                                                  {5, 6, cells - 1, cells}};
     for (const auto& b : boxes) {
       const auto maps = random_maps(3, cells, b[0], b[1], b[2], b[3], 17);
-      const MapWindow w = make_window(maps, cells);
+      const MapWindow w = make_crop(maps, cells);
       ASSERT_LT(w.crop.size(2), cells);
       torch::NoGradGuard ng;
       const auto a = m->forward(dense(maps, cells));
@@ -288,7 +288,7 @@ TEST(Networks, WindowedMapBranchEqualsDense) {
     m->forward(dense(maps, cells)).sum().backward();
     const auto g_dense = m->conv1->weight.grad().clone();
     m->zero_grad();
-    m->forward(make_window(maps, cells)).sum().backward();
+    m->forward(make_crop(maps, cells)).sum().backward();
     EXPECT_TRUE(torch::allclose(g_dense, m->conv1->weight.grad(), 1e-3, 1e-4)) << cells;
   }
   // An all-empty batch.
@@ -296,5 +296,6 @@ TEST(Networks, WindowedMapBranchEqualsDense) {
   std::vector<SparseMap> none(4);
   for (auto& s : none) s.cells = 48;
   torch::NoGradGuard ng;
+  EXPECT_TRUE(torch::allclose(m->forward(dense(none, 48)), m->forward(make_crop(none, 48)), 1e-5, 1e-6));
   EXPECT_TRUE(torch::allclose(m->forward(dense(none, 48)), m->forward(make_window(none, 48)), 1e-5, 1e-6));
 }
