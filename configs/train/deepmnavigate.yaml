@@ -1,54 +1,38 @@
-# Training recipe for DeepMNavigate: local-drl plus the map branch, started
-# from the shipped local-drl (the paper's "pre-training": the new network is
-# exactly the local-drl function at iteration 0), then the paper's two
-# stages. Run it from the repository root (the init path is relative):
+# Training recipe for DeepMNavigate, session 3 (issue 10): guarded PPO from
+# the session-2 deepmnavigate (training/init/deepmnavigate-session2/, its
+# recipe and log beside it; that one started from the session-2 local-drl)
+# on the training families only: no benchmark family and no tight-space test
+# scene is trained on. Same map as session 2 (robot-centred, 32 x 32 cells
+# over 16 m, one channel; docs/learning.md "Shipped models"). The learned
+# plugins' laser guard (guard: 0.25, docs/learning.md "Tight spaces") is part
+# of the environment, and the reward has the proximity term (our departure
+# from the paper's). 30 iterations (0.2 M agent-steps) on one core shared
+# with other jobs; the run continues in training/deepmnavigate/ (resume is
+# exact; this recipe cut at 30 reproduces the shipped weights). Run from the
+# repository root:
 #   mnav train configs/train/deepmnavigate.yaml --out runs/deepmnavigate
-# and resume with --resume.
-#
-# Map: robot-centred local map, 32 x 32 cells over 16 m (0.5 m cells), one
-# channel. Why not the paper's 250 x 250 global map: its CNN trains at ~57
-# agent-steps/s on this machine against ~250 for this one (BENCHMARKS.md,
-# configs/bench/throughput-deepmnavigate-32.yaml), and an 8 m radius still
-# holds the benchmark rooms' walls, doors and most goals; see
-# docs/learning.md. The paper preset still loads and runs (`--param
-# weights=...` with a model trained at that preset).
-#
-# Sized to ~430 agent-steps/s (two libtorch threads): ~7 000 agent-steps per iteration (two scenes
-# of whole 32 s episodes), ~15 s per iteration, 360 iterations ~ 90 min.
 network: deepmnavigate
-init: models/local-drl/model.pt
-map: {encoder: local-map, cells: 32, extent: 16}
-seed: 2
-threads: 2
+init: training/init/deepmnavigate-session2/model.pt
+seed: 21
+threads: 1
 checkpoint_every: 5
 envs: 2
 horizon: 320
 laser: {beams: 512, frames: 3, range: 4.0}
+map: {encoder: local-map, cells: 32, extent: 16}
 ppo: {lr: 1.0e-4, epochs: 4, minibatch: 1024, entropy: 0.001}
+reward: {proximity: -0.2, proximity_distance: 0.15}
+guard: 0.25
 stages:
-  # Stage 1: about 20 robots, random starts and goals, free space; the map
-  # branch learns what the shared layers already know.
-  - name: stage1
-    iterations: 40
+  - name: guarded
+    iterations: 30
     scenes:
+      - {family: swap, agents: 24, weight: 2}
+      - {family: swap, agents: 40}
       - {family: free, agents: 20}
-  # Stage 2: narrow passages, random obstacles and exchanges, where what lies
-  # beyond the laser's 4 m matters.
-  - name: stage2
-    iterations: 160
-    scenes:
-      - {family: passage, agents: 10, weight: 2}
-      - {family: random, agents: 20, weight: 2}
-      - {family: swap, agents: 20}
-      - {family: free, agents: 20}
-  # Stage 3: walls with two gaps as well. Added at iteration 200 after the
-  # stage-2 policy drove both groups of the corridor benchmark into the same
-  # corridor (docs/learning.md).
-  - name: stage3
-    iterations: 160
-    scenes:
-      - {family: passages, agents: 10, weight: 2}
       - {family: passage, agents: 10}
-      - {family: random, agents: 20, weight: 2}
-      - {family: swap, agents: 20}
-      - {family: free, agents: 20}
+      - {family: passages, agents: 10}
+      - {family: hallway, agents: 12, weight: 2}
+      - {family: junction, agents: 12}
+      - {family: doorway, agents: 12, weight: 2}
+      - {family: clutter, agents: 20, weight: 2}
