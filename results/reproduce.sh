@@ -3,6 +3,8 @@
 #   results/paper-tables/  the paper's Tables II and III (five policies, five
 #                          families, the paper's agent counts, 5 seeds), with
 #                          the paper's own numbers beside ours
+#   results/paper-tables-noguard/  the same for the learned networks alone
+#                          (guard=0)
 #   results/timing/        wall time per step against agents, one episode at a time
 #   results/figures/       trajectories, DeepMNavigate beside local-drl
 # Usage (from the repository root, after ./dev setup):
@@ -13,6 +15,10 @@ POLICIES=straight,orca,nh-orca,local-drl,deepmnavigate
 
 "$MNAV" bench --policies "$POLICIES" --seeds 5 --reference results/paper/paper.csv \
   --out results/paper-tables >/dev/null
+
+# The learned policies' networks alone (the laser guard off).
+"$MNAV" bench --policies local-drl,deepmnavigate --param guard=0 --seeds 5 --reference results/paper/paper.csv \
+  --out results/paper-tables-noguard >/dev/null
 
 # One episode at a time so the clock measures the policy, not its neighbours.
 "$MNAV" bench --policies "$POLICIES" --families circle,random --seeds 1 --threads 1 \

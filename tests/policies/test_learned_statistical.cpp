@@ -46,11 +46,11 @@ void check_tight(const std::string& policy, const std::vector<Expect>& expect) {
 }  // namespace
 
 TEST(LearnedStatistical, DeepMNavigateInTightScenes) {
-  check_tight("deepmnavigate", {{"abreast.yaml", 0.6}, {"queue.yaml", 0.6}, {"junction.yaml", 0.4}});
+  check_tight("deepmnavigate", {{"abreast.yaml", 0.6}, {"queue.yaml", 0.6}, {"junction.yaml", 0.4}, {"door.yaml", 0.2}});
 }
 
 TEST(LearnedStatistical, LocalDrlInTightScenes) {
-  check_tight("local-drl", {{"corridor-two-way.yaml", 0.3}, {"parked.yaml", 0.3}});
+  check_tight("local-drl", {{"corridor-two-way.yaml", 0.6}, {"parked.yaml", 0.3}, {"door.yaml", 0.4}});
 }
 
 // Circle-30 (the paper's Table II), 3 seeds: DeepMNavigate at the paper's
