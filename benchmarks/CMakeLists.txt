@@ -1,5 +1,10 @@
 # Google Benchmark programs, one file per subject. Results go to BENCHMARKS.md.
 find_package(benchmark REQUIRED)
+# bench_map_cnn links the policies module's objects, whose usage requirements
+# name libtorch's imported targets: they must be visible in this directory.
+if(TARGET mnav_policies_objects)
+  find_package(Torch REQUIRED)
+endif()
 file(GLOB MNAV_BENCH_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
 foreach(src ${MNAV_BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
