@@ -49,7 +49,7 @@ std::vector<std::uint64_t> run_episode(const Registries& reg, const Scenario& s,
 // has run any network: serial-first runs hid the failure.
 TEST(Concurrency, DISABLED_LearnedEpisodesOnTwoThreadsMatchSerialRuns) {
   for (const char* net : {"deepmnavigate", "local-drl"})
-    if (default_weights(net).empty()) GTEST_SKIP() << "no shipped " << net << " model";
+    ASSERT_FALSE(default_weights(net).empty()) << "no shipped " << net << " model";
   Registries reg;
   baselines::register_baselines(reg);
   register_policies(reg);

@@ -88,7 +88,7 @@ TEST(LaserGuard, HandComputedHeadOn) {
 // The property it is for: with the guard (on by default) the shipped local-drl never
 // collides on the tight-space test scenes (jittered, several seeds).
 TEST(LaserGuardStatistical, ShippedLocalDrlNeverCollidesInTightScenes) {
-  if (default_weights("local-drl").empty()) GTEST_SKIP() << "no shipped local-drl model";
+  ASSERT_FALSE(default_weights("local-drl").empty()) << "no shipped local-drl model";
   Registries reg;
   register_policies(reg);
   const auto res = mnav::tight::run_tight_scenes(reg, "local-drl", {}, 3, 0, 0.1);

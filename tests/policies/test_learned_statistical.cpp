@@ -26,7 +26,7 @@ struct Expect {
 };
 
 void check_tight(const std::string& policy, const std::vector<Expect>& expect) {
-  if (policies::default_weights(policy).empty()) GTEST_SKIP() << "no shipped " << policy << " model";
+  ASSERT_FALSE(policies::default_weights(policy).empty()) << "no shipped " << policy << " model";
   Registries reg;
   policies::register_policies(reg);
   const auto res = tight::run_tight_scenes(reg, policy, {}, 3, 0, 0.1);
@@ -56,7 +56,7 @@ TEST(LearnedStatistical, LocalDrlInTightScenes) {
 // Circle-30 (the paper's Table II), 3 seeds: DeepMNavigate at the paper's
 // success with no collision.
 TEST(LearnedStatistical, DeepMNavigateCircle30) {
-  if (policies::default_weights("deepmnavigate").empty()) GTEST_SKIP() << "no shipped model";
+  ASSERT_FALSE(policies::default_weights("deepmnavigate").empty()) << "no shipped model";
   Registries reg;
   policies::register_policies(reg);
   double success = 0, collision = 0;
