@@ -6,7 +6,6 @@ add_library(mnav_baselines SHARED
   src/orca_lp.cpp
   src/orca_constraints.cpp
   src/neighbors.cpp
-  src/roadmap.cpp
   src/orca_engine.cpp
   src/orca.cpp
   src/nh_orca.cpp)

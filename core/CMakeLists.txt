@@ -14,6 +14,7 @@ add_library(mnav_core SHARED
   src/params.cpp
   src/plugin_loader.cpp
   src/render_cairo.cpp
+  src/roadmap.cpp
   src/scenario_yaml.cpp
   src/scene.cpp
   src/simulation.cpp)

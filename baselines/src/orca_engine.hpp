@@ -9,7 +9,7 @@
 #include "mnav/baselines/orca_geometry.hpp"
 #include "mnav/core/scene.hpp"
 #include "neighbors.hpp"
-#include "roadmap.hpp"
+#include "mnav/core/roadmap.hpp"
 
 namespace mnav::baselines::detail {
 

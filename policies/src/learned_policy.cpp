@@ -66,6 +66,13 @@ class LearnedPolicy final : public Policy {
                   "no weights given and no shipped " + network + " model found (set weights=FILE.pt or MNAV_MODELS_DIR)");
     tune_allocator();
     w_ = load_weights(file, network);
+    // The guide: as the network was trained (`model`: its sidecar's), on
+    // with this plugin's clearance and lane (`roadmap`), or off.
+    if (const std::string g = p.get_string("guide"); g != "model") {
+      w_.meta.obs.guide = g == "roadmap";
+      w_.meta.obs.guide_clearance = p.get_double("guide_clearance");
+      w_.meta.obs.guide_lane = p.get_double("guide_lane");
+    }
     laser_guard_.emplace(w_.meta.obs.laser);
   }
 
@@ -135,7 +142,10 @@ class LearnedPolicy final : public Policy {
   std::vector<SparseMap> maps_;
 };
 
-std::vector<ParamSpec> learned_params() {
+// deepmnavigate runs with the guide by default (its global part: the path
+// the paper's global map implies, docs/learning.md "Guide"); local-drl, the
+// local-only policy of Long et al., as its weights were trained (none).
+std::vector<ParamSpec> learned_params(const std::string& guide) {
   return {ParamSpec::text("weights", "", {}, "weights file (model.pt with its model.json); default: the shipped model"),
           ParamSpec::boolean("stochastic", true,
                              "sample actions from the trained Gaussian policy (seeded by the episode seed); "
@@ -146,6 +156,15 @@ std::vector<ParamSpec> learned_params() {
                           "laser guard (our addition): scale the forward speed so that a step closes at most this "
                           "fraction of the gap to anything the newest scan sees (< 0.5: two guarded robots never "
                           "touch; the shipped models are trained with 0.25); 0: off, the network alone"),
+          ParamSpec::text("guide", guide, {"model", "none", "roadmap"},
+                          "global guide (our addition): the goal input is the shortest path around the static "
+                          "obstacles (its length, its first waypoint's bearing) instead of the straight line; "
+                          "model: as the weights were trained (their sidecar's guide, clearance and lane)"),
+          ParamSpec::real("guide_clearance", 0.2, 0.0, 10.0, "m",
+                          "with guide=roadmap: paths keep the group's largest radius plus this from obstacles"),
+          ParamSpec::real("guide_lane", 0.8, 0.0, 10.0, "m",
+                          "with guide=roadmap: passages narrower than this are one-way; a robot is routed round an "
+                          "oncoming robot that stands in one ahead of it (0: off)"),
           ParamSpec::integer("torch_threads", 1, 1, 64,
                              "libtorch intra-op threads (results are bit-identical only at a fixed value)")};
 }
@@ -153,12 +172,13 @@ std::vector<ParamSpec> learned_params() {
 }  // namespace
 
 void register_policies(Registries& r) {
-  r.policies.add({"local-drl", "Long et al. 2018: laser + goal + velocity, PPO-trained (libtorch)", learned_params(),
+  r.policies.add({"local-drl", "Long et al. 2018: laser + goal + velocity, PPO-trained (libtorch)",
+                  learned_params("model"),
                   [](const Params& p) -> std::unique_ptr<Policy> {
                     return std::make_unique<LearnedPolicy>("local-drl", p);
                   }});
-  r.policies.add({"deepmnavigate", "DeepMNavigate: local-drl + motion-information map CNN (libtorch)",
-                  learned_params(), [](const Params& p) -> std::unique_ptr<Policy> {
+  r.policies.add({"deepmnavigate", "DeepMNavigate: local-drl + motion-information map CNN + global guide (libtorch)",
+                  learned_params("roadmap"), [](const Params& p) -> std::unique_ptr<Policy> {
                     return std::make_unique<LearnedPolicy>("deepmnavigate", p);
                   }});
 }

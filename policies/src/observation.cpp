@@ -33,6 +33,11 @@ ObservationBuilder::ObservationBuilder(const ObsSpec& spec) : spec_(spec), laser
 void ObservationBuilder::reset(const Scene& scene, std::span<const AgentId> agents) {
   laser_.reset(scene, agents);
   if (encoder_) encoder_->reset(scene);
+  if (spec_.guide) {
+    guide_radius_ = 0.0;
+    for (AgentId i : agents) guide_radius_ = std::max(guide_radius_, scene.radius(i));
+    roadmap_.build(scene.obstacles(), guide_radius_ + spec_.guide_clearance);
+  }
 }
 
 void ObservationBuilder::build(const Scene& scene, std::span<const AgentId> agents, std::span<float> vec,
@@ -40,12 +45,26 @@ void ObservationBuilder::build(const Scene& scene, std::span<const AgentId> agen
   const std::size_t n = agents.size(), ss = spec_.scan_size(), vs = spec_.vec_size();
   scan_.resize(n * ss);
   laser_.observe(scene, agents, scan_);
+  const bool guided = spec_.guide && !roadmap_.empty();
+  if (guided && spec_.guide_lane > 0.0) mark_narrow(scene);
   for (std::size_t k = 0; k < n; ++k) {
     const AgentId i = agents[k];
     float* row = vec.data() + k * vs;
     std::copy_n(scan_.data() + k * ss, ss, row);
-    const Vec2 d = scene.goal(i) - scene.position(i);
-    row[ss + 0] = static_cast<float>(norm(d));
+    const Vec2 p = scene.position(i);
+    Vec2 d = scene.goal(i) - p;
+    double dist = norm(d);
+    if (guided) {
+      // field_for caches one field per distinct goal (goals may change).
+      const std::uint32_t f = roadmap_.field_for(scene.goal(i));
+      d = roadmap_.waypoint(f, p, scene.radius(i), scratch_, nullptr, &dist) - p;
+      if (spec_.guide_lane > 0.0 && norm(d) > 0.0) {
+        find_blockers(scene, i, d / norm(d));
+        if (!blockers_.empty())
+          d = roadmap_.waypoint_avoiding(f, blockers_, p, scene.radius(i), scratch_, nullptr, &dist) - p;
+      }
+    }
+    row[ss + 0] = static_cast<float>(dist);
     row[ss + 1] = static_cast<float>(wrap_angle(std::atan2(d.y, d.x) - scene.theta()[i]));
     row[ss + 2] = static_cast<float>(scene.v()[i]);
     row[ss + 3] = static_cast<float>(scene.w()[i]);
@@ -53,6 +72,41 @@ void ObservationBuilder::build(const Scene& scene, std::span<const AgentId> agen
   if (encoder_ && maps) {
     maps->resize(n);
     encoder_->encode(scene, agents, *maps);
+  }
+}
+
+namespace {
+constexpr double kLookahead = 4.0;       // m: oncoming robots farther away do not count
+constexpr double kFacing = 0.5;          // cos 60 degrees
+constexpr double kBlockerMargin = 0.02;  // m, added to a blocker's radius
+}  // namespace
+
+void ObservationBuilder::mark_narrow(const Scene& scene) {
+  narrow_.assign(scene.num_agents(), 0);
+  const double lane = spec_.guide_lane;
+  for (AgentId j = 0; j < scene.num_agents(); ++j) {
+    if (scene.status(j) != AgentStatus::Active) continue;
+    const double th = scene.theta()[j];
+    const Vec2 side{-std::sin(th), std::cos(th)}, p = scene.position(j);
+    narrow_[j] = roadmap_.ray_distance(p, side, lane) + roadmap_.ray_distance(p, Vec2{} - side, lane) < lane;
+  }
+}
+
+void ObservationBuilder::find_blockers(const Scene& scene, AgentId i, Vec2 way) {
+  blockers_.clear();
+  const Vec2 pi = scene.position(i);
+  const Vec2 hi{std::cos(scene.theta()[i]), std::sin(scene.theta()[i])};
+  for (AgentId j = 0; j < scene.num_agents(); ++j) {
+    if (j == i || !narrow_[j]) continue;
+    const Vec2 pj = scene.position(j), ij = pj - pi;
+    const double dij = norm(ij);
+    if (dij > kLookahead || dij == 0.0) continue;
+    const Vec2 hj{std::cos(scene.theta()[j]), std::sin(scene.theta()[j])};
+    // Oncoming (j faces i) and ahead (on i's way), within 60 degrees each.
+    if (dot(hj, Vec2{} - ij) <= kFacing * dij || dot(way, ij) <= kFacing * dij) continue;
+    // Both inside, facing each other: the lower index keeps the way.
+    if (narrow_[i] && dot(hi, ij) > kFacing * dij && i < j) continue;
+    blockers_.push_back({pj, scene.radius(j) + kBlockerMargin});
   }
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "mnav/core/roadmap.hpp"
 #include "mnav/core/scene.hpp"
 #include "mnav/maps/motion_map.hpp"
 #include "mnav/sensors/laser2d.hpp"
@@ -19,12 +20,28 @@ struct ObsSpec {
   bool use_map = false;                ///< deepmnavigate: true
   std::string map_encoder = "local-map";
   maps::MapConfig map;                 ///< cells, extent, extra (frame from map_encoder)
+  /// Global guide (our addition, not in the papers; docs/learning.md
+  /// "Guide"): the goal entries describe the shortest path around the
+  /// static obstacles (mnav::Roadmap, keeping the largest radius plus
+  /// `guide_clearance` from them) instead of the straight line: its length
+  /// and the bearing of its first waypoint. Where the goal is in sight the
+  /// two agree. Uses only what the paper's global map holds (obstacles and
+  /// the goal).
+  bool guide = false;
+  double guide_clearance = 0.1;        ///< m
+  /// With `guide`: passages narrower than this (m, across the robot) are
+  /// one-way. A robot whose way ahead is held by an oncoming robot standing
+  /// in such a passage is guided round it, as if that robot were an
+  /// obstacle (of two facing each other inside one, the lower index keeps
+  /// the way). 0: off.
+  double guide_lane = 0.0;
 
   int map_channels() const { return use_map ? static_cast<int>(maps::map_channels(map.extra)) : 0; }
 
   std::size_t scan_size() const { return std::size_t{laser.frames} * laser.beams; }
-  /// scan, then goal distance (m), goal bearing (rad, relative to heading),
-  /// forward speed (m/s), turn rate (rad/s).
+  /// scan, then goal distance (m), goal bearing (rad, relative to heading;
+  /// with `guide`, path length and the first waypoint's bearing), forward
+  /// speed (m/s), turn rate (rad/s).
   std::size_t vec_size() const { return scan_size() + 4; }
   std::size_t map_size() const {
     return use_map ? static_cast<std::size_t>(map_channels()) * map.cells * map.cells : 0;
@@ -52,10 +69,18 @@ class ObservationBuilder {
              std::vector<SparseMap>* maps);
 
  private:
+  void mark_narrow(const Scene& scene);
+  void find_blockers(const Scene& scene, AgentId i, Vec2 way);
+
   ObsSpec spec_;
   sensors::Laser2D laser_;
   std::optional<maps::MotionMapEncoder> encoder_;
   std::vector<float> scan_;
+  Roadmap roadmap_;  // with spec_.guide
+  double guide_radius_ = 0.0;
+  Roadmap::Scratch scratch_;
+  std::vector<char> narrow_;           // (scene agents) in a one-way passage
+  std::vector<Roadmap::Disc> blockers_;
 };
 
 /// The reward's proximity term (our addition, off in the paper's reward):

@@ -97,8 +97,14 @@ TrainConfig load_train_config(const std::string& path) {
   c.source = path;
   try {
     in.keys(root, "", {"network", "init", "seed", "threads", "checkpoint_every", "envs", "horizon", "laser", "map",
-                       "ppo", "reward", "expert", "guard", "stages", "description"});
+                       "ppo", "reward", "expert", "guard", "guide", "stages", "description"});
     if (root["guard"]) c.guard = in.num(root["guard"], "guard", 0.0, 1.0);
+    if (const auto g = root["guide"]; g && !g.IsNull()) {
+      in.keys(g, "guide", {"clearance", "lane"});
+      c.obs.guide = true;
+      if (g["clearance"]) c.obs.guide_clearance = in.num(g["clearance"], "guide.clearance", 0.0, 10.0);
+      if (g["lane"]) c.obs.guide_lane = in.num(g["lane"], "guide.lane", 0.0, 10.0);
+    }
     if (root["network"]) c.network = in.text(root["network"], "network");
     if (c.network != "local-drl" && c.network != "deepmnavigate")
       in.fail("network", "must be local-drl or deepmnavigate, got '" + c.network + "'");

@@ -46,6 +46,8 @@ json to_json(const ObsSpec& s) {
                                {"extent", s.map.extent},
                                {"extra", s.map.extra == maps::MapExtra::Motion ? "motion" : "none"}}
                        : json(nullptr);
+  // Written only when on, so sidecars without a guide stay as they were.
+  if (s.guide) j["guide"] = {{"kind", "roadmap"}, {"clearance", s.guide_clearance}, {"lane", s.guide_lane}};
   return j;
 }
 
@@ -91,6 +93,15 @@ ObsSpec obs_from_json(const json& j, const std::string& file) {
     const std::string extra = m.contains("extra") ? get<std::string>(m, "extra", file, "obs.map.") : "none";
     if (extra != "none" && extra != "motion") bad(file, "obs.map.extra", "must be none or motion");
     s.map.extra = extra == "motion" ? maps::MapExtra::Motion : maps::MapExtra::None;
+  }
+  if (j.contains("guide") && !j["guide"].is_null()) {
+    const json& g = j["guide"];
+    if (get<std::string>(g, "kind", file, "obs.guide.") != "roadmap") bad(file, "obs.guide.kind", "must be roadmap");
+    s.guide = true;
+    s.guide_clearance = get<double>(g, "clearance", file, "obs.guide.");
+    if (!(s.guide_clearance >= 0) || !(s.guide_clearance <= 10)) bad(file, "obs.guide.clearance", "must be in [0, 10]");
+    s.guide_lane = g.contains("lane") ? get<double>(g, "lane", file, "obs.guide.") : 0.0;
+    if (!(s.guide_lane >= 0) || !(s.guide_lane <= 10)) bad(file, "obs.guide.lane", "must be in [0, 10]");
   }
   return s;
 }

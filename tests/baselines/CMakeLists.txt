@@ -5,11 +5,6 @@ mnav_add_test(test_baselines_statistical
   SOURCES test_nh_orca_statistical.cpp
   LIBS mnav_core mnav_baselines
   LABEL statistical)
-# The roadmap is internal (hidden symbols): its test compiles it in.
-mnav_add_test(test_roadmap
-  SOURCES test_roadmap.cpp ${PROJECT_SOURCE_DIR}/baselines/src/roadmap.cpp
-  LIBS mnav_core)
-target_include_directories(test_roadmap PRIVATE ${PROJECT_SOURCE_DIR}/baselines/src)
 mnav_add_test(test_roadmap_scenes
   SOURCES test_roadmap_scenes.cpp
   LIBS mnav_core mnav_baselines

@@ -128,6 +128,7 @@ TEST(Weights, RoundTripGivesIdenticalOutputs) {
     const std::string pt = (d / (std::string(net) + ".pt")).string();
     save_weights(pt, a, m);
     LoadedWeights w = load_weights(pt, net);
+    EXPECT_FALSE(w.meta.obs.guide);
     EXPECT_EQ(w.meta.norm.mean[3], 0.25);
     EXPECT_EQ(w.meta.norm.var[3], 4.0);
     torch::NoGradGuard ng;
@@ -136,6 +137,13 @@ TEST(Weights, RoundTripGivesIdenticalOutputs) {
     a->eval();
     EXPECT_TRUE(torch::equal(a->forward(vec, map).mean, w.net->forward(vec, map).mean));
     EXPECT_TRUE(torch::equal(a->forward(vec, map).value, w.net->forward(vec, map).value));
+    // The guide travels in the sidecar.
+    m.obs.guide = true;
+    m.obs.guide_clearance = 0.35;
+    save_weights(pt, a, m);
+    w = load_weights(pt, net);
+    EXPECT_TRUE(w.meta.obs.guide);
+    EXPECT_EQ(w.meta.obs.guide_clearance, 0.35);
   }
   fs::remove_all(d);
 }
@@ -186,6 +194,16 @@ TEST(Weights, BadFilesAreClearErrors) {
   j["obs_norm"]["var"][0] = -1.0;
   write(js, j.dump());
   expect_error("obs_norm.var");
+  j = nlohmann::json::parse(good_js);
+  j["obs"]["guide"] = {{"kind", "potential"}, {"clearance", 0.1}};
+  write(js, j.dump());
+  expect_error("obs.guide.kind");
+  j["obs"]["guide"] = {{"kind", "roadmap"}, {"clearance", -0.5}};
+  write(js, j.dump());
+  expect_error("obs.guide.clearance");
+  j["obs"]["guide"] = {{"kind", "roadmap"}};
+  write(js, j.dump());
+  expect_error("obs.guide.clearance");
   fs::remove(js);
   expect_error("sidecar not found");
   fs::remove(pt);

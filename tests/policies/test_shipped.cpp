@@ -46,6 +46,10 @@ TEST_P(Shipped, ModelMatchesItsRecipe) {
   EXPECT_EQ(w.meta.obs.laser.beams, cfg.obs.laser.beams);
   EXPECT_EQ(w.meta.obs.laser.frames, cfg.obs.laser.frames);
   EXPECT_EQ(w.meta.obs.use_map, cfg.obs.use_map);
+  EXPECT_EQ(w.meta.obs.guide, cfg.obs.guide);
+  if (cfg.obs.guide) {
+    EXPECT_EQ(w.meta.obs.guide_clearance, cfg.obs.guide_clearance);
+  }
   if (cfg.obs.use_map) {
     EXPECT_EQ(w.meta.obs.map.cells, cfg.obs.map.cells);
     EXPECT_EQ(w.meta.obs.map.extent, cfg.obs.map.extent);

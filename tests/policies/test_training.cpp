@@ -92,6 +92,9 @@ TEST(Training, BadConfigurationsNameTheField) {
             "stages[0].imitation.beta");
   EXPECT_EQ(field_of("expert: {params: {roadmap: true}}\n" + im), "expert.policy");
   EXPECT_EQ(field_of("reward: {proximity_distance: 0}\n" + st), "reward.proximity_distance");
+  EXPECT_EQ(field_of("guide: {clearance: -1}\n" + st), "guide.clearance");
+  EXPECT_EQ(field_of("guide: {kind: potential}\n" + st), "guide.kind");
+  EXPECT_EQ(field_of("guide: roadmap\n" + st), "guide");
   fs::remove_all(d);
 }
 

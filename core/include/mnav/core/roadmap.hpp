@@ -1,4 +1,5 @@
-// A global guide for the ORCA policies (internal): a visibility graph over
+// A global guide (used by the ORCA policies and the learned policies'
+// `guide`): a visibility graph over
 // the static obstacles whose paths keep a clearance c from every polygon,
 // shortest distances to each goal, and the per-step waypoint query.
 //
@@ -25,15 +26,17 @@
 
 #include <cstdint>
 #include <map>
+#include <span>
 #include <utility>
 #include <vector>
 
+#include "mnav/core/export.hpp"
 #include "mnav/core/scene.hpp"
 #include "mnav/core/types.hpp"
 
-namespace mnav::baselines::detail {
+namespace mnav {
 
-class Roadmap {
+class MNAV_CORE_API Roadmap {
  public:
   /// Largest number of nodes accepted; build() throws mnav::Error beyond it
   /// (the graph costs O(nodes^2 * obstacles) to build).
@@ -56,8 +59,29 @@ class Roadmap {
   /// min(c, clearance(p)) from every polygon; if none is, then the agent's
   /// radius). When nothing is visible, or p is inside or touching an
   /// obstacle, the goal (the caller's straight-line fallback). Sets
-  /// `*found` (if given) to whether a path was found. Thread-safe.
-  Vec2 waypoint(std::uint32_t f, Vec2 p, double radius, Scratch& w, bool* found = nullptr) const;
+  /// `*found` (if given) to whether a path was found and `*length` (if
+  /// given) to the length of the path through the waypoint, |p - n| +
+  /// dist(n, goal) (|p - goal| when the goal is the waypoint or none was
+  /// found). Thread-safe.
+  Vec2 waypoint(std::uint32_t f, Vec2 p, double radius, Scratch& w, bool* found = nullptr,
+                double* length = nullptr) const;
+
+  /// A disc a path must keep clear of (centre, radius).
+  struct Disc {
+    Vec2 c;
+    double r;
+  };
+  /// waypoint() on the graph without what comes closer than disc.r + radius
+  /// to a blocker: edges, the goal's links and p's own first leg. A private
+  /// Dijkstra from the goal of field f (not cached; O(E log V + E x
+  /// blockers)). When no path avoids the blockers, the same as waypoint().
+  /// Thread-safe.
+  Vec2 waypoint_avoiding(std::uint32_t f, std::span<const Disc> blockers, Vec2 p, double radius, Scratch& w,
+                         bool* found = nullptr, double* length = nullptr) const;
+
+  /// Distance from p along the unit direction d to the first obstacle
+  /// boundary (0 inside an obstacle), capped at `cap`.
+  double ray_distance(Vec2 p, Vec2 d, double cap) const;
 
   /// The whole route from p: p, the waypoints, the goal; empty when there
   /// is no path. Follows waypoint()'s first choice, then the graph.
@@ -84,11 +108,14 @@ class Roadmap {
     double goal_clearance;      // min(c, clearance(goal))
     std::vector<double> dist;   // (nnode) path length to the goal, inf if unreachable
     std::vector<std::int32_t> next;  // (nnode) next node toward the goal, -1 = the goal itself
+    std::vector<std::uint32_t> direct;  // nodes joined to the goal by a clear segment
   };
 
   static constexpr std::int32_t kGoal = -1, kNone = -2;
   // waypoint()'s choice: a node index, kGoal or kNone.
-  std::int32_t choose(const Field& fd, Vec2 p, double radius, Scratch& w) const;
+  std::int32_t choose(const Field& fd, Vec2 p, double radius, Scratch& w,
+                      std::span<const Disc> blockers = {}) const;
+  Vec2 answer(const Field& fd, std::int32_t k, Vec2 p, bool* found, double* length) const;
 
   double c_ = 0.0;
   std::vector<Poly> polys_;
@@ -99,4 +126,4 @@ class Roadmap {
   std::map<std::pair<double, double>, std::uint32_t> field_index_;  // goal -> fields_ index
 };
 
-}  // namespace mnav::baselines::detail
+}  // namespace mnav

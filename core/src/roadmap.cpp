@@ -1,4 +1,4 @@
-#include "roadmap.hpp"
+#include "mnav/core/roadmap.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -9,7 +9,7 @@
 
 #include "mnav/core/error.hpp"
 
-namespace mnav::baselines::detail {
+namespace mnav {
 
 namespace {
 
@@ -156,6 +156,7 @@ std::uint32_t Roadmap::field_for(Vec2 goal) {
   if (fd.goal_clearance > 0.0)
     for (std::uint32_t j = 0; j < n; ++j)
       if (segment_clear(goal, nodes_[j], fd.goal_clearance)) {
+        fd.direct.push_back(j);
         fd.dist[j] = norm(nodes_[j] - goal);
         open.push({fd.dist[j], j});
       }
@@ -178,7 +179,13 @@ std::uint32_t Roadmap::field_for(Vec2 goal) {
   return idx;
 }
 
-std::int32_t Roadmap::choose(const Field& fd, Vec2 p, double radius, Scratch& w) const {
+std::int32_t Roadmap::choose(const Field& fd, Vec2 p, double radius, Scratch& w,
+                             std::span<const Disc> blockers) const {
+  auto unblocked = [&](Vec2 a, Vec2 b) {
+    for (const Disc& d : blockers)
+      if (dist2_point_segment(d.c, a, b) < (d.r + radius) * (d.r + radius)) return false;
+    return true;
+  };
   const double cp = clearance(p, c_);
   if (cp <= 0.0) return kNone;
   // First with the agent's own clearance (up to c), then, when nothing is
@@ -186,7 +193,9 @@ std::int32_t Roadmap::choose(const Field& fd, Vec2 p, double radius, Scratch& w)
   const double need1 = cp * (1.0 - kRel);
   const double need2 = std::min(need1, radius * (1.0 - kRel));
   auto pick = [&](double need) -> std::int32_t {
-    if (fd.goal_clearance > 0.0 && segment_clear(p, fd.goal, std::min(need, fd.goal_clearance))) return kGoal;
+    if (fd.goal_clearance > 0.0 && segment_clear(p, fd.goal, std::min(need, fd.goal_clearance)) &&
+        unblocked(p, fd.goal))
+      return kGoal;
     // Candidates by increasing |p - n| + dist(n); the first visible one is
     // the best visible one. A heap, because usually one of the first few is.
     w.clear();
@@ -201,7 +210,7 @@ std::int32_t Roadmap::choose(const Field& fd, Vec2 p, double radius, Scratch& w)
       std::pop_heap(w.begin(), w.end(), std::greater<>());
       const std::uint32_t j = w.back().second;
       w.pop_back();
-      if (segment_clear(p, nodes_[j], need)) return static_cast<std::int32_t>(j);
+      if (segment_clear(p, nodes_[j], need) && unblocked(p, nodes_[j])) return static_cast<std::int32_t>(j);
     }
     return kNone;
   };
@@ -210,11 +219,74 @@ std::int32_t Roadmap::choose(const Field& fd, Vec2 p, double radius, Scratch& w)
   return pick(need2);
 }
 
-Vec2 Roadmap::waypoint(std::uint32_t f, Vec2 p, double radius, Scratch& w, bool* found) const {
+Vec2 Roadmap::waypoint(std::uint32_t f, Vec2 p, double radius, Scratch& w, bool* found, double* length) const {
   const Field& fd = fields_[f];
-  const std::int32_t k = choose(fd, p, radius, w);
+  return answer(fd, choose(fd, p, radius, w), p, found, length);
+}
+
+Vec2 Roadmap::waypoint_avoiding(std::uint32_t f, std::span<const Disc> blockers, Vec2 p, double radius, Scratch& w,
+                                bool* found, double* length) const {
+  if (blockers.empty()) return waypoint(f, p, radius, w, found, length);
+  const Field& base = fields_[f];
+  auto unblocked = [&](Vec2 a, Vec2 b) {
+    for (const Disc& d : blockers)
+      if (dist2_point_segment(d.c, a, b) < (d.r + radius) * (d.r + radius)) return false;
+    return true;
+  };
+  Field fd;
+  fd.goal = base.goal;
+  fd.goal_clearance = base.goal_clearance;
+  fd.dist.assign(nodes_.size(), kInf);
+  fd.next.assign(nodes_.size(), -1);
+  using Item = std::pair<double, std::uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  for (std::uint32_t j : base.direct)
+    if (unblocked(fd.goal, nodes_[j])) {
+      fd.dist[j] = norm(nodes_[j] - fd.goal);
+      open.push({fd.dist[j], j});
+    }
+  while (!open.empty()) {
+    const auto [d, k] = open.top();
+    open.pop();
+    if (d > fd.dist[k]) continue;
+    for (std::uint32_t e = adj_start_[k]; e < adj_start_[k + 1]; ++e) {
+      const auto [j, len] = adj_[e];
+      if (d + len < fd.dist[j] && unblocked(nodes_[k], nodes_[j])) {
+        fd.dist[j] = d + len;
+        fd.next[j] = static_cast<std::int32_t>(k);
+        open.push({fd.dist[j], j});
+      }
+    }
+  }
+  const std::int32_t k = choose(fd, p, radius, w, blockers);
+  if (k == kNone) return waypoint(f, p, radius, w, found, length);
+  return answer(fd, k, p, found, length);
+}
+
+double Roadmap::ray_distance(Vec2 p, Vec2 d, double cap) const {
+  double best = cap;
+  for (const Poly& q : polys_) {
+    if (inside(q.v, p)) return 0.0;
+    for (std::size_t k = 0, j = q.v.size() - 1; k < q.v.size(); j = k++) {
+      const Vec2 a = q.v[j], e = q.v[k] - a;
+      const double den = cross(d, e);
+      if (den == 0.0) continue;  // parallel: met at an end point by a neighbouring edge, if at all
+      const double t = cross(a - p, e) / den, u = cross(a - p, d) / den;
+      if (t >= 0.0 && u >= 0.0 && u <= 1.0) best = std::min(best, t);
+    }
+  }
+  return best;
+}
+
+Vec2 Roadmap::answer(const Field& fd, std::int32_t k, Vec2 p, bool* found, double* length) const {
   if (found) *found = k != kNone;
-  return k >= 0 ? nodes_[static_cast<std::size_t>(k)] : fd.goal;
+  if (k < 0) {
+    if (length) *length = norm(fd.goal - p);
+    return fd.goal;
+  }
+  const Vec2 n = nodes_[static_cast<std::size_t>(k)];
+  if (length) *length = norm(n - p) + fd.dist[static_cast<std::size_t>(k)];
+  return n;
 }
 
 std::vector<Vec2> Roadmap::route(std::uint32_t f, Vec2 p, double radius) const {
@@ -231,4 +303,4 @@ std::vector<Vec2> Roadmap::route(std::uint32_t f, Vec2 p, double radius) const {
   return out;
 }
 
-}  // namespace mnav::baselines::detail
+}  // namespace mnav

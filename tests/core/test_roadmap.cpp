@@ -11,10 +11,9 @@
 #include <vector>
 
 #include "mnav/core/rng.hpp"
-#include "roadmap.hpp"
+#include "mnav/core/roadmap.hpp"
 
 using namespace mnav;
-using mnav::baselines::detail::Roadmap;
 
 namespace {
 
@@ -137,6 +136,12 @@ TEST(Roadmap, SquareByHand) {
   const Vec2 wp = rm.waypoint(f, {-3, 0}, 0.12, w, &found);
   EXPECT_TRUE(found);
   EXPECT_NEAR(std::hypot(wp.x - r[1].x, wp.y - r[1].y), 0.0, 1e-12);
+  // The length through the waypoint is the whole route's.
+  double len = 0.0;
+  rm.waypoint(f, {-3, 0}, 0.12, w, nullptr, &len);
+  EXPECT_NEAR(len, by_hand, 1e-9);
+  rm.waypoint(f, {2, 0.5}, 0.12, w, nullptr, &len);  // goal in sight
+  EXPECT_NEAR(len, std::hypot(1.0, 0.5), 1e-12);
   // Standing exactly on the node, the next one is chosen (not the node itself).
   const Vec2 wp2 = rm.waypoint(f, wp, 0.12, w, &found);
   EXPECT_TRUE(found);
@@ -185,6 +190,66 @@ TEST(Roadmap, HallWithGap) {
   EXPECT_FALSE(found);
   EXPECT_EQ(wp.x, 4.0);
   EXPECT_EQ(wp.y, -3.0);
+}
+
+// A hall split by a wall with two gaps (y in [2, 2.6] and [-2.6, -2]): a
+// blocker standing in the upper gap sends the route through the lower one;
+// a blocker that closes both changes nothing (no path avoids it).
+TEST(Roadmap, WaypointAvoidingRoutesRoundBlockers) {
+  const double c = 0.22;
+  const std::vector<Polygon> obs = {
+      {{-6.2, -4.2}, {6.2, -4.2}, {6.2, -4}, {-6.2, -4}}, {{-6.2, 4}, {6.2, 4}, {6.2, 4.2}, {-6.2, 4.2}},
+      {{-6.2, -4}, {-6, -4}, {-6, 4}, {-6.2, 4}},         {{6, -4}, {6.2, -4}, {6.2, 4}, {6, 4}},
+      {{-0.2, -2}, {0.2, -2}, {0.2, 2}, {-0.2, 2}},       {{-0.2, 2.6}, {0.2, 2.6}, {0.2, 4}, {-0.2, 4}},
+      {{-0.2, -4}, {0.2, -4}, {0.2, -2.6}, {-0.2, -2.6}},
+  };
+  Roadmap rm;
+  rm.build(obs, c);
+  const auto f = rm.field_for({4, 2.3});
+  const Vec2 p{-4, 2.3};
+  Roadmap::Scratch w;
+  double plain_len = 0.0, len = 0.0;
+  const Vec2 plain = rm.waypoint(f, p, 0.12, w, nullptr, &plain_len);
+  EXPECT_GT(plain.y, 2.0);  // the upper gap's node
+  EXPECT_NEAR(plain_len, 8.0, 0.1);
+  // No blockers: the same query.
+  const Vec2 same = rm.waypoint_avoiding(f, {}, p, 0.12, w, nullptr, &len);
+  EXPECT_EQ(same.x, plain.x);
+  EXPECT_EQ(same.y, plain.y);
+  EXPECT_EQ(len, plain_len);
+  // A robot in the upper gap: the route goes by the lower gap, and its
+  // length is at least the detour's lower bound (down to y = -2 and back).
+  const std::vector<Roadmap::Disc> in_gap = {{{0.0, 2.3}, 0.14}};
+  bool found = false;
+  const Vec2 round = rm.waypoint_avoiding(f, in_gap, p, 0.12, w, &found, &len);
+  EXPECT_TRUE(found);
+  EXPECT_LT(round.y, plain.y);
+  EXPECT_GT(len, std::hypot(4.0, 2.3 + 2.0) * 2.0 - 1e-9);
+  const std::vector<Vec2> low = {p, round};
+  EXPECT_GE(sampled_clearance(obs, low), c * (1 - 1e-6));
+  // Blockers in both gaps: nothing avoids them, so the plain answer.
+  const std::vector<Roadmap::Disc> both = {{{0.0, 2.3}, 0.14}, {{0.0, -2.3}, 0.14}};
+  const Vec2 fallback = rm.waypoint_avoiding(f, both, p, 0.12, w, &found, &len);
+  EXPECT_EQ(fallback.x, plain.x);
+  EXPECT_EQ(fallback.y, plain.y);
+  // A blocker off the way changes nothing.
+  const std::vector<Roadmap::Disc> aside = {{{-5.0, -3.0}, 0.14}};
+  const Vec2 a = rm.waypoint_avoiding(f, aside, p, 0.12, w, &found, &len);
+  EXPECT_EQ(a.x, plain.x);
+  EXPECT_EQ(a.y, plain.y);
+}
+
+// Ray distances to the square [-1, 1]^2 by hand.
+TEST(Roadmap, RayDistanceByHand) {
+  Roadmap rm;
+  rm.build({{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}}, 0.2);
+  EXPECT_NEAR(rm.ray_distance({-3, 0}, {1, 0}, 10.0), 2.0, 1e-12);
+  EXPECT_NEAR(rm.ray_distance({-3, 0.5}, {1, 0}, 10.0), 2.0, 1e-12);
+  EXPECT_EQ(rm.ray_distance({-3, 0}, {-1, 0}, 10.0), 10.0);  // away from it
+  EXPECT_EQ(rm.ray_distance({-3, 0}, {1, 0}, 1.5), 1.5);      // capped
+  EXPECT_EQ(rm.ray_distance({0, 0}, {1, 0}, 10.0), 0.0);      // inside
+  const double s = std::sqrt(0.5);
+  EXPECT_NEAR(rm.ray_distance({-3, -2}, {s, s}, 10.0), 2.0 * std::sqrt(2.0), 1e-12);  // meets the left side at (-1, 0)
 }
 
 // Random boxes (overlapping allowed). For random start/goal pairs clear of

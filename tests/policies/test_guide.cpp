@@ -1,0 +1,153 @@
+// The learned policies' global guide: the goal entries of the observation
+// against hand-computed paths, the training configuration that turns it on,
+// and the plugin parameter that overrides the model's choice.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "mnav/core/geometry.hpp"
+#include "mnav/core/scene.hpp"
+#include "observation.hpp"
+#include "train_config.hpp"
+
+using namespace mnav;
+using namespace mnav::policies;
+namespace fs = std::filesystem;
+
+namespace {
+
+// Square [-1, 1]^2; robot 0 at (-3, 0) facing +x with its goal (3, 0) behind
+// the square; robot 1 at (-3, 3) facing +y with its goal (3, 3) in sight.
+Scene square_scene() {
+  Scene s;
+  s.add_obstacle(normalize_polygon({{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}, "square"));
+  s.add_agent({}, {-3, 0}, 0.0, {3, 0});
+  s.add_agent({}, {-3, 3}, M_PI / 2, {3, 3});
+  return s;
+}
+
+std::vector<float> goal_entries(const Scene& s, bool guide, double clearance) {
+  ObsSpec spec;
+  spec.laser.beams = 32;
+  spec.laser.frames = 1;
+  spec.guide = guide;
+  spec.guide_clearance = clearance;
+  ObservationBuilder b(spec);
+  const std::vector<AgentId> agents = {0, 1};
+  b.reset(s, agents);
+  std::vector<float> vec(agents.size() * spec.vec_size());
+  b.build(s, agents, vec, nullptr);
+  const std::size_t ss = spec.scan_size(), vs = spec.vec_size();
+  return {vec[ss], vec[ss + 1], vec[vs + ss], vec[vs + ss + 1]};
+}
+
+}  // namespace
+
+TEST(Guide, GoalEntriesAreThePathAroundTheObstacle) {
+  const Scene s = square_scene();
+  // Off: the paper's straight line.
+  auto g = goal_entries(s, false, 0.1);
+  EXPECT_NEAR(g[0], 6.0, 1e-6);
+  EXPECT_NEAR(g[1], 0.0, 1e-6);
+  EXPECT_NEAR(g[2], 6.0, 1e-6);
+  EXPECT_NEAR(g[3], -M_PI / 2, 1e-6);
+  // On, clearance 0.1 + radius 0.12: the mitred path by the corner nodes
+  // (-1.22, +-1.22) and (1.22, +-1.22), by hand; its first waypoint's bearing
+  // from heading 0 is +-atan2(1.22, 1.78) (either side is as short).
+  const double c = 0.22;
+  g = goal_entries(s, true, 0.1);
+  EXPECT_NEAR(g[0], 2.0 * std::hypot(2.0 - c, 1.0 + c) + 2.0 * (1.0 + c), 1e-5);
+  EXPECT_NEAR(std::fabs(g[1]), std::atan2(1.0 + c, 2.0 - c), 1e-6);
+  // Robot 1 sees its goal: the straight line, as without the guide.
+  EXPECT_NEAR(g[2], 6.0, 1e-6);
+  EXPECT_NEAR(g[3], -M_PI / 2, 1e-6);
+  // A larger clearance pushes the nodes out: a longer path.
+  const auto wide = goal_entries(s, true, 0.5);
+  EXPECT_GT(wide[0], g[0] + 0.5);
+}
+
+TEST(Guide, WithoutObstaclesItIsTheStraightLine) {
+  Scene s;
+  s.add_agent({}, {0, 0}, 1.0, {2, 2});
+  s.add_agent({}, {1, 0}, 0.0, {1, 5});
+  const auto off = goal_entries(s, false, 0.1), on = goal_entries(s, true, 0.1);
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(off[static_cast<std::size_t>(k)], on[static_cast<std::size_t>(k)]);
+}
+
+TEST(Guide, TrainingConfigurationTurnsItOn) {
+  const fs::path d = fs::temp_directory_path() / ("mnav-test-guide-" + std::to_string(::getpid()));
+  fs::create_directories(d);
+  const std::string st = "stages: [{iterations: 1, scenes: [{family: free, agents: 2}]}]\n";
+  auto load = [&](const std::string& yaml) {
+    std::ofstream(d / "c.yaml") << yaml;
+    return load_train_config((d / "c.yaml").string());
+  };
+  EXPECT_FALSE(load(st).obs.guide);  // the paper's observation by default
+  EXPECT_FALSE(load("guide: null\n" + st).obs.guide);
+  const TrainConfig c = load("guide: {}\n" + st);
+  EXPECT_TRUE(c.obs.guide);
+  EXPECT_EQ(c.obs.guide_clearance, 0.1);
+  EXPECT_EQ(load("guide: {clearance: 0.3}\n" + st).obs.guide_clearance, 0.3);
+  fs::remove_all(d);
+}
+
+namespace {
+
+// Two corridors 0.6 m wide (y in [1.2, 1.8] and [-1.8, -1.2]) through a wall
+// at x in [-1, 1] of a closed hall. Robot 0 at (-3, 1.5) facing +x, going to
+// (3, 1.5): its way is the upper corridor. Robot 1 stands in the upper
+// corridor at (0, 1.5) with heading `theta1`, going to (-3, -1.5).
+Scene corridors(double theta1) {
+  Scene s;
+  auto box = [&](double x0, double y0, double x1, double y1) {
+    s.add_obstacle(normalize_polygon({{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, "box"));
+  };
+  box(-5.2, -4.2, 5.2, -4);
+  box(-5.2, 4, 5.2, 4.2);
+  box(-5.2, -4, -5, 4);
+  box(5, -4, 5.2, 4);
+  box(-1, 1.8, 1, 4);
+  box(-1, -1.2, 1, 1.2);
+  box(-1, -4, 1, -1.8);
+  s.add_agent({}, {-3, 1.5}, 0.0, {3, 1.5});
+  s.add_agent({}, {0, 1.5}, theta1, {-3, -1.5});
+  return s;
+}
+
+std::vector<float> lane_entries(const Scene& s, double lane) {
+  ObsSpec spec;
+  spec.laser.beams = 32;
+  spec.laser.frames = 1;
+  spec.guide = true;
+  spec.guide_clearance = 0.1;
+  spec.guide_lane = lane;
+  ObservationBuilder b(spec);
+  const std::vector<AgentId> agents = {0, 1};
+  b.reset(s, agents);
+  std::vector<float> vec(agents.size() * spec.vec_size());
+  b.build(s, agents, vec, nullptr);
+  return {vec[spec.scan_size()], vec[spec.scan_size() + 1]};
+}
+
+}  // namespace
+
+// An oncoming robot in the one-way corridor ahead sends robot 0 to the
+// other corridor (a longer path, a bearing below the heading); the same
+// robot facing away (going the same way) or lane 0 changes nothing.
+TEST(Guide, OncomingRobotInANarrowPassageIsRoutedRound) {
+  const auto plain = lane_entries(corridors(M_PI), 0.0);
+  EXPECT_NEAR(plain[0], 6.0, 1e-5);  // straight through the upper corridor
+  EXPECT_NEAR(plain[1], 0.0, 1e-6);
+  const auto round = lane_entries(corridors(M_PI), 0.8);
+  EXPECT_GT(round[0], 2.0 * std::hypot(2.0, 2.7) - 1e-4);  // down to the lower corridor and back
+  EXPECT_LT(round[1], -0.5);                                // heading for it
+  const auto same_way = lane_entries(corridors(0.0), 0.8);
+  EXPECT_EQ(same_way[0], plain[0]);
+  EXPECT_EQ(same_way[1], plain[1]);
+  // A corridor wider than the lane is two-way: nothing changes.
+  const auto wide = lane_entries(corridors(M_PI), 0.5);
+  EXPECT_EQ(wide[0], plain[0]);
+  EXPECT_EQ(wide[1], plain[1]);
+}
