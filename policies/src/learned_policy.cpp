@@ -58,6 +58,8 @@ class LearnedPolicy final : public Policy {
       : stochastic_(p.get_bool("stochastic")),
         noise_(p.get_double("noise")),
         guard_(p.get_double("guard")),
+        recovery_after_(p.get_double("recovery_after")),
+        recovery_time_(p.get_double("recovery_time")),
         torch_threads_(static_cast<int>(p.get_int("torch_threads"))) {
     std::string file = p.get_string("weights");
     if (file.empty()) file = default_weights(network);
@@ -80,6 +82,7 @@ class LearnedPolicy final : public Policy {
     obs_ = std::make_unique<ObservationBuilder>(w_.meta.obs);
     obs_->reset(scene, agents);
     rng_ = Rng(seed, 11);
+    rec_.assign(scene.num_agents(), {});
   }
 
   void act(const StepContext& ctx, std::span<const AgentId> agents, std::span<Action> actions) override {
@@ -121,17 +124,57 @@ class LearnedPolicy final : public Policy {
       }
       const AgentParams& p = s.params(active_[k]);
       Action a = Action::unicycle(std::clamp(v, 0.0, 1.0) * p.max_speed, std::clamp(w, -1.0, 1.0) * p.max_angular);
-      if (guard_ > 0.0)
-        a.a *= laser_guard_->scale({frames_.data() + k * beams, beams}, p.radius, a.a, a.b, s.config().dt, guard_);
+      const std::span<const float> frame{frames_.data() + k * beams, beams};
+      if (guard_ > 0.0 && recovery_after_ > 0.0) recover(s, active_[k], frame, a);
+      if (guard_ > 0.0) a.a *= laser_guard_->scale(frame, p.radius, a.a, a.b, s.config().dt, guard_);
+      if (guard_ > 0.0 && recovery_after_ > 0.0) rec_[active_[k]].blocked_steps = a.a < kMoving * p.max_speed
+                                                                                 ? rec_[active_[k]].blocked_steps + 1
+                                                                                 : 0;
       actions[slot[k]] = a;
     }
   }
 
  private:
+  // The recovery (with the guard): a robot the guard has held still for
+  // recovery_after seconds turns toward the most open direction of its
+  // newest scan and drives there (guarded) for recovery_time seconds
+  // before the network drives again.
+  static constexpr double kMoving = 0.05;  // below this fraction of max_speed a robot is "held"
+  struct Recovery {
+    int blocked_steps = 0;  // consecutive steps held by the guard
+    int left = 0;           // recovery steps left
+    double heading = 0.0;   // where to turn (world frame)
+    double sign = 1.0;      // the way to turn a half turn
+  };
+
+  void recover(const Scene& s, AgentId i, std::span<const float> frame, Action& a) {
+    Recovery& r = rec_[i];
+    const double dt = s.config().dt, th = s.theta()[i];
+    const AgentParams& p = s.params(i);
+    if (r.left == 0 && r.blocked_steps * dt >= recovery_after_) {
+      const double turn = laser_guard_->open_direction(frame, kOpen);
+      r.heading = th + turn;
+      r.sign = turn >= 0.0 ? 1.0 : -1.0;
+      r.left = static_cast<int>(std::lround(recovery_time_ / dt));
+      r.blocked_steps = 0;
+    }
+    if (r.left == 0) return;
+    --r.left;
+    double err = wrap_angle(r.heading - th);
+    if (std::fabs(err) > 3.0) err = r.sign * std::fabs(err);  // a half turn: keep the chosen way
+    const double w = std::clamp(err / dt, -p.max_angular, p.max_angular);
+    a = Action::unicycle(p.max_speed * std::max(0.0, std::cos(err)), w);
+  }
+
+  static constexpr double kOpen = 0.6;  // m: less room than this in front: turn round
+
   LoadedWeights w_;
   bool stochastic_;
   double noise_;
   double guard_;
+  double recovery_after_;
+  double recovery_time_;
+  std::vector<Recovery> rec_;
   int torch_threads_;
   std::optional<LaserGuard> laser_guard_;
   std::vector<float> frames_;
@@ -156,6 +199,10 @@ std::vector<ParamSpec> learned_params(const std::string& guide) {
                           "laser guard (our addition): scale the forward speed so that a step closes at most this "
                           "fraction of the gap to anything the newest scan sees (< 0.5: two guarded robots never "
                           "touch; the shipped models are trained with 0.25); 0: off, the network alone"),
+          ParamSpec::real("recovery_after", 1.0, 0.0, 60.0, "s",
+                          "with the guard (our addition): a robot the guard has held still this long turns toward "
+                          "the most open direction of its scan and drives there for recovery_time; 0: off"),
+          ParamSpec::real("recovery_time", 1.5, 0.1, 60.0, "s", "how long a recovery lasts"),
           ParamSpec::text("guide", guide, {"model", "none", "roadmap"},
                           "global guide (our addition): the goal input is the shortest path around the static "
                           "obstacles (its length, its first waypoint's bearing) instead of the straight line; "

@@ -123,6 +123,7 @@ constexpr double kGuardMargin = 0.01;  // m
 LaserGuard::LaserGuard(const sensors::LaserConfig& cfg) : range_(cfg.range) {
   const sensors::Laser2D laser(cfg);
   for (std::uint32_t k = 0; k < cfg.beams; ++k) {
+    angle_.push_back(laser.beam_angle(k));
     cos_.push_back(std::cos(laser.beam_angle(k)));
     sin_.push_back(std::sin(laser.beam_angle(k)));
   }
@@ -198,6 +199,32 @@ void RunningNorm::apply(std::span<float> rows, std::size_t width) const {
       float& x = rows[r * width + c];
       x = std::clamp((x - m[c]) * s[c], -5.0f, 5.0f);
     }
+}
+
+double LaserGuard::open_direction(std::span<const float> frame, double open) const {
+  const std::size_t n = frame.size();
+  if (n == 0) return 0.0;
+  const double spacing = n > 1 ? (angle_.back() - angle_.front()) / static_cast<double>(n - 1) : 1.0;
+  const auto half = static_cast<std::size_t>(std::lround(0.349 / std::max(spacing, 1e-9)));  // 20 degrees
+  double best = -1.0, best_angle = 0.0;
+  std::size_t best_off = n;  // |2k - (n - 1)|: twice the beam's index distance from the centre
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t lo = k > half ? k - half : 0, hi = std::min(n - 1, k + half);
+    const double room = *std::min_element(frame.begin() + static_cast<std::ptrdiff_t>(lo),
+                                          frame.begin() + static_cast<std::ptrdiff_t>(hi) + 1);
+    // Ties go to the beam nearest the heading by index, then to the left
+    // one (the later k): exact, whatever the rounding of the angles.
+    const std::size_t off = 2 * k > n - 1 ? 2 * k - (n - 1) : (n - 1) - 2 * k;
+    if (room > best || (room == best && off <= best_off)) {
+      best = room;
+      best_angle = angle_[k];
+      best_off = off;
+    }
+  }
+  if (best * range_ >= open) return best_angle;
+  double left = 0.0, right = 0.0;
+  for (std::size_t k = 0; k < n; ++k) (angle_[k] > 0.0 ? left : right) += frame[k];
+  return left >= right ? M_PI : -M_PI;
 }
 
 }  // namespace mnav::policies

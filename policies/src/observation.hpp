@@ -107,7 +107,16 @@ class LaserGuard {
   /// `frame`: one frame of normalised ranges (range / max_range).
   double scale(std::span<const float> frame, double radius, double v, double w, double dt, double fraction) const;
 
+  /// The recovery's turn (rad, relative to the heading, in [-pi, pi]): the
+  /// direction of the newest frame with the most room, the beam whose
+  /// smallest range within +-20 degrees is largest (on ties the beam nearest
+  /// the heading by index, then the left one); when even that is below
+  /// `open` m, a half turn, toward the side whose beams see farther on average
+  /// (behind is where the robot came from).
+  double open_direction(std::span<const float> frame, double open) const;
+
  private:
+  std::vector<double> angle_;  // (beams) beam angles
   double range_;
   std::vector<double> cos_, sin_;  // (beams) beam directions in the robot frame
 };

@@ -85,6 +85,29 @@ TEST(LaserGuard, HandComputedHeadOn) {
   EXPECT_EQ(guard.scale(side, 0.12, 1.0, 0.0, 0.1, 0.5), 1.0);
 }
 
+// The recovery's direction, by hand: 181 beams over 180 degrees (one per
+// degree, -90 at beam 0), everything free but a wall 0.2 m away within 30
+// degrees of the heading. The beams whose +-20 degree window misses the
+// wall are |a| >= 51; of the two nearest the heading the left one (+51) wins.
+TEST(LaserGuard, OpenDirectionByHand) {
+  sensors::LaserConfig cfg;
+  cfg.beams = 181;
+  cfg.range = 4.0;
+  const LaserGuard guard(cfg);
+  std::vector<float> frame(cfg.beams, 1.0f);
+  for (int k = 60; k <= 120; ++k) frame[static_cast<std::size_t>(k)] = 0.05f;
+  EXPECT_NEAR(guard.open_direction(frame, 0.6), 51.0 * M_PI / 180.0, 1e-9);
+  // Open straight ahead: straight ahead.
+  std::fill(frame.begin(), frame.end(), 1.0f);
+  EXPECT_NEAR(guard.open_direction(frame, 0.6), 0.0, 1e-12);
+  // Nothing open 0.6 m away: a half turn, by the side that sees farther.
+  std::fill(frame.begin(), frame.end(), 0.1f / 4.0f);
+  for (int k = 91; k < 181; ++k) frame[static_cast<std::size_t>(k)] = 0.15f / 4.0f;  // left (positive angles)
+  EXPECT_EQ(guard.open_direction(frame, 0.6), M_PI);
+  for (int k = 0; k < 90; ++k) frame[static_cast<std::size_t>(k)] = 0.2f / 4.0f;  // now the right sees farther
+  EXPECT_EQ(guard.open_direction(frame, 0.6), -M_PI);
+}
+
 // The property it is for: with the guard (on by default) the shipped local-drl never
 // collides on the tight-space test scenes (jittered, several seeds).
 TEST(LaserGuardStatistical, ShippedLocalDrlNeverCollidesInTightScenes) {
