@@ -135,10 +135,13 @@ class LearnedPolicy final : public Policy {
   }
 
  private:
-  // The recovery (with the guard): a robot the guard has held still for
-  // recovery_after seconds turns toward the most open direction of its
-  // newest scan and drives there (guarded) for recovery_time seconds
-  // before the network drives again.
+  // The recovery (with the guard): a robot that has driven slower than 5 %
+  // of its top speed for recovery_after seconds (held by the guard, or
+  // turning or waiting: a progress check, as navigation stacks have) turns
+  // toward the most open direction of its newest scan and drives there
+  // (guarded) for recovery_time seconds before the network drives again.
+  // The count goes on during a recovery, so a robot still held at its end
+  // starts the next at once.
   static constexpr double kMoving = 0.05;  // below this fraction of max_speed a robot is "held"
   struct Recovery {
     int blocked_steps = 0;  // consecutive steps held by the guard
@@ -200,8 +203,8 @@ std::vector<ParamSpec> learned_params(const std::string& guide) {
                           "fraction of the gap to anything the newest scan sees (< 0.5: two guarded robots never "
                           "touch; the shipped models are trained with 0.25); 0: off, the network alone"),
           ParamSpec::real("recovery_after", 1.0, 0.0, 60.0, "s",
-                          "with the guard (our addition): a robot the guard has held still this long turns toward "
-                          "the most open direction of its scan and drives there for recovery_time; 0: off"),
+                          "with the guard (our addition): a robot slower than 5 % of its top speed this long turns "
+                          "toward the most open direction of its scan and drives there for recovery_time; 0: off"),
           ParamSpec::real("recovery_time", 1.5, 0.1, 60.0, "s", "how long a recovery lasts"),
           ParamSpec::text("guide", guide, {"model", "none", "roadmap"},
                           "global guide (our addition): the goal input is the shortest path around the static "

@@ -46,17 +46,30 @@ void check_tight(const std::string& policy, const std::vector<Expect>& expect) {
 }  // namespace
 
 TEST(LearnedStatistical, DeepMNavigateInTightScenes) {
-  check_tight("deepmnavigate", {{"abreast.yaml", 0.6}, {"queue.yaml", 0.6}, {"junction.yaml", 0.4}, {"door.yaml", 0.2}});
+  // Measured (session 4: guide, recovery): 1.0, 0.78, 1.0, 0.89, 0.60, 1.0.
+  check_tight("deepmnavigate", {{"abreast.yaml", 0.8},
+                                {"corridor-two-way.yaml", 0.5},
+                                {"door.yaml", 0.7},
+                                {"junction.yaml", 0.6},
+                                {"parked.yaml", 0.4},
+                                {"queue.yaml", 0.8}});
 }
 
 TEST(LearnedStatistical, LocalDrlInTightScenes) {
-  check_tight("local-drl", {{"corridor-two-way.yaml", 0.6}, {"parked.yaml", 0.3}, {"door.yaml", 0.4}});
+  // Measured (session 4: recovery): 0.58, 1.0, 0.67, 0.78, 1.0, 0.80.
+  check_tight("local-drl", {{"abreast.yaml", 0.4},
+                            {"corridor-two-way.yaml", 0.8},
+                            {"door.yaml", 0.4},
+                            {"junction.yaml", 0.5},
+                            {"parked.yaml", 0.7},
+                            {"queue.yaml", 0.6}});
 }
 
-// Circle-30 (the paper's Table II), 3 seeds: DeepMNavigate at the paper's
-// success with no collision.
-TEST(LearnedStatistical, DeepMNavigateCircle30) {
-  ASSERT_FALSE(policies::default_weights("deepmnavigate").empty()) << "no shipped model";
+namespace {
+
+// Mean success and collision rate of the shipped deepmnavigate over seeds
+// 0..2 of a benchmark cell (the paper's Tables II and III).
+std::pair<double, double> dmn_cell(const std::string& family, int agents) {
   Registries reg;
   policies::register_policies(reg);
   double success = 0, collision = 0;
@@ -64,13 +77,34 @@ TEST(LearnedStatistical, DeepMNavigateCircle30) {
     RunOptions o;
     o.policy = "deepmnavigate";
     o.seed = seed;
-    Simulation sim(generate_scenario("circle", 30, seed), reg, o);
+    Simulation sim(generate_scenario(family, agents, seed), reg, o);
     sim.run();
     const Metrics m = compute_metrics(sim.scene());
     success += m.success_rate / 3;
     collision += m.collision_rate / 3;
   }
-  std::printf("deepmnavigate circle-30: success %.3f collision %.3f\n", success, collision);
+  std::printf("deepmnavigate %s-%d: success %.3f collision %.3f\n", family.c_str(), agents, success, collision);
+  return {success, collision};
+}
+
+}  // namespace
+
+// Circle-30, 3 seeds: DeepMNavigate at the paper's success with no collision.
+TEST(LearnedStatistical, DeepMNavigateCircle30) {
+  ASSERT_FALSE(policies::default_weights("deepmnavigate").empty()) << "no shipped model";
+  const auto [success, collision] = dmn_cell("circle", 30);
   EXPECT_GE(success, 0.95);
   EXPECT_EQ(collision, 0.0);
+}
+
+// Room-10 and evacuation, 3 seeds: with its guide DeepMNavigate finds its way
+// round the pillars and out of the door (measured 1.0 and 1.0; without the
+// guide, session 3: 0.92 and 0.63).
+TEST(LearnedStatistical, DeepMNavigateRoomAndEvacuation) {
+  ASSERT_FALSE(policies::default_weights("deepmnavigate").empty()) << "no shipped model";
+  const auto room = dmn_cell("room", 10), evac = dmn_cell("evacuation", 6);
+  EXPECT_GE(room.first, 0.9);
+  EXPECT_GE(evac.first, 0.9);
+  EXPECT_EQ(room.second, 0.0);
+  EXPECT_EQ(evac.second, 0.0);
 }

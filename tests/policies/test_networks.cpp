@@ -7,6 +7,7 @@
 
 #include "mnav/baselines/baselines.hpp"
 #include "mnav/core/error.hpp"
+#include "mnav/core/geometry.hpp"
 #include "mnav/core/scenario.hpp"
 #include "mnav/core/simulation.hpp"
 #include "mnav/policies/policies.hpp"
@@ -257,6 +258,49 @@ TEST(Plugins, LearnedPoliciesRunEpisodesDeterministically) {
     bad.params = {{"weights", (d / "nothing.pt").string()}};
     EXPECT_THROW(Simulation(s, reg, bad), Error);
   }
+  fs::remove_all(d);
+}
+
+// The recovery, with a network that never drives (its speed output,
+// sigmoid(-20), is 2e-9 of the top speed): the robot starts in a pocket (walls 0.1 m ahead and 0.1 m
+// to either side, open behind) with its goal behind it. Without the
+// recovery it never moves; with it, it turns toward the open side and drives
+// out, and the guard keeps it off the walls throughout.
+TEST(Plugins, RecoveryTurnsAStillRobotOutOfAPocket) {
+  const fs::path d = temp_dir("recovery");
+  torch::manual_seed(4);
+  ActorCritic a(config("local-drl", 0));
+  {
+    torch::NoGradGuard ng;
+    a->actor_out->weight.zero_();
+    a->actor_out->bias.copy_(torch::tensor({-20.0f, 0.0f}));
+  }
+  const std::string pt = (d / "still.pt").string();
+  save_weights(pt, a, meta_for(a->cfg));
+  Registries reg;
+  register_policies(reg);
+  Scenario s;
+  s.config.time_limit = 15.0;
+  auto box = [&](double x0, double y0, double x1, double y1) {
+    s.obstacles.push_back(normalize_polygon({{x0, y0}, {x1, y0}, {x1, y1}, {x0, y1}}, "box"));
+  };
+  box(0.22, -0.5, 0.4, 0.5);    // ahead
+  box(-1.0, 0.22, 0.22, 0.4);   // left
+  box(-1.0, -0.4, 0.22, -0.22); // right
+  s.agents.push_back({{0.0, 0.0}, 0.0, {-3.0, 0.0}, {}, std::nullopt});
+  auto run = [&](const std::string& after) {
+    RunOptions o;
+    o.policy = "local-drl";
+    o.params = {{"weights", pt}, {"stochastic", "false"}, {"recovery_after", after}};
+    Simulation sim(s, reg, o);
+    sim.run();
+    return std::pair{sim.scene().path_length(0), sim.scene().status(0)};
+  };
+  const auto [still, still_status] = run("0");
+  EXPECT_LT(still, 1e-6);
+  const auto [moved, status] = run("1");
+  EXPECT_GT(moved, 0.5);
+  EXPECT_NE(status, AgentStatus::Collided);
   fs::remove_all(d);
 }
 
