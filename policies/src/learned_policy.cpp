@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <algorithm>
 #include <memory>
+#include <mutex>
 #include <optional>
 
 #include "mnav/core/error.hpp"
@@ -51,6 +52,11 @@ std::string default_weights(const std::string& network) {
 }
 
 namespace {
+
+std::mutex& forward_mutex() {
+  static std::mutex m;
+  return m;
+}
 
 class LearnedPolicy final : public Policy {
  public:
@@ -112,7 +118,18 @@ class LearnedPolicy final : public Policy {
     MapWindow map;
     if (w_.meta.obs.use_map)
       map = make_window(maps_, static_cast<int>(w_.meta.obs.map.cells), w_.meta.obs.map_channels());
-    const auto mean = w_.net->mean(vec, map).contiguous();
+    torch::Tensor mean;
+    {
+      // One forward at a time in the process: libtorch's dense layers call
+      // the system BLAS, and Debian's OpenBLAS (0.3.21, openblas-serial) is
+      // not safe to call from two threads at once: concurrent episodes
+      // (mnav bench --threads 2) then got different actions for
+      // bit-identical inputs, about one run in two (issue 16 item 1; with
+      // the reference BLAS, LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/blas,
+      // never). Sensing, maps and the guard still run in parallel.
+      std::lock_guard<std::mutex> lock(forward_mutex());
+      mean = w_.net->mean(vec, map).contiguous();
+    }
     const float* m = mean.data_ptr<float>();
     const auto std_dev = torch::exp(w_.net->log_std).contiguous();
     const float* sd = std_dev.data_ptr<float>();

@@ -40,14 +40,16 @@ std::vector<std::uint64_t> run_episode(const Registries& reg, const Scenario& s,
 
 }  // namespace
 
-// Known to fail (issue 16 item 1, cause not yet found): about one run in
-// 20 on a loaded two-core machine, the shipped networks' forward returns a
-// different action for bit-identical inputs while another episode's forward
-// runs on the other thread. Disabled so that the suite is not flaky; run it
-// with --gtest_also_run_disabled_tests (MNAV_CONCURRENCY_REPEATS=N rounds).
-// The concurrent rounds come first, in fresh threads, before this process
-// has run any network: serial-first runs hid the failure.
-TEST(Concurrency, DISABLED_LearnedEpisodesOnTwoThreadsMatchSerialRuns) {
+// Issue 16 item 1: before the learned policies serialised their forwards,
+// this failed in about one process in two (round 0, where two deepmnavigate
+// episodes run in lockstep): Debian's OpenBLAS (openblas-serial 0.3.21),
+// which libtorch's dense layers call, is not safe to call from two threads
+// at once. With the reference BLAS (LD_LIBRARY_PATH=/usr/lib/x86_64-linux-
+// gnu/blas) it never failed; with the forward lock (learned_policy.cpp) it
+// has not failed since. More rounds: MNAV_CONCURRENCY_REPEATS=N. The
+// concurrent rounds come first, in fresh threads, before this process has
+// run any network.
+TEST(Concurrency, LearnedEpisodesOnTwoThreadsMatchSerialRuns) {
   for (const char* net : {"deepmnavigate", "local-drl"})
     ASSERT_FALSE(default_weights(net).empty()) << "no shipped " << net << " model";
   Registries reg;
