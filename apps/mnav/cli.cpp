@@ -102,7 +102,8 @@ std::map<std::string, std::string> Args::params() const {
   for (const auto& kv : all("--param")) {
     const auto eq = kv.find('=');
     if (eq == std::string::npos || eq == 0) throw Error("", "--param", "expected NAME=VALUE, got '" + kv + "'");
-    p[kv.substr(0, eq)] = kv.substr(eq + 1);
+    if (!p.emplace(kv.substr(0, eq), kv.substr(eq + 1)).second)
+      throw Error("", "--param", "'" + kv.substr(0, eq) + "' given twice");
   }
   return p;
 }

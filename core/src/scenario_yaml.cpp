@@ -164,6 +164,7 @@ PolicySpec read_policy(const Reader& r, const YAML::Node& n, const std::string& 
         r.expect_map(ps, field + ".params");
         for (const auto& kv : ps) {
           const std::string key = r.text(kv.first, field + ".params");
+          if (spec.params.count(key)) r.fail(field + ".params." + key, "given twice" + line_of(kv.first));
           spec.params[key] = r.text(kv.second, field + ".params." + key);
         }
       }
@@ -320,7 +321,13 @@ Scenario parse_scenario(const std::string& yaml, const std::string& source, cons
     throw Error(source, "", "file is absurdly large (" + std::to_string(yaml.size()) + " bytes)");
   YAML::Node root;
   try {
-    root = YAML::Load(yaml);
+    // One document per file: a '---' or '...' line in the middle would
+    // otherwise end the scenario there and drop the rest unread.
+    const std::vector<YAML::Node> docs = YAML::LoadAll(yaml);
+    if (docs.size() > 1)
+      throw Error(source, "", "the file holds " + std::to_string(docs.size()) +
+                                  " YAML documents (a '---' or '...' line ends the first); a scenario is one");
+    if (!docs.empty()) root = docs.front();
   } catch (const YAML::Exception& e) {
     std::string msg = e.msg;
     if (e.mark.line >= 0)

@@ -88,7 +88,12 @@ TrainConfig load_train_config(const std::string& path) {
     std::stringstream ss;
     ss << f.rdbuf();
     try {
-      root = YAML::Load(ss.str());
+      // One document per file: a '---' or '...' line must not end it early.
+      const std::vector<YAML::Node> docs = YAML::LoadAll(ss.str());
+      if (docs.size() > 1)
+        in.fail("", "the file holds " + std::to_string(docs.size()) +
+                        " YAML documents (a '---' or '...' line ends the first); a configuration is one");
+      if (!docs.empty()) root = docs.front();
     } catch (const YAML::Exception& e) {
       in.fail("", "YAML syntax error at line " + std::to_string(e.mark.line + 1) + ": " + e.msg);
     }

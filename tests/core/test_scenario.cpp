@@ -114,6 +114,12 @@ TEST(Scenario, BadInputNamesTheField) {
   EXPECT_EQ(error_field(with_agents(ok, "obstacles: [[[0.5,-1],[1.5,-1],[1.5,1],[0.5,1]]]\n")), "agents[0].goal");
   EXPECT_EQ(error_field("- 1\n- 2\n"), "");
   EXPECT_EQ(error_field(with_agents(ok, "obstacles: 3\n")), "obstacles");
+  // Issue 16: duplicate policy parameters, and a document marker mid-file
+  // that would silently drop the rest.
+  EXPECT_EQ(error_field(with_agents(ok, "policy: {type: orca, params: {time_horizon: 1, time_horizon: 9}}\n")),
+            "policy.params.time_horizon");
+  EXPECT_EQ(error_field("agents:\n" + ok + "...\n  - {start: [0,1,0], goal: [.nan,1]}\nbogus: 1\n"), "");
+  EXPECT_EQ(error_field("agents:\n" + ok + "---\nbogus: 1\n"), "");
 }
 
 TEST(Scenario, AbsurdlyDeepAndLargeInputsAreRefused) {

@@ -95,6 +95,7 @@ TEST(Training, BadConfigurationsNameTheField) {
   EXPECT_EQ(field_of("guide: {clearance: -1}\n" + st), "guide.clearance");
   EXPECT_EQ(field_of("guide: {kind: potential}\n" + st), "guide.kind");
   EXPECT_EQ(field_of("guide: roadmap\n" + st), "guide");
+  EXPECT_EQ(field_of("seed: 1\n---\n" + st), "");  // two documents: the file, not a field
   fs::remove_all(d);
 }
 
