@@ -73,25 +73,37 @@ int cmd_compare(const std::vector<std::string>& argv) {
   if (all)
     for (const auto* e : registries().policies.entries()) policies.push_back(e->name);
   const auto out = a.get("--out");
+  // Every named policy is checked and built before any runs, so that a bad
+  // name or parameter is refused with nothing written (issue 16).
+  for (const auto& p : policies) registries().policies.at(p, "--policies");
+  RunOptions base;
+  if (a.has("--seed")) base.seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, (1LL << 62)));
+  base.threads = static_cast<std::size_t>(a.get_int("--threads", 1, 1, 256));
+  base.record = out.has_value();
+  std::vector<std::unique_ptr<Simulation>> sims;
+  std::vector<std::string> skipped(policies.size());
+  for (std::size_t k = 0; k < policies.size(); ++k) {
+    RunOptions opt = base;
+    opt.policy = policies[k];
+    try {
+      sims.push_back(std::make_unique<Simulation>(sc, registries(), opt));
+    } catch (const Error& e) {
+      if (!all) throw;
+      sims.push_back(nullptr);
+      skipped[k] = e.message();
+    }
+  }
   std::printf("Comparing %zu policies on %s (%zu agents, %zu obstacles)\n\n", policies.size(),
               sc.name.c_str(), sc.agents.size(), sc.obstacles.size());
   std::printf("| policy | success | collision | stuck | extra time (s) | avg speed (m/s) | makespan (s) |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
-  for (const auto& p : policies) {
-    registries().policies.at(p, "--policies");
-    RunOptions opt;
-    opt.policy = p;
-    if (a.has("--seed")) opt.seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, (1LL << 62)));
-    opt.threads = static_cast<std::size_t>(a.get_int("--threads", 1, 1, 256));
-    opt.record = out.has_value();
-    std::unique_ptr<Simulation> simp;
-    try {
-      simp = std::make_unique<Simulation>(sc, registries(), opt);
-    } catch (const Error& e) {
-      if (!all) throw;
-      std::printf("| %s | skipped: %s |||||\n", p.c_str(), e.message().c_str());
+  for (std::size_t k = 0; k < policies.size(); ++k) {
+    const std::string& p = policies[k];
+    if (!sims[k]) {
+      std::printf("| %s | skipped: %s |||||\n", p.c_str(), skipped[k].c_str());
       continue;
     }
+    std::unique_ptr<Simulation> simp = std::move(sims[k]);
     Simulation& sim = *simp;
     sim.run();
     const Metrics m = compute_metrics(sim.scene());

@@ -95,6 +95,8 @@ expect_bad param "policy.params.sped: unknown parameter" -- "$MNAV" run good.yam
 expect_bad paramnan "policy.params.speed: expected a finite number" -- "$MNAV" run good.yaml --param speed=nan
 expect_bad paramform "--param: expected NAME=VALUE" -- "$MNAV" run good.yaml --param speed
 expect_bad paramtwice "--param: 'speed' given twice" -- "$MNAV" run good.yaml --param speed=1 --param speed=0.5
+# A bad policy among good ones: refused before any runs, nothing written.
+expect_bad comparewarp "--policies: unknown" -- "$MNAV" compare good.yaml --policies straight,warp
 expect_bad seed "--seed: expected an integer" -- "$MNAV" run good.yaml --seed x
 expect_bad option "--polcy: unknown option" -- "$MNAV" run good.yaml --polcy straight
 expect_bad wrongabi "fixture_wrong_abi.so: plugin ABI version 999" -- "$MNAV" --plugin "$FIX/fixture_wrong_abi.so" run good.yaml
