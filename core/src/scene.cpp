@@ -134,14 +134,14 @@ StepReport Scene::step(std::span<const Action> actions) {
       // Scale the whole vector, so the direction survives the speed limit.
       double ux = std::isfinite(a.a) ? a.a : 0.0;
       double uy = std::isfinite(a.b) ? a.b : 0.0;
-      const double s = std::sqrt(ux * ux + uy * uy);
+      const double s = std::hypot(ux, uy);  // no overflow for huge commands (issue 16)
       if (s > p.max_speed) {
         ux *= p.max_speed / s;
         uy *= p.max_speed / s;
       }
       dx = ux * dt;
       dy = uy * dt;
-      const double sp = std::sqrt(ux * ux + uy * uy);
+      const double sp = std::hypot(ux, uy);
       const double th0 = theta_[i];
       if (sp > 0.0) theta_[i] = std::atan2(uy, ux);
       v_[i] = sp;

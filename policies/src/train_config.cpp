@@ -185,6 +185,7 @@ TrainConfig load_train_config(const std::string& path) {
     }
     const auto st = root["stages"];
     if (!st || !st.IsSequence() || st.size() == 0) in.fail("stages", "missing or empty (a sequence of stages)");
+    std::int64_t total = 0;
     for (std::size_t k = 0; k < st.size(); ++k) {
       const std::string f = "stages[" + std::to_string(k) + "]";
       in.keys(st[k], f, {"name", "iterations", "envs", "horizon", "lr", "imitation", "bc", "scenes"});
@@ -192,6 +193,10 @@ TrainConfig load_train_config(const std::string& path) {
       s.name = st[k]["name"] ? in.text(st[k]["name"], f + ".name") : "stage" + std::to_string(k + 1);
       if (!st[k]["iterations"]) in.fail(f + ".iterations", "missing");
       s.iterations = in.integer(st[k]["iterations"], f + ".iterations", 1, 10000000);
+      // The stages' sum must fit the iteration counter (issue 16: it wrapped).
+      if (total + s.iterations > 100000000)
+        in.fail(f + ".iterations", "the stages add up to more than 100000000 iterations");
+      total += s.iterations;
       if (st[k]["envs"]) s.envs = in.integer(st[k]["envs"], f + ".envs", 1, 256);
       if (st[k]["horizon"]) s.horizon = in.integer(st[k]["horizon"], f + ".horizon", 1, 100000);
       if (st[k]["lr"]) s.lr = in.num(st[k]["lr"], f + ".lr", 1e-8, 1.0);

@@ -173,6 +173,13 @@ LoadedWeights load_weights(const std::string& pt, const std::string& expect) {
   w.meta.net.beams = get<int>(n, "beams", sc, "net.");
   w.meta.net.map_cells = get<int>(n, "map_cells", sc, "net.");
   w.meta.net.map_channels = get<int>(n, "map_channels", sc, "net.");
+  // Shape bounds before anything is allocated from them (issue 16: a huge
+  // map_cells in a local-drl sidecar overflowed the map branch's size).
+  if ((w.meta.net.network == "local-drl") != (w.meta.net.map_cells == 0))
+    bad(sc, "net.map_cells", w.meta.net.network == "local-drl" ? "must be 0 for local-drl (it has no map)"
+                                                                : "must be > 0 for deepmnavigate");
+  if (w.meta.net.map_cells < 0 || w.meta.net.map_cells > 1024) bad(sc, "net.map_cells", "must be in [0, 1024]");
+  if (w.meta.net.map_channels < 1 || w.meta.net.map_channels > 16) bad(sc, "net.map_channels", "must be in [1, 16]");
   w.meta.obs = obs_from_json(j.contains("obs") ? j["obs"] : json(), sc);
   if (w.meta.net.frames != static_cast<int>(w.meta.obs.laser.frames) ||
       w.meta.net.beams != static_cast<int>(w.meta.obs.laser.beams))

@@ -65,6 +65,13 @@ TEST(Scene, HolonomicSpeedLimitIsANorm) {
   EXPECT_NEAR(s.px()[0], 0.06, 1e-15);
   EXPECT_NEAR(s.py()[0], 0.08, 1e-15);
   EXPECT_NEAR(s.theta()[0], std::atan2(4.0, 3.0), 1e-15);
+  // A huge command is still a direction at the speed limit (issue 16: the
+  // squared norm overflowed and the agent did not move).
+  std::vector<Action> huge{Action::velocity({1e300, 1e300})};
+  s.step(huge);
+  const double d = 0.1 * std::sqrt(0.5);  // dt 0.1 at 1 m/s along the diagonal
+  EXPECT_NEAR(s.px()[0], 0.06 + d, 1e-12);
+  EXPECT_NEAR(s.py()[0], 0.08 + d, 1e-12);
 }
 
 TEST(Scene, ArrivalStopsTheAgent) {

@@ -195,6 +195,15 @@ TEST(Weights, BadFilesAreClearErrors) {
   j["obs_norm"]["var"][0] = -1.0;
   write(js, j.dump());
   expect_error("obs_norm.var");
+  // Absurd shapes are refused before anything is allocated (issue 16).
+  j = nlohmann::json::parse(good_js);
+  j["net"]["map_cells"] = 1000000000;
+  write(js, j.dump());
+  expect_error("net.map_cells");
+  j["net"]["map_cells"] = 0;
+  j["net"]["map_channels"] = 1000000;
+  write(js, j.dump());
+  expect_error("net.map_channels");
   j = nlohmann::json::parse(good_js);
   j["obs"]["guide"] = {{"kind", "potential"}, {"clearance", 0.1}};
   write(js, j.dump());

@@ -96,6 +96,10 @@ TEST(Training, BadConfigurationsNameTheField) {
   EXPECT_EQ(field_of("guide: {kind: potential}\n" + st), "guide.kind");
   EXPECT_EQ(field_of("guide: roadmap\n" + st), "guide");
   EXPECT_EQ(field_of("seed: 1\n---\n" + st), "");  // two documents: the file, not a field
+  // Stage iterations that add past the counter (issue 16: INT_MAX wrapped).
+  std::string many = "stages:\n";
+  for (int k = 0; k < 11; ++k) many += "  - {iterations: 10000000, scenes: [{family: free, agents: 2}]}\n";
+  EXPECT_EQ(field_of(many), "stages[10].iterations");
   fs::remove_all(d);
 }
 
