@@ -12,6 +12,8 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cerrno>
+#include <cstdlib>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -120,16 +122,34 @@ class Trainer {
     } catch (const c10::Error& e) {
       throw Error((dir / "optim.pt").string(), "", "cannot load optimiser state (corrupt checkpoint)");
     }
-    if (!w.meta.provenance.contains("iteration")) throw Error((dir / "model.json").string(), "provenance.iteration", "missing");
-    start_ = w.meta.provenance["iteration"].get<int>();
-    agent_steps_ = w.meta.provenance.value("agent_steps", 0.0);
+    // The checkpoint's iteration and the log are checked, not trusted
+    // (issue 16: a garbage log line, a string or out-of-range iteration).
+    const std::string side = (dir / "model.json").string();
+    const auto& it = w.meta.provenance.contains("iteration") ? w.meta.provenance["iteration"] : nlohmann::json();
+    if (!it.is_number_integer()) throw Error(side, "provenance.iteration", "missing or not an integer");
+    const auto iter = it.get<std::int64_t>();
+    if (iter < 0 || iter > cfg_.total_iterations())
+      throw Error(side, "provenance.iteration",
+                  std::to_string(iter) + " is outside the configuration's 0.." + std::to_string(cfg_.total_iterations()));
+    start_ = static_cast<int>(iter);
+    const auto& steps = w.meta.provenance.contains("agent_steps") ? w.meta.provenance["agent_steps"] : nlohmann::json(0.0);
+    if (!steps.is_number() || !(steps.get<double>() >= 0.0) || !std::isfinite(steps.get<double>()))
+      throw Error(side, "provenance.agent_steps", "must be a finite number >= 0");
+    agent_steps_ = steps.get<double>();
     // Keep the log rows of the iterations the checkpoint covers.
-    std::ifstream log(fs::path(out_) / "log.csv");
+    const std::string log_path = (fs::path(out_) / "log.csv").string();
+    std::ifstream log(log_path);
     std::string line;
     std::getline(log, line);
-    while (std::getline(log, line)) {
+    for (int row = 2; std::getline(log, line); ++row) {
       if (line.empty()) continue;
-      if (std::stoi(line.substr(0, line.find(','))) < start_) log_rows_.push_back(line);
+      const std::string first = line.substr(0, line.find(','));
+      char* end = nullptr;
+      errno = 0;
+      const long long k = std::strtoll(first.c_str(), &end, 10);
+      if (first.empty() || *end != '\0' || errno != 0 || k < 0)
+        throw Error(log_path, "line " + std::to_string(row), "not a log row (its first field is not an iteration)");
+      if (k < start_) log_rows_.push_back(line);
     }
     if (!quiet_) std::printf("resuming %s at iteration %d\n", name.c_str(), start_);
   }

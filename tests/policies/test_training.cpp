@@ -1,6 +1,8 @@
 // Training: exact resume, and the statistical check that PPO learns.
 #include <gtest/gtest.h>
 
+#include <nlohmann/json.hpp>
+
 #include <filesystem>
 #include <fstream>
 
@@ -57,6 +59,44 @@ TEST(Training, ResumeEqualsUninterrupted) {
   int rows = -1;
   for (std::string line; std::getline(log, line);) ++rows;
   EXPECT_EQ(rows, 5);
+  fs::remove_all(d);
+}
+
+// Resume checks its files (issue 16 item 4): a garbage log line, an
+// iteration that is not an integer or lies outside the configuration, are
+// one clear error naming the file, never a raw library message or a run
+// that goes on.
+TEST(Training, ResumeRefusesCorruptFiles) {
+  const fs::path d = temp_dir("resumebad");
+  const std::string cfg = write_config(d, "c.yaml", 4, 2);
+  const std::string first = write_config(d, "first.yaml", 3, 2);
+  train({first, (d / "o").string(), false, 1, true});
+  std::string latest;
+  std::ifstream(d / "o" / "checkpoints" / "latest") >> latest;
+  const fs::path ck = d / "o" / "checkpoints" / latest / "model.json";
+  ASSERT_TRUE(fs::exists(ck));
+  auto error_of = [&]() -> std::pair<std::string, std::string> {
+    try {
+      train({cfg, (d / "o").string(), true, 1, true});
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+      return {fs::path(e.file()).filename().string(), e.field()};
+    }
+    return {"<no error>", ""};
+  };
+  auto slurp = [](const fs::path& p) { std::ifstream f(p); return std::string(std::istreambuf_iterator<char>(f), {}); };
+  const std::string log = slurp(d / "o" / "log.csv"), side = slurp(ck);
+  std::ofstream(d / "o" / "log.csv") << log << "garbage,1,2\n";
+  EXPECT_EQ(error_of(), (std::pair<std::string, std::string>{"log.csv", "line 5"}));
+  std::ofstream(d / "o" / "log.csv") << log;
+  for (const char* bad : {"\"x\"", "1e12", "-5", "2.5"}) {
+    nlohmann::json j = nlohmann::json::parse(side);
+    j["provenance"]["iteration"] = nlohmann::json::parse(bad);
+    std::ofstream(ck) << j.dump();
+    EXPECT_EQ(error_of(), (std::pair<std::string, std::string>{"model.json", "provenance.iteration"})) << bad;
+  }
+  std::ofstream(ck) << side;
+  EXPECT_EQ(error_of().first, "<no error>");  // intact again: resumes and finishes
   fs::remove_all(d);
 }
 
