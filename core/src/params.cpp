@@ -1,6 +1,7 @@
 #include "mnav/core/params.hpp"
 
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -69,10 +70,11 @@ std::string to_string(const ParamValue& v) {
     std::string operator()(bool b) const { return b ? "true" : "false"; }
     std::string operator()(std::int64_t i) const { return std::to_string(i); }
     std::string operator()(double d) const {
-      std::ostringstream os;
-      os.precision(17);
-      os << d;
-      return os.str();
+      // The shortest text that reads back as the same double ("0.2", not
+      // "0.20000000000000001").
+      char buf[64];
+      const auto r = std::to_chars(buf, buf + sizeof buf, d);
+      return std::string(buf, r.ptr);
     }
     std::string operator()(const std::string& s) const { return s; }
   } vis;
