@@ -2,6 +2,7 @@
 // Every error names the file and the field path (e.g. agents[3].start[1]).
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -372,11 +373,12 @@ Scene make_scene(const Scenario& s) {
 
 namespace {
 
+// The shortest text that reads back as the same double (dt: 0.1, not
+// 0.10000000000000001).
 std::string num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
+  char buf[64];
+  const auto r = std::to_chars(buf, buf + sizeof buf, v);
+  return std::string(buf, r.ptr);
 }
 
 std::string quoted(const std::string& t) {
