@@ -55,6 +55,35 @@ ParamSpec ParamSpec::text(std::string name, std::string def, std::vector<std::st
   return s;
 }
 
+void check_param_specs(const std::vector<ParamSpec>& specs, const std::string& what, const std::string& origin) {
+  std::vector<std::string> seen;
+  for (const ParamSpec& s : specs) {
+    const std::string field = "params." + s.name;
+    auto fail = [&](const std::string& msg) { throw Error(origin, field, what + ": " + msg); };
+    if (s.name.empty()) throw Error(origin, "params", what + ": a parameter has an empty name");
+    for (const auto& n : seen)
+      if (n == s.name) fail("declared twice");
+    seen.push_back(s.name);
+    const bool typed = (s.type == ParamType::Bool && std::holds_alternative<bool>(s.default_value)) ||
+                       (s.type == ParamType::Int && std::holds_alternative<std::int64_t>(s.default_value)) ||
+                       (s.type == ParamType::Double && std::holds_alternative<double>(s.default_value)) ||
+                       (s.type == ParamType::String && std::holds_alternative<std::string>(s.default_value));
+    if (!typed) fail("default is not of the declared type " + std::string(to_string(s.type)));
+    if (s.type == ParamType::Int || s.type == ParamType::Double) {
+      const double d = s.type == ParamType::Int ? static_cast<double>(std::get<std::int64_t>(s.default_value))
+                                                : std::get<double>(s.default_value);
+      if (!std::isfinite(d)) fail("default is not finite");
+      if (!(s.min <= s.max)) fail("range is empty");
+      if (d < s.min || d > s.max) fail("default " + to_string(s.default_value) + " is outside its own range");
+    }
+    if (s.type == ParamType::String && !s.choices.empty()) {
+      bool ok = false;
+      for (const auto& c : s.choices) ok = ok || c == std::get<std::string>(s.default_value);
+      if (!ok) fail("default '" + std::get<std::string>(s.default_value) + "' is not one of its choices");
+    }
+  }
+}
+
 const char* to_string(ParamType t) {
   switch (t) {
     case ParamType::Bool: return "bool";

@@ -92,6 +92,32 @@ TEST(Registry, DuplicateNameWithAnotherFactoryIsAnError) {
   EXPECT_THROW(r.policies.add(e), Error);
 }
 
+// A declared default outside its own range (or choices, or type) is
+// refused when the entry is registered (issue 16 item 6).
+TEST(Registry, ParameterDefaultsMustFitTheirDeclaration) {
+  Registries r;
+  auto entry = [](std::vector<ParamSpec> ps) {
+    return RegistryEntry<Policy>{"p", "test", std::move(ps),
+                                 [](const Params&) -> std::unique_ptr<Policy> { return nullptr; }};
+  };
+  auto field_of = [&](std::vector<ParamSpec> ps) {
+    try {
+      r.policies.add(entry(std::move(ps)));
+    } catch (const Error& e) {
+      return e.field();
+    }
+    return std::string("<no error>");
+  };
+  EXPECT_EQ(field_of({ParamSpec::real("speed", 5.0, 0.0, 1.0, "m/s", "")}), "params.speed");
+  EXPECT_EQ(field_of({ParamSpec::integer("n", -1, 0, 10, "")}), "params.n");
+  EXPECT_EQ(field_of({ParamSpec::text("mode", "c", {"a", "b"}, "")}), "params.mode");
+  EXPECT_EQ(field_of({ParamSpec::boolean("b", true, ""), ParamSpec::boolean("b", false, "")}), "params.b");
+  ParamSpec wrong = ParamSpec::real("x", 0.5, 0.0, 1.0, "", "");
+  wrong.default_value = std::string("half");
+  EXPECT_EQ(field_of({wrong}), "params.x");
+  EXPECT_EQ(field_of({ParamSpec::real("ok", 0.5, 0.0, 1.0, "", "")}), "<no error>");
+}
+
 TEST(Params, TypesAndRanges) {
   const std::vector<ParamSpec> specs{ParamSpec::integer("n", 3, 1, 10, ""),
                                      ParamSpec::boolean("b", false, ""),

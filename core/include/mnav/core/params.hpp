@@ -38,6 +38,13 @@ struct MNAV_CORE_API ParamSpec {
                         std::string description);
 };
 
+/// Checks a parameter list as declared (registries call it on add): names
+/// non-empty and distinct, each default of its declared type, finite, within
+/// its own range and among its choices. Throws mnav::Error (file `origin`,
+/// field "params.NAME") naming `what` (e.g. "policy 'orca'").
+MNAV_CORE_API void check_param_specs(const std::vector<ParamSpec>& specs, const std::string& what,
+                                     const std::string& origin);
+
 MNAV_CORE_API const char* to_string(ParamType t);
 MNAV_CORE_API std::string to_string(const ParamValue& v);
 

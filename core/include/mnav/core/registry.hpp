@@ -44,6 +44,7 @@ class Registry {
     entry.origin = origin_;
     if (entry.name.empty()) throw Error("", "", kind_ + " entry with an empty name");
     if (!entry.factory) throw Error("", "", kind_ + " '" + entry.name + "' has no factory");
+    check_param_specs(entry.params, kind_ + " '" + entry.name + "'", entry.origin);
     auto it = entries_.find(entry.name);
     if (it != entries_.end()) {
       if (it->second.factory == entry.factory) return;
