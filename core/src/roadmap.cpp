@@ -49,6 +49,13 @@ bool inside(const std::vector<Vec2>& v, Vec2 p) {
 
 Vec2 unit(Vec2 d) { return d / norm(d); }
 
+// Whether segment [a, b] keeps disc.r + radius from every disc.
+bool clear_of(std::span<const Roadmap::Disc> discs, double radius, Vec2 a, Vec2 b) {
+  for (const Roadmap::Disc& d : discs)
+    if (dist2_point_segment(d.c, a, b) < (d.r + radius) * (d.r + radius)) return false;
+  return true;
+}
+
 }  // namespace
 
 void Roadmap::build(const std::vector<Polygon>& obstacles, double clear) {
@@ -147,45 +154,46 @@ std::uint32_t Roadmap::field_for(Vec2 goal) {
   Field fd;
   fd.goal = goal;
   fd.goal_clearance = clearance(goal, c_) * (1.0 - kRel);
-  const std::size_t n = nodes_.size();
-  fd.dist.assign(n, kInf);
-  fd.next.assign(n, -1);
-  // Dijkstra from the goal; (distance, node) pairs order ties by index.
-  using Item = std::pair<double, std::uint32_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
   if (fd.goal_clearance > 0.0)
-    for (std::uint32_t j = 0; j < n; ++j)
-      if (segment_clear(goal, nodes_[j], fd.goal_clearance)) {
-        fd.direct.push_back(j);
-        fd.dist[j] = norm(nodes_[j] - goal);
-        open.push({fd.dist[j], j});
-      }
-  while (!open.empty()) {
-    const auto [d, k] = open.top();
-    open.pop();
-    if (d > fd.dist[k]) continue;  // stale entry
-    for (std::uint32_t e = adj_start_[k]; e < adj_start_[k + 1]; ++e) {
-      const auto [j, len] = adj_[e];
-      if (d + len < fd.dist[j]) {
-        fd.dist[j] = d + len;
-        fd.next[j] = static_cast<std::int32_t>(k);
-        open.push({fd.dist[j], j});
-      }
-    }
-  }
+    for (std::uint32_t j = 0; j < nodes_.size(); ++j)
+      if (segment_clear(goal, nodes_[j], fd.goal_clearance)) fd.direct.push_back(j);
+  search(fd, {}, 0.0);
   fields_.push_back(std::move(fd));
   const auto idx = static_cast<std::uint32_t>(fields_.size() - 1);
   field_index_.emplace(key, idx);
   return idx;
 }
 
+void Roadmap::search(Field& fd, std::span<const Disc> blockers, double radius) const {
+  auto unblocked = [&](Vec2 a, Vec2 b) { return clear_of(blockers, radius, a, b); };
+  fd.dist.assign(nodes_.size(), kInf);
+  fd.next.assign(nodes_.size(), -1);
+  // Dijkstra from the goal; (distance, node) pairs order ties by index.
+  using Item = std::pair<double, std::uint32_t>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
+  for (std::uint32_t j : fd.direct)
+    if (unblocked(fd.goal, nodes_[j])) {
+      fd.dist[j] = norm(nodes_[j] - fd.goal);
+      open.push({fd.dist[j], j});
+    }
+  while (!open.empty()) {
+    const auto [d, k] = open.top();
+    open.pop();
+    if (d > fd.dist[k]) continue;  // stale entry
+    for (std::uint32_t e = adj_start_[k]; e < adj_start_[k + 1]; ++e) {
+      const auto [j, len] = adj_[e];
+      if (d + len < fd.dist[j] && unblocked(nodes_[k], nodes_[j])) {
+        fd.dist[j] = d + len;
+        fd.next[j] = static_cast<std::int32_t>(k);
+        open.push({fd.dist[j], j});
+      }
+    }
+  }
+}
+
 std::int32_t Roadmap::choose(const Field& fd, Vec2 p, double radius, Scratch& w,
                              std::span<const Disc> blockers) const {
-  auto unblocked = [&](Vec2 a, Vec2 b) {
-    for (const Disc& d : blockers)
-      if (dist2_point_segment(d.c, a, b) < (d.r + radius) * (d.r + radius)) return false;
-    return true;
-  };
+  auto unblocked = [&](Vec2 a, Vec2 b) { return clear_of(blockers, radius, a, b); };
   const double cp = clearance(p, c_);
   if (cp <= 0.0) return kNone;
   // First with the agent's own clearance (up to c), then, when nothing is
@@ -228,36 +236,11 @@ Vec2 Roadmap::waypoint_avoiding(std::uint32_t f, std::span<const Disc> blockers,
                                 bool* found, double* length) const {
   if (blockers.empty()) return waypoint(f, p, radius, w, found, length);
   const Field& base = fields_[f];
-  auto unblocked = [&](Vec2 a, Vec2 b) {
-    for (const Disc& d : blockers)
-      if (dist2_point_segment(d.c, a, b) < (d.r + radius) * (d.r + radius)) return false;
-    return true;
-  };
-  Field fd;
+  Field fd;  // the same goal and links, searched without the blocked edges
   fd.goal = base.goal;
   fd.goal_clearance = base.goal_clearance;
-  fd.dist.assign(nodes_.size(), kInf);
-  fd.next.assign(nodes_.size(), -1);
-  using Item = std::pair<double, std::uint32_t>;
-  std::priority_queue<Item, std::vector<Item>, std::greater<Item>> open;
-  for (std::uint32_t j : base.direct)
-    if (unblocked(fd.goal, nodes_[j])) {
-      fd.dist[j] = norm(nodes_[j] - fd.goal);
-      open.push({fd.dist[j], j});
-    }
-  while (!open.empty()) {
-    const auto [d, k] = open.top();
-    open.pop();
-    if (d > fd.dist[k]) continue;
-    for (std::uint32_t e = adj_start_[k]; e < adj_start_[k + 1]; ++e) {
-      const auto [j, len] = adj_[e];
-      if (d + len < fd.dist[j] && unblocked(nodes_[k], nodes_[j])) {
-        fd.dist[j] = d + len;
-        fd.next[j] = static_cast<std::int32_t>(k);
-        open.push({fd.dist[j], j});
-      }
-    }
-  }
+  fd.direct = base.direct;
+  search(fd, blockers, radius);
   const std::int32_t k = choose(fd, p, radius, w, blockers);
   if (k == kNone) return waypoint(f, p, radius, w, found, length);
   return answer(fd, k, p, found, length);

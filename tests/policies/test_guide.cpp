@@ -28,12 +28,14 @@ Scene square_scene() {
   return s;
 }
 
-std::vector<float> goal_entries(const Scene& s, bool guide, double clearance) {
+// Goal entries (distance, bearing) of robots 0 and 1 in one observation.
+std::vector<float> goal_entries(const Scene& s, bool guide, double clearance, double lane = 0.0) {
   ObsSpec spec;
   spec.laser.beams = 32;
   spec.laser.frames = 1;
   spec.guide = guide;
   spec.guide_clearance = clearance;
+  spec.guide_lane = lane;
   ObservationBuilder b(spec);
   const std::vector<AgentId> agents = {0, 1};
   b.reset(s, agents);
@@ -116,19 +118,10 @@ Scene corridors(double theta1) {
   return s;
 }
 
+// Robot 0's goal entries with the guide and one-way passages narrower than `lane`.
 std::vector<float> lane_entries(const Scene& s, double lane) {
-  ObsSpec spec;
-  spec.laser.beams = 32;
-  spec.laser.frames = 1;
-  spec.guide = true;
-  spec.guide_clearance = 0.1;
-  spec.guide_lane = lane;
-  ObservationBuilder b(spec);
-  const std::vector<AgentId> agents = {0, 1};
-  b.reset(s, agents);
-  std::vector<float> vec(agents.size() * spec.vec_size());
-  b.build(s, agents, vec, nullptr);
-  return {vec[spec.scan_size()], vec[spec.scan_size() + 1]};
+  const auto g = goal_entries(s, true, 0.1, lane);
+  return {g[0], g[1]};
 }
 
 }  // namespace

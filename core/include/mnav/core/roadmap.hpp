@@ -116,6 +116,9 @@ class MNAV_CORE_API Roadmap {
   std::int32_t choose(const Field& fd, Vec2 p, double radius, Scratch& w,
                       std::span<const Disc> blockers = {}) const;
   Vec2 answer(const Field& fd, std::int32_t k, Vec2 p, bool* found, double* length) const;
+  // Dijkstra from fd.goal through fd.direct over the edges that keep
+  // disc.r + radius from every blocker; fills fd.dist and fd.next.
+  void search(Field& fd, std::span<const Disc> blockers, double radius) const;
 
   double c_ = 0.0;
   std::vector<Poly> polys_;
