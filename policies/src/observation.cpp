@@ -75,6 +75,14 @@ void ObservationBuilder::build(const Scene& scene, std::span<const AgentId> agen
   }
 }
 
+double ObservationBuilder::goal_distance(const Scene& scene, AgentId i) {
+  double dist = norm(scene.goal(i) - scene.position(i));
+  if (spec_.guide && !roadmap_.empty())
+    roadmap_.waypoint(roadmap_.field_for(scene.goal(i)), scene.position(i), scene.radius(i), scratch_, nullptr,
+                      &dist);
+  return dist;
+}
+
 namespace {
 constexpr double kLookahead = 4.0;       // m: oncoming robots farther away do not count
 constexpr double kFacing = 0.5;          // cos 60 degrees

@@ -68,6 +68,12 @@ class ObservationBuilder {
   void build(const Scene& scene, std::span<const AgentId> agents, std::span<float> vec,
              std::vector<SparseMap>* maps);
 
+  /// The distance to the goal the reward's approaching term measures: with
+  /// the guide, the length of the shortest path round the static obstacles
+  /// (no blockers: the way itself, not a detour round a robot); else the
+  /// straight line.
+  double goal_distance(const Scene& scene, AgentId i);
+
  private:
   void mark_narrow(const Scene& scene);
   void find_blockers(const Scene& scene, AgentId i, Vec2 way);

@@ -205,6 +205,12 @@ class Trainer {
     double pi = 0, v = 0, ent = 0, kl = 0, bc = 0;
   };
 
+  // The approaching term's distance: the straight line (the paper's), or
+  // along the guide's path (reward.approach: path).
+  double approach_distance(Env& e, AgentId i) const {
+    return cfg_.approach_path ? e.obs->goal_distance(e.scene, i) : norm(e.scene.goal(i) - e.scene.position(i));
+  }
+
   void init_from(const std::string& file) {
     LoadedWeights w = load_weights(file);
     const bool same = w.meta.net.network == cfg_.network;
@@ -305,7 +311,7 @@ class Trainer {
     e.obs = std::make_unique<ObservationBuilder>(cfg_.obs);
     e.obs->reset(e.scene, e.ids);
     e.prev_dist.resize(e.ids.size());
-    for (AgentId i : e.ids) e.prev_dist[i] = norm(e.scene.goal(i) - e.scene.position(i));
+    for (AgentId i : e.ids) e.prev_dist[i] = approach_distance(e, i);
     e.seq.assign(e.ids.size(), -1);
     e.expert.reset();
     if (st.needs_expert()) {
@@ -455,7 +461,7 @@ class Trainer {
         for (; k < n && who[k].first == e; ++k) {
           const AgentId i = who[k].second;
           const AgentStatus s = en.scene.status(i);
-          const double d = norm(en.scene.goal(i) - en.scene.position(i));
+          const double d = approach_distance(en, i);
           double r;
           if (s == AgentStatus::Arrived) r = cfg_.r_arrival;
           else if (s == AgentStatus::Collided) r = cfg_.r_collision;
@@ -537,6 +543,10 @@ class Trainer {
     const std::size_t mb = std::min<std::size_t>(static_cast<std::size_t>(cfg_.minibatch), n);
     int batches = 0;
     net_->train();
+    std::vector<torch::Tensor> held;  // critic_only: the actor's parameters (all but critic_*)
+    if (stage.critic_only)
+      for (const auto& kv : net_->named_parameters())
+        if (kv.key().rfind("critic_", 0) != 0) held.push_back(kv.value());
     for (int ep = 0; ep < cfg_.epochs; ++ep) {
       for (std::size_t k = n; k > 1; --k) std::swap(idx[k - 1], idx[order.below(k)]);
       for (std::size_t b = 0; b + mb <= n || (b == 0 && n < mb); b += mb) {
@@ -575,11 +585,16 @@ class Trainer {
         // mean to the labels and the std to what is left).
         torch::Tensor bc_loss;
         if (labels) bc_loss = -gaussian_log_prob(out.mean, net_->log_std, torch::from_blob(X.data(), {Bi, 2})).mean();
-        torch::Tensor loss = stage.imitation ? bc_loss + cfg_.value_coef * v_loss
-                                             : pi_loss + cfg_.value_coef * v_loss - cfg_.entropy * entropy;
+        torch::Tensor loss = stage.imitation     ? bc_loss + cfg_.value_coef * v_loss
+                             : stage.critic_only ? cfg_.value_coef * v_loss
+                                                 : pi_loss + cfg_.value_coef * v_loss - cfg_.entropy * entropy;
         if (!stage.imitation && stage.bc > 0.0) loss = loss + stage.bc * bc_loss;
         opt_->zero_grad();
         loss.backward();
+        // Critic only: no gradient at all for the actor, so that Adam (whose
+        // moments would move a parameter even on a zero gradient) skips it.
+        if (stage.critic_only)
+          for (auto& p : held) p.mutable_grad() = torch::Tensor();
         torch::nn::utils::clip_grad_norm_(net_->parameters(), cfg_.max_grad_norm);
         opt_->step();
         st.pi += pi_loss.item<double>();

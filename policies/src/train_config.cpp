@@ -75,6 +75,12 @@ struct In {
     if (!n.IsScalar()) fail(f, "expected a string");
     return n.Scalar();
   }
+  bool boolean(const YAML::Node& n, const std::string& f) const {
+    const std::string t = text(n, f);
+    if (t == "true") return true;
+    if (t == "false") return false;
+    fail(f, "expected true or false, got '" + t + "'");
+  }
 };
 
 }  // namespace
@@ -160,7 +166,7 @@ TrainConfig load_train_config(const std::string& path) {
     }
     if (const auto r = root["reward"]) {
       in.keys(r, "reward", {"arrival", "collision", "approaching", "smooth", "smooth_threshold", "proximity",
-                            "proximity_distance"});
+                            "proximity_distance", "approach"});
       if (r["arrival"]) c.r_arrival = in.num(r["arrival"], "reward.arrival", -1e6, 1e6);
       if (r["collision"]) c.r_collision = in.num(r["collision"], "reward.collision", -1e6, 1e6);
       if (r["approaching"]) c.r_approaching = in.num(r["approaching"], "reward.approaching", -1e6, 1e6);
@@ -169,6 +175,12 @@ TrainConfig load_train_config(const std::string& path) {
       if (r["proximity"]) c.r_proximity = in.num(r["proximity"], "reward.proximity", -1e6, 1e6);
       if (r["proximity_distance"])
         c.proximity_distance = in.num(r["proximity_distance"], "reward.proximity_distance", 1e-6, 1e3);
+      if (r["approach"]) {
+        const std::string a = in.text(r["approach"], "reward.approach");
+        if (a != "straight" && a != "path")
+          in.fail("reward.approach", "must be straight (the paper's) or path (along the guide; needs guide:)");
+        c.approach_path = a == "path";
+      }
     }
     if (const auto x = root["expert"]) {
       in.keys(x, "expert", {"policy", "params"});
@@ -188,7 +200,7 @@ TrainConfig load_train_config(const std::string& path) {
     std::int64_t total = 0;
     for (std::size_t k = 0; k < st.size(); ++k) {
       const std::string f = "stages[" + std::to_string(k) + "]";
-      in.keys(st[k], f, {"name", "iterations", "envs", "horizon", "lr", "imitation", "bc", "scenes"});
+      in.keys(st[k], f, {"name", "iterations", "envs", "horizon", "lr", "imitation", "bc", "critic_only", "scenes"});
       Stage s;
       s.name = st[k]["name"] ? in.text(st[k]["name"], f + ".name") : "stage" + std::to_string(k + 1);
       if (!st[k]["iterations"]) in.fail(f + ".iterations", "missing");
@@ -209,6 +221,11 @@ TrainConfig load_train_config(const std::string& path) {
       }
       if (st[k]["bc"]) s.bc = in.num(st[k]["bc"], f + ".bc", 0.0, 1e3);
       if (s.imitation && s.bc > 0.0) in.fail(f + ".bc", "an imitation stage has no PPO loss to add it to");
+      if (st[k]["critic_only"]) {
+        s.critic_only = in.boolean(st[k]["critic_only"], f + ".critic_only");
+        if (s.critic_only && s.needs_expert())
+          in.fail(f + ".critic_only", "cannot be combined with imitation or bc (they train the actor)");
+      }
       if (s.needs_expert() && c.expert.policy.empty())
         in.fail(f, "imitation needs an expert (top-level `expert: {policy: ..., params: ...}`)");
       const auto sc = st[k]["scenes"];
@@ -230,6 +247,8 @@ TrainConfig load_train_config(const std::string& path) {
       }
       c.stages.push_back(s);
     }
+    if (c.approach_path && !c.obs.guide)
+      in.fail("reward.approach", "path needs the guide (top-level guide: {...})");
   } catch (const YAML::Exception& e) {
     in.fail("", std::string("malformed configuration: ") + e.msg);
   }

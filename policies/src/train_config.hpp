@@ -37,6 +37,10 @@ struct Stage {
   /// PPO stages: weight of the same imitation loss added to PPO's (0: none).
   double bc = 0.0;
   bool needs_expert() const { return imitation || bc > 0.0; }
+  /// Only the critic learns (the actor, its log-std included, is held):
+  /// a value function fitted to a changed observation or reward before PPO
+  /// uses its advantages.
+  bool critic_only = false;
 };
 
 /// The privileged expert of imitation stages: any registered policy.
@@ -66,6 +70,10 @@ struct TrainConfig {
   /// distance from the robot's surface to the nearest surface its newest
   /// laser frame sees.
   double r_proximity = 0.0, proximity_distance = 0.2;
+  /// Our addition: with `guide`, the approaching term can pay for progress
+  /// along the guide's shortest path round the obstacles (the distance the
+  /// goal input shows) instead of the straight line (the paper's reward).
+  bool approach_path = false;
   ExpertSpec expert;
   /// The learned policies' laser guard in the training loop (LaserGuard;
   /// the plugins' `guard` parameter), 0: off. Part of the environment: PPO's

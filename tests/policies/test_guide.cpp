@@ -70,6 +70,28 @@ TEST(Guide, GoalEntriesAreThePathAroundTheObstacle) {
   EXPECT_GT(wide[0], g[0] + 0.5);
 }
 
+// The reward's approaching distance (reward.approach: path) is the guide's
+// path length, also when an oncoming robot makes the goal input detour: the
+// same hand-computed path as above, and the straight line without the guide.
+TEST(Guide, ApproachDistanceIsThePathLength) {
+  Scene s = square_scene();
+  ObsSpec spec;
+  spec.laser.beams = 32;
+  spec.laser.frames = 1;
+  spec.guide = true;
+  spec.guide_clearance = 0.1;
+  const std::vector<AgentId> agents = {0, 1};
+  ObservationBuilder on(spec);
+  on.reset(s, agents);
+  const double c = 0.22;
+  EXPECT_NEAR(on.goal_distance(s, 0), 2.0 * std::hypot(2.0 - c, 1.0 + c) + 2.0 * (1.0 + c), 1e-5);
+  EXPECT_NEAR(on.goal_distance(s, 1), 6.0, 1e-9);
+  spec.guide = false;
+  ObservationBuilder off(spec);
+  off.reset(s, agents);
+  EXPECT_NEAR(off.goal_distance(s, 0), 6.0, 1e-12);
+}
+
 TEST(Guide, WithoutObstaclesItIsTheStraightLine) {
   Scene s;
   s.add_agent({}, {0, 0}, 1.0, {2, 2});

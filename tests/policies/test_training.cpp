@@ -135,6 +135,13 @@ TEST(Training, BadConfigurationsNameTheField) {
   EXPECT_EQ(field_of("guide: {clearance: -1}\n" + st), "guide.clearance");
   EXPECT_EQ(field_of("guide: {kind: potential}\n" + st), "guide.kind");
   EXPECT_EQ(field_of("guide: roadmap\n" + st), "guide");
+  EXPECT_EQ(field_of("reward: {approach: path}\n" + st), "reward.approach");  // path needs the guide
+  EXPECT_EQ(field_of("reward: {approach: diagonal}\nguide: {}\n" + st), "reward.approach");
+  EXPECT_EQ(field_of("stages: [{iterations: 1, critic_only: yes, scenes: [{family: free, agents: 2}]}]\n"),
+            "stages[0].critic_only");
+  EXPECT_EQ(field_of("expert: {policy: nh-orca}\nstages: [{iterations: 1, critic_only: true, bc: 0.5, "
+                     "scenes: [{family: free, agents: 2}]}]\n"),
+            "stages[0].critic_only");
   EXPECT_EQ(field_of("seed: 1\n---\n" + st), "");  // two documents: the file, not a field
   // Stage iterations that add past the counter (issue 16: INT_MAX wrapped).
   std::string many = "stages:\n";
@@ -263,6 +270,42 @@ TEST(TrainingStatistical, ImitationLearnsTheExpert) {
   auto pa = wa.net->named_parameters(), pb = wb.net->named_parameters();
   for (const auto& p : pa) EXPECT_TRUE(torch::equal(p.value(), pb[p.key()])) << p.key();
   EXPECT_EQ(wa.meta.norm.mean, wb.meta.norm.mean);
+  fs::remove_all(d);
+}
+
+// A critic-only stage leaves every actor parameter (log-std included) as it
+// was, bit for bit, and changes the critic; a PPO stage after it moves the
+// actor again.
+TEST(Training, CriticOnlyStageHoldsTheActor) {
+  const fs::path d = temp_dir("critic");
+  const std::string base = "network: local-drl\nseed: 5\nthreads: 1\nenvs: 1\nhorizon: 24\n"
+                           "laser: {beams: 64, frames: 3}\nppo: {epochs: 2, minibatch: 16, lr: 1.0e-3}\n";
+  std::ofstream(d / "a.yaml") << base << "stages: [{iterations: 1, scenes: [{family: free, agents: 3}]}]\n";
+  train({(d / "a.yaml").string(), (d / "a").string(), false, 1, true});
+  const std::string init = (d / "a" / "model.pt").string();
+  const std::string critic = "  - {iterations: 2, critic_only: true, scenes: [{family: passage, agents: 2}]}\n";
+  std::ofstream(d / "c.yaml") << base << "init: " << init << "\nguide: {}\nreward: {approach: path}\nstages:\n"
+                              << critic;
+  std::ofstream(d / "b.yaml") << base << "init: " << init << "\nguide: {}\nreward: {approach: path}\nstages:\n"
+                              << critic << "  - {iterations: 1, scenes: [{family: passage, agents: 2}]}\n";
+  train({(d / "c.yaml").string(), (d / "c").string(), false, 1, true});
+  train({(d / "b.yaml").string(), (d / "b").string(), false, 1, true});
+  LoadedWeights a = load_weights(init), c = load_weights((d / "c" / "model.pt").string()),
+                b = load_weights((d / "b" / "model.pt").string());
+  auto pa = a.net->named_parameters(), pc = c.net->named_parameters(), pb = b.net->named_parameters();
+  int actor = 0, critic_moved = 0, actor_moved_after = 0;
+  for (const auto& p : pa) {
+    if (p.key().rfind("critic_", 0) == 0) {
+      critic_moved += !torch::equal(p.value(), pc[p.key()]);
+    } else {
+      ++actor;
+      EXPECT_TRUE(torch::equal(p.value(), pc[p.key()])) << p.key();
+      actor_moved_after += !torch::equal(p.value(), pb[p.key()]);
+    }
+  }
+  EXPECT_GT(actor, 4);  // scan branch, FC layers, output, log-std
+  EXPECT_GT(critic_moved, 0);
+  EXPECT_GT(actor_moved_after, 0);
   fs::remove_all(d);
 }
 
