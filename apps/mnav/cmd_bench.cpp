@@ -164,6 +164,12 @@ int cmd_bench(const std::vector<std::string>& argv) {
         const auto s0 = std::chrono::steady_clock::now();
         Simulation sim(scenes.at({j.family, j.agents, j.seed}), registries(), opt);
         sim.run();
+        if (!sim.warnings().empty()) {
+          std::lock_guard<std::mutex> lk(print);
+          for (const auto& msg : sim.warnings())
+            std::fprintf(stderr, "%smnav: warning: %s-%d seed %llu: %s\n", progress ? "\n" : "", j.family.c_str(),
+                         j.agents, static_cast<unsigned long long>(j.seed), one_line(msg).c_str());
+        }
         j.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
         j.m = compute_metrics(sim.scene());
         j.step_ms = j.m.steps ? 1e3 * j.wall / static_cast<double>(j.m.steps) : 0.0;

@@ -57,6 +57,7 @@ int cmd_run(const std::vector<std::string>& argv) {
   opt.record = out.has_value();
   Simulation sim(sc, registries(), opt);
   sim.run();
+  for (const auto& w : sim.warnings()) std::fprintf(stderr, "mnav: warning: %s\n", one_line(w).c_str());
   const Metrics m = compute_metrics(sim.scene());
   std::fputs(metrics_table(m, sc.name, sim.policy_label(), sim.seed()).c_str(), stdout);
   if (out) write_outputs(*out, sim, sc, m);
@@ -106,6 +107,7 @@ int cmd_compare(const std::vector<std::string>& argv) {
     std::unique_ptr<Simulation> simp = std::move(sims[k]);
     Simulation& sim = *simp;
     sim.run();
+    for (const auto& w : sim.warnings()) std::fprintf(stderr, "mnav: warning: %s\n", one_line(w).c_str());
     const Metrics m = compute_metrics(sim.scene());
     auto f = [](double v) {
       char b[32];

@@ -57,10 +57,7 @@ int main(int argc, char** argv) {
         throw mnav::Error("", args[i], "unknown option before the command (see mnav --help)");
       }
     }
-    if (i >= args.size()) {
-      std::fputs(kUsage, stderr);
-      return 2;
-    }
+    if (i >= args.size()) throw mnav::Error("", "", "no command given (see mnav --help)");
     const std::string cmd = args[i];
     std::vector<std::string> rest(args.begin() + static_cast<std::ptrdiff_t>(i) + 1, args.end());
     // --plugin may also follow the command.
@@ -95,7 +92,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "mnav: error: out of memory (input too large?)\n");
     return 2;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "mnav: error: %s\n", e.what());
+    std::fprintf(stderr, "mnav: error: %s\n", mnav::one_line(e.what()).c_str());
+    return 2;
+  } catch (...) {
+    std::fprintf(stderr, "mnav: error: unexpected exception of a non-standard type\n");
     return 2;
   }
 }

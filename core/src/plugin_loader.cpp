@@ -46,8 +46,19 @@ void load_plugin(const std::string& path, Registries& registries) {
   if (loaded[&registries].count(canon)) return;
 
   dlerror();
-  void* h = dlopen(path.find('/') == std::string::npos ? ("./" + path).c_str() : path.c_str(),
-                   RTLD_NOW | RTLD_LOCAL);
+  void* h = nullptr;
+  // glibc declares dlopen nothrow, but it runs the plugin's static
+  // initialisers, which may throw: call it through a pointer the compiler
+  // cannot see through, so that the handler below is kept.
+  using OpenFn = void* (*)(const char*, int);
+  static OpenFn volatile open_fn = &dlopen;
+  try {
+    h = open_fn(path.find('/') == std::string::npos ? ("./" + path).c_str() : path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  } catch (const std::exception& e) {
+    throw Error(path, "", std::string("plugin's static initialisation threw: ") + e.what());
+  } catch (...) {
+    throw Error(path, "", "plugin's static initialisation threw an exception of a non-standard type");
+  }
   if (!h) {
     const char* e = dlerror();
     throw Error(path, "", std::string("not a loadable plugin: ") + (e ? e : "dlopen failed"));
@@ -88,7 +99,9 @@ std::vector<std::string> load_plugin_path(const std::string& list, Registries& r
     const std::string dir = list.substr(pos, end - pos);
     pos = end + 1;
     std::error_code ec;
-    if (dir.empty() || !fs::is_directory(dir, ec)) continue;
+    if (dir.empty()) continue;
+    if (!fs::is_directory(dir, ec))
+      throw Error("", "MNAV_PLUGIN_PATH", "'" + dir + "' is not a directory");
     std::vector<std::string> files;
     for (const auto& e : fs::directory_iterator(dir, ec))
       if (e.is_regular_file() && e.path().extension() == ".so") files.push_back(e.path().string());

@@ -1,6 +1,9 @@
 #include "mnav/core/simulation.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <exception>
 #include <map>
 
 #include "mnav/core/error.hpp"
@@ -9,6 +12,27 @@
 #include "mnav/core/rng.hpp"
 
 namespace mnav {
+
+namespace {
+
+// Runs f, turning whatever a policy throws into one mnav::Error that names
+// it (a plugin may throw anything, including non-std types).
+template <class F>
+void guarded(const std::string& file, const std::string& field, const std::string& what, F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    throw Error(e.file().empty() ? file : e.file(), e.field().empty() ? field : e.field(), what + ": " + e.message());
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw Error(file, field, what + ": " + e.what());
+  } catch (...) {
+    throw Error(file, field, what + ": threw an exception of a non-standard type");
+  }
+}
+
+}  // namespace
 
 struct Simulation::Impl {
   Scene scene;
@@ -23,8 +47,10 @@ struct Simulation::Impl {
     std::vector<AgentId> agents;
     std::vector<Action> actions;  // (group size)
     std::uint64_t seed = 0;
+    bool warned = false;  // a non-finite command was reported
   };
   std::vector<Group> groups;
+  std::vector<std::string> warnings;
   std::vector<Action> actions;  // (nagent)
 
   Impl(Scene s, std::size_t threads) : scene(std::move(s)), pool(threads) {}
@@ -69,6 +95,14 @@ Simulation::Simulation(const Scenario& sc, const Registries& reg, const RunOptio
         g.policy = reg.policies.create(spec.type, spec.params, field);
       } catch (const Error& e) {
         throw e.in_file(sc.source.empty() ? sc.name : sc.source);
+      } catch (const std::bad_alloc&) {
+        throw;
+      } catch (const std::exception& e) {
+        throw Error(sc.source.empty() ? sc.name : sc.source, field,
+                    "policy '" + spec.type + "' could not be created: " + e.what());
+      } catch (...) {
+        throw Error(sc.source.empty() ? sc.name : sc.source, field,
+                    "policy '" + spec.type + "' could not be created: it threw an exception of a non-standard type");
       }
       // Each group's randomness is its own stream of the episode seed.
       std::uint64_t st = impl_->seed ^ (0x5851F42D4C957F2Dull * (impl_->groups.size() + 1));
@@ -80,7 +114,8 @@ Simulation::Simulation(const Scenario& sc, const Registries& reg, const RunOptio
   }
   for (auto& g : impl_->groups) {
     g.actions.resize(g.agents.size());
-    g.policy->reset(impl_->scene, g.agents, g.seed);
+    guarded("", "policy '" + g.spec.type + "'", "reset() failed",
+            [&] { g.policy->reset(impl_->scene, g.agents, g.seed); });
   }
   impl_->actions.resize(sc.agents.size());
   impl_->sample();
@@ -94,8 +129,21 @@ StepReport Simulation::step() {
   // Act: every group reads the same (current) state; outputs are disjoint.
   for (auto& g : s.groups) {
     StepContext ctx{s.scene, s.pool, g.seed};
-    g.policy->act(ctx, g.agents, g.actions);
-    for (std::size_t k = 0; k < g.agents.size(); ++k) s.actions[g.agents[k]] = g.actions[k];
+    guarded("", "policy '" + g.spec.type + "'", "act() failed at step " + std::to_string(s.scene.steps() + 1),
+            [&] { g.policy->act(ctx, g.agents, g.actions); });
+    for (std::size_t k = 0; k < g.agents.size(); ++k) {
+      const Action& a = g.actions[k];
+      if (!g.warned && s.scene.status(g.agents[k]) == AgentStatus::Active &&
+          !(std::isfinite(a.a) && std::isfinite(a.b))) {
+        g.warned = true;
+        char b[160];
+        std::snprintf(b, sizeof b, "gave agent %u the non-finite command (%g, %g) at t = %g s", g.agents[k], a.a,
+                      a.b, s.scene.time());
+        s.warnings.push_back("policy '" + g.spec.type + "' " + b +
+                             "; the scene treats it as Scene::step documents (NaN as 0; reported once per policy)");
+      }
+      s.actions[g.agents[k]] = a;
+    }
   }
   // Integrate, then collisions and termination.
   StepReport r = s.scene.step(s.actions);
@@ -110,6 +158,7 @@ void Simulation::run() {
 const Scene& Simulation::scene() const { return impl_->scene; }
 const Trajectory& Simulation::trajectory() const { return impl_->traj; }
 std::uint64_t Simulation::seed() const { return impl_->seed; }
+const std::vector<std::string>& Simulation::warnings() const { return impl_->warnings; }
 
 std::string Simulation::policy_label() const {
   std::vector<std::string> names;

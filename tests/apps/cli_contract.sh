@@ -106,6 +106,25 @@ expect_bad throwing "fixture_throwing.so: plugin registration failed: deliberate
 expect_bad duplicate "policy 'straight' registered twice" -- "$MNAV" --plugin "$FIX/fixture_duplicate.so" run good.yaml
 expect_bad pluginpath "fixture_wrong_abi.so: plugin ABI version 999" -- env MNAV_PLUGIN_PATH="$T/plugdir" "$MNAV" run good.yaml
 expect_bad nosuchplugin "nosuch.so: plugin file not found" -- "$MNAV" --plugin nosuch.so run good.yaml
+# Faults at run time (issue 16 item 6): whatever a policy throws, from its
+# factory, reset() or act(), is one line naming the policy; a message with
+# line breaks (also U+2028) stays on one line.
+FP="--plugin $FIX/fixture_faulty.so"
+expect_bad staticthrow "fixture_static_throw.so: plugin's static initialisation threw: deliberate failure" -- "$MNAV" --plugin "$FIX/fixture_static_throw.so" run good.yaml
+expect_bad throwint "policy 'fault-int': act() failed at step 4: threw an exception of a non-standard type" -- "$MNAV" $FP run good.yaml --policy fault-int
+expect_bad thrownewline "policy 'fault-newline': act() failed at step 1: first line second line third" -- "$MNAV" $FP run good.yaml --policy fault-newline
+expect_bad throwcreate "policy 'fault-create' could not be created: no way" -- "$MNAV" $FP run good.yaml --policy fault-create
+expect_bad throwreset "policy 'fault-reset': reset() failed: deliberate reset failure" -- "$MNAV" $FP run good.yaml --policy fault-reset
+expect_bad plugpathmissing "MNAV_PLUGIN_PATH: '$T/no-such-dir' is not a directory" -- env MNAV_PLUGIN_PATH="$T/no-such-dir" "$MNAV" run good.yaml
+expect_bad_noout nocommand "no command given (see mnav --help)" -- "$MNAV"
+printf 'agents:\n  - {start: [0, 0, 0], goal: [2, 0]}\n"t\\u2028m\\x85e\\x1b": 1\n' >unicode.yaml
+expect_bad unicodeecho "t m e\\x1b: unknown field" -- "$MNAV" run unicode.yaml
+LC_ALL=C grep -q "$(printf '\342\200\250')\|$(printf '\302\205')\|$(printf '\033')" "$T/stderr" \
+  && bad "unicodeecho: line separators or escapes echoed raw" || ok
+# A NaN command is absorbed (the scene treats it as 0) and reported once.
+"$MNAV" $FP run good.yaml --policy fault-nan >nan.txt 2>nan.err && [ "$(wc -l <nan.err)" -eq 1 ] \
+  && grep -q "mnav: warning: policy 'fault-nan' gave agent 0 the non-finite command (nan, 0) at t = 0 s" nan.err \
+  && ok || bad "nan command warning: $(cat nan.err)"
 echo 'garbage' >w.pt
 echo '{"format": "mnav-weights"' >w.json
 echo 'x' >w2.pt

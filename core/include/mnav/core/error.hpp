@@ -27,4 +27,10 @@ class MNAV_CORE_API Error : public std::runtime_error {
   std::string file_, field_, message_;
 };
 
+/// `text` made safe for one line of a terminal: line breaks (\n, \r, and
+/// the Unicode ones U+0085, U+2028, U+2029 in UTF-8) become spaces, other
+/// control bytes become \xNN escapes. What Error::what() and the mnav tool
+/// print.
+MNAV_CORE_API std::string one_line(const std::string& text);
+
 }  // namespace mnav

@@ -44,6 +44,8 @@ class MNAV_CORE_API Simulation {
   ~Simulation();
 
   /// sense -> act -> integrate; no-op once every agent has terminated.
+  /// A policy that throws (anything, from any thread of the act phase) ends
+  /// the run with mnav::Error naming the policy and the step.
   StepReport step();
   /// Steps until every agent has arrived, collided or got stuck.
   void run();
@@ -53,6 +55,11 @@ class MNAV_CORE_API Simulation {
   std::uint64_t seed() const;
   /// "orca" or "orca+straight" when groups differ.
   std::string policy_label() const;
+
+  /// What the run absorbed without failing, one line each: a policy that
+  /// gave an agent a non-finite command (NaN or infinite; the agent then
+  /// gets 0 for that component) is named once, with the agent and the time.
+  const std::vector<std::string>& warnings() const;
 
  private:
   struct Impl;
