@@ -8,6 +8,7 @@
 
 #include "mnav/baselines/baselines.hpp"
 #include "mnav/core/error.hpp"
+#include "mnav/core/params.hpp"
 #include "mnav/core/plugin_loader.hpp"
 #include "mnav/maps/maps.hpp"
 #include "mnav/policies/policies.hpp"
@@ -74,11 +75,8 @@ std::vector<std::string> Args::all(const std::string& opt) const {
 long long Args::get_int(const std::string& opt, long long def, long long lo, long long hi) const {
   auto v = get(opt);
   if (!v) return def;
-  errno = 0;
-  char* end = nullptr;
-  const long long x = std::strtoll(v->c_str(), &end, 10);
-  if (v->empty() || *end != '\0' || errno == ERANGE)
-    throw Error("", opt, "expected an integer, got '" + *v + "'");
+  long long x = 0;
+  if (!parse_integer(*v, x)) throw Error("", opt, "expected an integer, got '" + *v + "'");
   if (x < lo || x > hi)
     throw Error("", opt, "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "], got " + *v);
   return x;

@@ -84,9 +84,8 @@ Reference load_reference(const std::string& path, std::vector<std::string>& meth
     if (f.size() != 8) throw Error(path, where, "expected 8 comma-separated fields");
     auto num = [&](const std::string& t, const char* field) {
       if (t == "-") return static_cast<double>(NAN);
-      char* end = nullptr;
-      const double v = std::strtod(t.c_str(), &end);
-      if (t.empty() || *end != '\0' || !std::isfinite(v)) throw Error(path, where + "." + field, "not a number: '" + t + "'");
+      double v = 0;
+      if (!parse_number(t, v)) throw Error(path, where + "." + field, "not a number: '" + t + "'");
       return v;
     };
     const double n = num(f[2], "agents");
@@ -114,9 +113,8 @@ int cmd_bench(const std::vector<std::string>& argv) {
   if (families.empty()) families = scenario_families();
   std::vector<int> counts;
   for (const auto& c : a.list("--agents")) {
-    char* end = nullptr;
-    const long v = std::strtol(c.c_str(), &end, 10);
-    if (c.empty() || *end != '\0' || v < 1 || v > 100000) throw Error("", "--agents", "bad agent count '" + c + "'");
+    long long v = 0;
+    if (!parse_integer(c, v) || v < 1 || v > 100000) throw Error("", "--agents", "bad agent count '" + c + "'");
     counts.push_back(static_cast<int>(v));
   }
   const int seeds = static_cast<int>(a.get_int("--seeds", 5, 1, 100000));

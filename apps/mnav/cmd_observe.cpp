@@ -95,10 +95,9 @@ std::string observe_png(const std::vector<int>& map, std::uint32_t n, const sens
 }
 
 double parse_extent(const std::string& text) {
-  char* end = nullptr;
-  const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || *end != '\0') throw Error("", "--extent", "expected a number of metres, got '" + text + "'");
-  if (!(v > 0.0) || !std::isfinite(v)) throw Error("", "--extent", "must be a finite number > 0, got '" + text + "'");
+  double v = 0;
+  if (!parse_number(text, v)) throw Error("", "--extent", "expected a number of metres, got '" + text + "'");
+  if (!(v > 0.0)) throw Error("", "--extent", "must be a finite number > 0, got '" + text + "'");
   return v;
 }
 

@@ -10,6 +10,55 @@
 
 namespace mnav {
 
+namespace {
+// -?(D+(.D*)?|.D+)([eE][-+]?D+)?
+bool decimal_syntax(const std::string& t) {
+  std::size_t k = 0, n = t.size();
+  auto digits = [&] {
+    const std::size_t b = k;
+    while (k < n && t[k] >= '0' && t[k] <= '9') ++k;
+    return k - b;
+  };
+  if (k < n && t[k] == '-') ++k;
+  const std::size_t whole = digits();
+  std::size_t frac = 0;
+  if (k < n && t[k] == '.') {
+    ++k;
+    frac = digits();
+  }
+  if (whole == 0 && frac == 0) return false;
+  if (k < n && (t[k] == 'e' || t[k] == 'E')) {
+    ++k;
+    if (k < n && (t[k] == '-' || t[k] == '+')) ++k;
+    if (digits() == 0) return false;
+  }
+  return k == n;
+}
+}  // namespace
+
+bool parse_number(const std::string& text, double& value) {
+  if (!decimal_syntax(text)) return false;
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (*end != '\0' || !std::isfinite(v)) return false;  // overflow: ERANGE with HUGE_VAL
+  value = v;                                            // underflow (ERANGE, tiny v) is fine
+  return true;
+}
+
+bool parse_integer(const std::string& text, long long& value) {
+  std::size_t k = !text.empty() && text[0] == '-' ? 1 : 0;
+  if (k == text.size()) return false;
+  for (std::size_t j = k; j < text.size(); ++j)
+    if (text[j] < '0' || text[j] > '9') return false;
+  errno = 0;
+  char* end = nullptr;
+  const long long v = std::strtoll(text.c_str(), &end, 10);
+  if (*end != '\0' || errno == ERANGE) return false;
+  value = v;
+  return true;
+}
+
 ParamSpec ParamSpec::real(std::string name, double def, double lo, double hi, std::string unit,
                           std::string description) {
   ParamSpec s;
@@ -125,23 +174,15 @@ ParamValue parse_value(const ParamSpec& s, const std::string& text, const std::s
       if (text == "false" || text == "0" || text == "no" || text == "off") return false;
       throw Error("", field, "expected true or false, got '" + text + "'");
     case ParamType::Int: {
-      errno = 0;
-      char* end = nullptr;
-      const long long v = std::strtoll(text.c_str(), &end, 10);
-      if (text.empty() || *end != '\0' || errno == ERANGE)
-        throw Error("", field, "expected an integer, got '" + text + "'");
+      long long v = 0;
+      if (!parse_integer(text, v)) throw Error("", field, "expected an integer, got '" + text + "'");
       if (static_cast<double>(v) < s.min || static_cast<double>(v) > s.max)
         throw Error("", field, "value " + text + " is outside " + range_text(s));
       return static_cast<std::int64_t>(v);
     }
     case ParamType::Double: {
-      errno = 0;
-      char* end = nullptr;
-      const double v = std::strtod(text.c_str(), &end);
-      if (text.empty() || *end != '\0')
-        throw Error("", field, "expected a number, got '" + text + "'");
-      if (!std::isfinite(v) || errno == ERANGE)
-        throw Error("", field, "expected a finite number, got '" + text + "'");
+      double v = 0;
+      if (!parse_number(text, v)) throw Error("", field, "expected a finite decimal number, got '" + text + "'");
       if (v < s.min || v > s.max)
         throw Error("", field, "value " + text + " is outside " + range_text(s) +
                                    (s.unit.empty() ? "" : " " + s.unit));

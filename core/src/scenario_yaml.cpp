@@ -14,6 +14,7 @@
 
 #include "mnav/core/error.hpp"
 #include "mnav/core/geometry.hpp"
+#include "mnav/core/params.hpp"
 #include "mnav/core/scenario.hpp"
 
 namespace mnav {
@@ -74,14 +75,16 @@ class Reader {
   double number(const YAML::Node& n, const std::string& field) const {
     if (!n.IsScalar()) fail(field, std::string("expected a number, got ") + node_kind(n) + line_of(n));
     const std::string& t = n.Scalar();
-    errno = 0;
-    char* end = nullptr;
-    const double v = std::strtod(t.c_str(), &end);
-    if (t.empty() || end == t.c_str() || *end != '\0' || t == ".nan" || t == ".inf")
-      fail(field, "expected a number, got '" + t + "'" + line_of(n));
-    if (!std::isfinite(v) || errno == ERANGE)
-      fail(field, "must be a finite number, got '" + t + "'" + line_of(n));
+    if (!numeric_tag(n)) fail(field, "expected a number, got the string '" + t + "'" + line_of(n));
+    double v = 0;
+    if (!parse_number(t, v)) fail(field, "expected a finite decimal number, got '" + t + "'" + line_of(n));
     return v;
+  }
+
+  // A plain scalar or one tagged !!int / !!float; not quoted, not !!str.
+  static bool numeric_tag(const YAML::Node& n) {
+    const std::string& g = n.Tag();
+    return g == "?" || g == "tag:yaml.org,2002:int" || g == "tag:yaml.org,2002:float";
   }
 
   double positive(const YAML::Node& n, const std::string& field, double max) const {
@@ -99,11 +102,12 @@ class Reader {
   std::uint64_t unsigned_int(const YAML::Node& n, const std::string& field) const {
     if (!n.IsScalar()) fail(field, std::string("expected an integer, got ") + node_kind(n));
     const std::string& t = n.Scalar();
+    bool ok = numeric_tag(n) && !t.empty() && t.size() <= 20;
+    for (char c : t) ok = ok && c >= '0' && c <= '9';
     errno = 0;
     char* end = nullptr;
-    const unsigned long long v = std::strtoull(t.c_str(), &end, 10);
-    if (t.empty() || t[0] == '-' || *end != '\0' || errno == ERANGE)
-      fail(field, "expected a non-negative integer, got '" + t + "'");
+    const unsigned long long v = ok ? std::strtoull(t.c_str(), &end, 10) : 0;
+    if (!ok || errno == ERANGE) fail(field, "expected a non-negative integer, got '" + t + "'" + line_of(n));
     return v;
   }
 

@@ -8,6 +8,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "mnav/core/error.hpp"
+#include "mnav/core/params.hpp"
 #include "mnav/core/scenario.hpp"
 
 namespace mnav::policies {
@@ -55,10 +56,11 @@ struct In {
   }
   double num(const YAML::Node& n, const std::string& f, double lo, double hi) const {
     if (!n.IsScalar()) fail(f, "expected a number");
-    char* end = nullptr;
     const std::string& t = n.Scalar();
-    const double v = std::strtod(t.c_str(), &end);
-    if (t.empty() || *end != '\0' || !std::isfinite(v)) fail(f, "expected a finite number, got '" + t + "'");
+    if (n.Tag() != "?" && n.Tag() != "tag:yaml.org,2002:int" && n.Tag() != "tag:yaml.org,2002:float")
+      fail(f, "expected a number, got the string '" + t + "'");
+    double v = 0;
+    if (!parse_number(t, v)) fail(f, "expected a finite decimal number, got '" + t + "'");
     if (v < lo || v > hi) {
       std::ostringstream os;
       os << "must be in [" << lo << ", " << hi << "], got " << t;

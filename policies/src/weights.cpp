@@ -4,7 +4,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <map>
+#include <set>
+#include <type_traits>
 #include <sstream>
 
 #include "mnav/core/error.hpp"
@@ -60,11 +63,39 @@ namespace {
 template <class T>
 T get(const json& j, const char* key, const std::string& file, const std::string& field) {
   if (!j.is_object() || !j.contains(key)) bad(file, field + key, "missing");
-  try {
-    return j.at(key).get<T>();
-  } catch (const json::exception&) {
-    bad(file, field + key, "wrong type");
+  const json& v = j.at(key);
+  if constexpr (std::is_integral_v<T>) {
+    // An integer field holds an integer that fits: not 512.7, not -1 for an
+    // unsigned field, not 2^40 for a 32-bit one (nlohmann would convert).
+    if (!v.is_number_integer()) bad(file, field + key, "expected an integer, got " + v.dump());
+    const bool fits = v.is_number_unsigned()
+                          ? v.get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max())
+                          : v.get<std::int64_t>() >= static_cast<std::int64_t>(std::numeric_limits<T>::min()) &&
+                                v.get<std::int64_t>() <= static_cast<std::int64_t>(std::numeric_limits<T>::max());
+    if (!fits) bad(file, field + key, "integer out of range: " + v.dump());
+    return static_cast<T>(v.is_number_unsigned() ? static_cast<T>(v.get<std::uint64_t>())
+                                                 : static_cast<T>(v.get<std::int64_t>()));
+  } else {
+    try {
+      return v.get<T>();
+    } catch (const json::exception&) {
+      bad(file, field + key, "wrong type");
+    }
   }
+}
+
+// JSON with every object's keys distinct (nlohmann keeps the last of a
+// repeated key silently).
+json parse_strict(std::istream& in, const std::string& file) {
+  std::vector<std::set<std::string>> keys;
+  const json::parser_callback_t cb = [&](int, json::parse_event_t ev, json& parsed) {
+    if (ev == json::parse_event_t::object_start) keys.emplace_back();
+    else if (ev == json::parse_event_t::object_end && !keys.empty()) keys.pop_back();
+    else if (ev == json::parse_event_t::key && !keys.empty() && !keys.back().insert(parsed.get<std::string>()).second)
+      bad(file, parsed.get<std::string>(), "given twice");
+    return true;
+  };
+  return json::parse(in, cb);
 }
 
 }  // namespace
@@ -147,7 +178,7 @@ LoadedWeights load_weights(const std::string& pt, const std::string& expect) {
   {
     std::ifstream in(sc);
     try {
-      j = json::parse(in);
+      j = parse_strict(in, sc);
     } catch (const json::exception& e) {
       bad(sc, "", std::string("not valid JSON: ") + e.what());
     }

@@ -92,7 +92,9 @@ expect_bad missing "nosuch.yaml: cannot open" -- "$MNAV" run nosuch.yaml
 expect_bad directory "plugdir: cannot read" -- "$MNAV" run plugdir
 expect_bad policy "unknown policy 'warp' (available:" -- "$MNAV" run good.yaml --policy warp
 expect_bad param "policy.params.sped: unknown parameter" -- "$MNAV" run good.yaml --param sped=1
-expect_bad paramnan "policy.params.speed: expected a finite number" -- "$MNAV" run good.yaml --param speed=nan
+expect_bad paramnan "policy.params.speed: expected a finite decimal number" -- "$MNAV" run good.yaml --param speed=nan
+expect_bad paramplus "policy.params.speed: expected a finite decimal number, got '+1'" -- "$MNAV" run good.yaml --param speed=+1
+expect_bad seedplus "--seed: expected an integer, got '+5'" -- "$MNAV" run good.yaml --seed +5
 expect_bad paramform "--param: expected NAME=VALUE" -- "$MNAV" run good.yaml --param speed
 expect_bad paramtwice "--param: 'speed' given twice" -- "$MNAV" run good.yaml --param speed=1 --param speed=0.5
 # A bad policy among good ones: refused before any runs, nothing written.

@@ -6,6 +6,7 @@
 
 #include "mnav/core/error.hpp"
 #include "mnav/core/geometry.hpp"
+#include "mnav/core/params.hpp"
 #include "mnav/core/scenario.hpp"
 
 using namespace mnav;
@@ -120,6 +121,34 @@ TEST(Scenario, BadInputNamesTheField) {
             "policy.params.time_horizon");
   EXPECT_EQ(error_field("agents:\n" + ok + "...\n  - {start: [0,1,0], goal: [.nan,1]}\nbogus: 1\n"), "");
   EXPECT_EQ(error_field("agents:\n" + ok + "---\nbogus: 1\n"), "");
+  // Issue 16 item 2: one number grammar, no lax forms; quoted numbers are strings.
+  for (const char* lax : {"0x10", "+5", "\" 2\"", "\"2\"", "'2'", "!!str 2", "1e", "0.1.2", "1,5", "INF", "0b1"})
+    EXPECT_EQ(error_field(with_agents(ok, std::string("time_limit: ") + lax + "\n")), "time_limit") << lax;
+  EXPECT_EQ(error_field(with_agents(ok, "seed: +5\n")), "seed");
+  EXPECT_EQ(error_field(with_agents(ok, "seed: \"5\"\n")), "seed");
+  EXPECT_EQ(error_field(with_agents(ok, "time_limit: !!float 30\nseed: !!int 4\ndt: .05\n")), "<no error>");
+}
+
+// The shared number grammar against a hand-made list (issue 16 item 2): a
+// subnormal or underflowing value is a number, an overflowing one is not.
+TEST(Numbers, OneGrammarForEveryInput) {
+  double v = 0;
+  for (const char* good : {"0", "-0", "12", "1.5", "-.5", "5.", "1e3", "1E-3", "2.5e+2", "007", "1e-310", "1e-400"})
+    EXPECT_TRUE(parse_number(good, v)) << good;
+  EXPECT_TRUE(parse_number("1e-310", v));
+  EXPECT_GT(v, 0.0);
+  EXPECT_LT(v, 1e-300);
+  EXPECT_TRUE(parse_number("2.5e+2", v));
+  EXPECT_EQ(v, 250.0);
+  for (const char* bad : {"", "-", ".", "+5", " 2", "2 ", "0x10", "1e", "e5", "1e+", "inf", "nan", "1e400", "1_000",
+                          "1.2.3", "--1", "5e3.2", "\xef\xbc\x95"})
+    EXPECT_FALSE(parse_number(bad, v)) << bad;
+  long long k = 0;
+  EXPECT_TRUE(parse_integer("-42", k));
+  EXPECT_EQ(k, -42);
+  EXPECT_TRUE(parse_integer("9223372036854775807", k));
+  for (const char* bad : {"", "-", "+1", "1.0", "1e3", "9223372036854775808", " 1", "0x1"})
+    EXPECT_FALSE(parse_integer(bad, k)) << bad;
 }
 
 TEST(Scenario, AbsurdlyDeepAndLargeInputsAreRefused) {

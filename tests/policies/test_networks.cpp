@@ -214,6 +214,26 @@ TEST(Weights, BadFilesAreClearErrors) {
   j["obs"]["guide"] = {{"kind", "roadmap"}};
   write(js, j.dump());
   expect_error("obs.guide.clearance");
+  // Integers are integers that fit (issue 16 item 2: 512.7 was read as 512).
+  j = nlohmann::json::parse(good_js);
+  j["obs"]["laser"]["beams"] = 64.7;
+  write(js, j.dump());
+  expect_error("obs.laser.beams: expected an integer, got 64.7");
+  j = nlohmann::json::parse(good_js);
+  j["model_bytes"] = static_cast<double>(j["model_bytes"].get<std::uint64_t>()) + 0.5;
+  write(js, j.dump());
+  expect_error("model_bytes: expected an integer");
+  j = nlohmann::json::parse(good_js);
+  j["obs"]["laser"]["frames"] = -3;
+  write(js, j.dump());
+  expect_error("obs.laser.frames: integer out of range");
+  j["obs"]["laser"]["frames"] = 1LL << 40;
+  write(js, j.dump());
+  expect_error("obs.laser.frames: integer out of range");
+  // A key given twice (nlohmann would keep the last one silently).
+  const std::string dup = good_js.substr(0, good_js.rfind('}')) + ", \"network\": \"deepmnavigate\"}";
+  write(js, dup);
+  expect_error("network: given twice");
   fs::remove(js);
   expect_error("sidecar not found");
   fs::remove(pt);

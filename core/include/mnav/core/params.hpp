@@ -48,6 +48,16 @@ MNAV_CORE_API void check_param_specs(const std::vector<ParamSpec>& specs, const 
 MNAV_CORE_API const char* to_string(ParamType t);
 MNAV_CORE_API std::string to_string(const ParamValue& v);
 
+/// The number grammar of every mnav text input (scenario and training
+/// files, --param values): an optional '-', digits with an optional
+/// fraction, or a fraction alone (".5"), then an optional exponent. Nothing
+/// else: no '+', hex, inner or outer spaces, inf or nan. False when `text`
+/// is not such a number or is too large for a double; a value too small
+/// for one (1e-400) reads as its nearest subnormal or zero.
+MNAV_CORE_API bool parse_number(const std::string& text, double& value);
+/// An optional '-' and decimal digits that fit a long long.
+MNAV_CORE_API bool parse_integer(const std::string& text, long long& value);
+
 /// Values for a declared parameter list: every declared name has a value
 /// (given or default). Reading an undeclared name or the wrong type throws.
 class MNAV_CORE_API Params {
