@@ -123,6 +123,8 @@ int cmd_bench(const std::vector<std::string>& argv) {
       a.get_int("--threads", std::max(1u, std::thread::hardware_concurrency()), 1, 256));
   const auto params = a.params();
   const auto out = a.get("--out");
+  OutputFiles files;  // episodes.csv, summary.csv, tables.md, time_per_step.png: all, or none
+  if (out) files.make_dir(*out, "--out");  // refused now, not after the run
   std::vector<std::string> ref_methods;
   Reference ref;
   if (const auto r = a.get("--reference")) ref = load_reference(*r, ref_methods);
@@ -244,10 +246,6 @@ int cmd_bench(const std::vector<std::string>& argv) {
   std::fputs(md.str().c_str(), stdout);
 
   if (out) {
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    fs::create_directories(*out, ec);
-    if (ec) throw Error(*out, "--out", "cannot create directory: " + ec.message());
     std::ostringstream ep;
     ep << "policy,family,agents,seed,success_rate,collision_rate,stuck_rate,extra_time,average_speed,makespan,"
           "steps,wall_s,ms_per_step\n";
@@ -266,9 +264,9 @@ int cmd_bench(const std::vector<std::string>& argv) {
          << fmt(c.collision, 6) << "," << fmt(c.stuck, 6) << "," << fmt(c.extra, 6) << "," << fmt(c.speed, 6)
          << "," << fmt(c.makespan, 6) << "," << fmt(c.step_ms, 4) << "\n";
     }
-    write_file_atomic(*out + "/episodes.csv", ep.str());
-    write_file_atomic(*out + "/summary.csv", su.str());
-    write_file_atomic(*out + "/tables.md", md.str());
+    files.add(*out + "/episodes.csv", ep.str());
+    files.add(*out + "/summary.csv", su.str());
+    files.add(*out + "/tables.md", md.str());
     // Wall time per simulation step against the number of agents, one curve
     // per policy (median over the episodes with that count, all families).
     std::vector<CurveSeries> curves;
@@ -285,8 +283,10 @@ int cmd_bench(const std::vector<std::string>& argv) {
       }
       curves.push_back(std::move(c));
     }
-    write_curve_png(*out + "/time_per_step.png",
-                    "wall time per step (ms), " + std::to_string(threads) + " episode(s) at a time", "agents", curves);
+    files.add(*out + "/time_per_step.png",
+              curve_png("wall time per step (ms), " + std::to_string(threads) + " episode(s) at a time", "agents",
+                        curves));
+    files.commit();
   }
   return 0;
 }

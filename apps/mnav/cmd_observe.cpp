@@ -158,13 +158,8 @@ int cmd_observe(const std::vector<std::string>& argv) {
   }
 
   const std::string dir = *a.get("--out");
-  {
-    namespace fs = std::filesystem;
-    std::error_code ec;
-    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) throw Error(dir, "--out", "exists and is not a directory");
-    fs::create_directories(dir, ec);
-    if (ec) throw Error(dir, "--out", "cannot create directory: " + ec.message());
-  }
+  OutputFiles files;  // every file, or none
+  files.make_dir(dir, "--out");
   std::string scan = "beam,angle,range\n";
   char buf[96];
   for (std::uint32_t k = 0; k < ranges.size(); ++k) {
@@ -184,8 +179,8 @@ int cmd_observe(const std::vector<std::string>& argv) {
   std::snprintf(title, sizeof title, "%s | agent %lld | t = %.1f s | %s %u x %u cells over %g m | laser %u beams",
                 sc.name.c_str(), agent, scene.time(), map_name.c_str(), mc.cells, mc.cells, mc.extent,
                 laser.config().beams);
-  write_file_atomic(dir + "/scan.csv", scan);
-  write_file_atomic(dir + "/map.csv", map);
+  files.add(dir + "/scan.csv", scan);
+  files.add(dir + "/map.csv", map);
   // Extra channels: same layout as map.csv, 6 significant digits.
   static const char* const kExtraFiles[] = {"map_heading_cos.csv", "map_heading_sin.csv", "map_speed.csv"};
   for (std::uint32_t ch = 1; ch < encoder.channels() && ch <= 3; ++ch) {
@@ -200,9 +195,10 @@ int cmd_observe(const std::vector<std::string>& argv) {
       }
       csv += '\n';
     }
-    write_file_atomic(dir + "/" + kExtraFiles[ch - 1], csv);
+    files.add(dir + "/" + kExtraFiles[ch - 1], csv);
   }
-  write_file_atomic(dir + "/observe.png", observe_png(dense, mc.cells, laser, ranges, title));
+  files.add(dir + "/observe.png", observe_png(dense, mc.cells, laser, ranges, title));
+  files.commit();
   std::printf("agent %lld at t = %.2f s: %zu non-zero map cells, %s/scan.csv, map.csv, %sobserve.png\n", agent,
               scene.time(), static_cast<std::size_t>(std::count_if(sm.entries.begin(), sm.entries.end(),
                                                                   [&](const auto& e) { return e.first < plane; })),

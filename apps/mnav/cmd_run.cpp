@@ -13,24 +13,18 @@ namespace mnav::app {
 
 namespace {
 
-// Creates DIR (and parents); refuses a path that exists and is not a directory.
-void prepare_out_dir(const std::string& dir) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) throw Error(dir, "--out", "exists and is not a directory");
-  fs::create_directories(dir, ec);
-  if (ec) throw Error(dir, "--out", "cannot create directory: " + ec.message());
-}
-
-void write_outputs(const std::string& dir, const Simulation& sim, const Scenario& sc, const Metrics& m) {
-  prepare_out_dir(dir);
+// Stages DIR's metrics.json, trajectories.csv and trajectories.png in
+// `files` (written all or nothing when it commits).
+void stage_outputs(OutputFiles& files, const std::string& dir, const Simulation& sim, const Scenario& sc,
+                   const Metrics& m) {
+  files.make_dir(dir, "--out");
   const std::string label = sim.policy_label();
-  write_file_atomic(dir + "/metrics.json", to_json(m, sc.name, label, sim.seed()));
-  write_file_atomic(dir + "/trajectories.csv", trajectory_csv(sim.trajectory()));
+  files.add(dir + "/metrics.json", to_json(m, sc.name, label, sim.seed()));
+  files.add(dir + "/trajectories.csv", trajectory_csv(sim.trajectory()));
   char title[256];
   std::snprintf(title, sizeof title, "%s | %s | success %.2f  collision %.2f  stuck %.2f", sc.name.c_str(),
                 label.c_str(), m.success_rate, m.collision_rate, m.stuck_rate);
-  write_trajectory_png(dir + "/trajectories.png", sim.scene(), sim.trajectory(), title);
+  files.add(dir + "/trajectories.png", trajectory_png(sim.scene(), sim.trajectory(), title));
 }
 
 Scenario load_or_default(const Args& a) {
@@ -60,7 +54,11 @@ int cmd_run(const std::vector<std::string>& argv) {
   for (const auto& w : sim.warnings()) std::fprintf(stderr, "mnav: warning: %s\n", one_line(w).c_str());
   const Metrics m = compute_metrics(sim.scene());
   std::fputs(metrics_table(m, sc.name, sim.policy_label(), sim.seed()).c_str(), stdout);
-  if (out) write_outputs(*out, sim, sc, m);
+  if (out) {
+    OutputFiles files;
+    stage_outputs(files, *out, sim, sc, m);
+    files.commit();
+  }
   return 0;
 }
 
@@ -83,6 +81,8 @@ int cmd_compare(const std::vector<std::string>& argv) {
   base.record = out.has_value();
   std::vector<std::unique_ptr<Simulation>> sims;
   std::vector<std::string> skipped(policies.size());
+  OutputFiles files;  // every policy's outputs, or none
+  if (out) files.make_dir(*out, "--out");
   for (std::size_t k = 0; k < policies.size(); ++k) {
     RunOptions opt = base;
     opt.policy = policies[k];
@@ -119,8 +119,9 @@ int cmd_compare(const std::vector<std::string>& argv) {
                 f(m.collision_rate).c_str(), f(m.stuck_rate).c_str(), f(m.extra_time).c_str(),
                 f(m.average_speed).c_str(), f(m.makespan).c_str());
     std::fflush(stdout);
-    if (out) write_outputs(*out + "/" + p, sim, sc, m);
+    if (out) stage_outputs(files, *out + "/" + p, sim, sc, m);
   }
+  files.commit();  // every policy's outputs, or none
   if (out) std::printf("\nper-policy metrics.json, trajectories.csv and trajectories.png in %s/\n", out->c_str());
   return 0;
 }

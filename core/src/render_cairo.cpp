@@ -11,7 +11,6 @@
 
 namespace mnav {
 
-std::string temp_path_for(const std::string& path);  // io.cpp
 
 namespace {
 
@@ -25,26 +24,29 @@ void time_colour(cairo_t* cr, double u, double alpha) {
 
 namespace {
 
-void save_png_atomic(cairo_surface_t* surf, const std::string& path) {
-  const std::string tmp = temp_path_for(path);
-  const cairo_status_t st = cairo_surface_write_to_png(surf, tmp.c_str());
+// Encodes and frees the surface; the PNG's bytes.
+std::string png_bytes(cairo_surface_t* surf, const std::string& what) {
+  std::string out;
+  const cairo_status_t st = cairo_surface_write_to_png_stream(
+      surf,
+      [](void* closure, const unsigned char* data, unsigned int length) {
+        static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+        return CAIRO_STATUS_SUCCESS;
+      },
+      &out);
   cairo_surface_destroy(surf);
-  if (st != CAIRO_STATUS_SUCCESS) {
-    std::remove(tmp.c_str());
-    throw Error(path, "", std::string("cannot write PNG: ") + cairo_status_to_string(st));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::remove(tmp.c_str());
-    throw Error(path, "", "cannot rename temporary file into place");
-  }
+  if (st != CAIRO_STATUS_SUCCESS) throw Error(what, "", std::string("cannot encode PNG: ") + cairo_status_to_string(st));
+  return out;
 }
 
 }  // namespace
 
 void write_curve_png(const std::string& path, const std::string& title, const std::string& xlabel,
                      const std::vector<CurveSeries>& series) {
+  write_file_atomic(path, curve_png(title, xlabel, series));
+}
+
+std::string curve_png(const std::string& title, const std::string& xlabel, const std::vector<CurveSeries>& series) {
   const int W = 900, H = 500, L = 70, R = 20, T = 40, B = 50;
   double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
   for (const auto& s : series)
@@ -107,11 +109,15 @@ void write_curve_png(const std::string& path, const std::string& title, const st
     cairo_show_text(cr, series[s].name.c_str());
   }
   cairo_destroy(cr);
-  save_png_atomic(surf, path);
+  return png_bytes(surf, "curve plot");
 }
 
 void write_trajectory_png(const std::string& path, const Scene& scene, const Trajectory& tr,
                           const std::string& title) {
+  write_file_atomic(path, trajectory_png(scene, tr, title));
+}
+
+std::string trajectory_png(const Scene& scene, const Trajectory& tr, const std::string& title) {
   const std::size_t n = tr.agents, ns = tr.samples();
   // World bounds: every sample, goal and obstacle vertex, plus a margin.
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
@@ -183,7 +189,7 @@ void write_trajectory_png(const std::string& path, const Scene& scene, const Tra
   cairo_move_to(cr, 10, 26);
   cairo_show_text(cr, title.c_str());
   cairo_destroy(cr);
-  save_png_atomic(surf, path);
+  return png_bytes(surf, "trajectory plot");
 }
 
 }  // namespace mnav

@@ -18,7 +18,12 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <cstring>
 #include <sstream>
+
+#include <fcntl.h>
+#include <sys/file.h>
+#include <unistd.h>
 
 #include "mnav/core/error.hpp"
 #include "mnav/core/io.hpp"
@@ -75,6 +80,32 @@ struct Env {
   std::uint64_t expert_seed = 0;
 };
 
+// An exclusive lock on DIR/.lock for the life of the object (flock: the
+// kernel drops it when the process dies, so a killed run never leaves a
+// stale lock). Two `mnav train` on one directory would overwrite each
+// other's checkpoints and log.
+class DirLock {
+ public:
+  explicit DirLock(const std::string& dir) {
+    std::error_code ec;
+    fs::create_directories(dir, ec);
+    if (ec) throw Error(dir, "--out", "cannot create directory: " + ec.message());
+    const std::string path = (fs::path(dir) / ".lock").string();
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw Error(path, "", std::string("cannot open lock file: ") + std::strerror(errno));
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      throw Error(dir, "--out", "another mnav train is using this directory (lock held on .lock)");
+    }
+  }
+  ~DirLock() { ::close(fd_); }
+  DirLock(const DirLock&) = delete;
+  DirLock& operator=(const DirLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
 class Trainer {
  public:
   Trainer(TrainConfig cfg, std::string out, bool quiet, const Registries* reg)
@@ -103,11 +134,30 @@ class Trainer {
   }
 
   void resume() {
-    const fs::path latest = fs::path(out_) / "checkpoints" / "latest";
-    std::ifstream in(latest);
+    const fs::path root = fs::path(out_) / "checkpoints", latest = root / "latest";
     std::string name;
-    if (!in || !(in >> name)) throw Error(latest.string(), "", "no checkpoint to resume from");
-    const fs::path dir = fs::path(out_) / "checkpoints" / name;
+    {
+      std::ifstream in(latest);
+      if (in && !(in >> name)) throw Error(latest.string(), "", "empty (expected a checkpoint's name)");
+    }
+    if (name.empty()) {
+      // No `latest`: killed before or while writing it. The newest complete
+      // checkpoint, if any (a .tmp one is incomplete), else from the start:
+      // nothing is lost that a run from the start would not recompute
+      // exactly.
+      std::error_code ec;
+      for (const auto& e : fs::directory_iterator(root, ec)) {
+        const std::string f = e.path().filename().string();
+        if (e.is_directory() && f.rfind("ckpt-", 0) == 0 && e.path().extension() != ".tmp" && f > name) name = f;
+      }
+      if (name.empty()) {
+        if (!quiet_) std::printf("no checkpoint in %s yet: starting at iteration 0\n", root.string().c_str());
+        return;
+      }
+    }
+    if (name.find('/') != std::string::npos || name.rfind("ckpt-", 0) != 0)
+      throw Error(latest.string(), "", "'" + name + "' is not a checkpoint name");
+    const fs::path dir = root / name;
     LoadedWeights w = load_weights((dir / "model.pt").string(), cfg_.network);
     torch::NoGradGuard ng;
     auto dst = net_->named_parameters();
@@ -249,8 +299,18 @@ class Trainer {
     std::error_code ec;
     fs::remove_all(tmp, ec);
     fs::create_directories(tmp, ec);
-    save_weights((tmp / "model.pt").string(), net_, meta(iteration));
-    torch::save(*opt_, (tmp / "optim.pt").string());
+    if (ec) throw Error(tmp.string(), "", "cannot create checkpoint directory: " + ec.message());
+    try {
+      // In memory first: a full disk is one error, and the previous
+      // checkpoint stays the latest (issue 16 items 3, 4).
+      std::ostringstream optim(std::ios::binary);
+      torch::save(*opt_, optim);
+      save_weights((tmp / "model.pt").string(), net_, meta(iteration));
+      write_file_atomic((tmp / "optim.pt").string(), optim.str());
+    } catch (...) {
+      fs::remove_all(tmp, ec);
+      throw;
+    }
     fs::remove_all(dir, ec);
     fs::rename(tmp, dir, ec);
     if (ec) throw Error(dir.string(), "", "cannot move checkpoint into place: " + ec.message());
@@ -639,6 +699,7 @@ void train(const TrainOptions& o) {
   if (o.threads > 0) cfg.threads = o.threads;
   torch::set_num_threads(cfg.threads);
   if (o.out_dir.empty()) throw Error("", "--out", "missing output directory");
+  const DirLock lock(o.out_dir);  // one trainer per directory
   Trainer t(cfg, o.out_dir, o.quiet, o.registries);
   if (o.resume) t.resume();
   t.run();

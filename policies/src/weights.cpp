@@ -141,20 +141,27 @@ void save_weights(const std::string& pt, ActorCritic& net, const WeightsMeta& me
   namespace fs = std::filesystem;
   std::error_code ec;
   if (fs::path(pt).has_parent_path()) fs::create_directories(fs::path(pt).parent_path(), ec);
-  const std::string tmp = pt + ".tmp";
+  // Serialised in memory, then written with the sidecar all or nothing: a
+  // full disk is one error here, never libtorch's archive writer failing
+  // in a destructor (issue 16: SIGABRT).
+  std::ostringstream archive(std::ios::binary);
   try {
-    torch::save(net, tmp);
+    torch::save(net, archive);
   } catch (const c10::Error& e) {
-    bad(pt, "", std::string("cannot write weights: ") + e.what_without_backtrace());
+    bad(pt, "", std::string("cannot serialise weights: ") + e.what_without_backtrace());
   }
-  std::uint64_t size = 0;
-  const std::uint64_t hash = fnv1a_file(tmp, &size);
+  const std::string bytes = archive.str();
+  std::uint64_t hash = 1469598103934665603ull;
+  for (const char c : bytes) {
+    hash ^= static_cast<unsigned char>(c);
+    hash *= 1099511628211ull;
+  }
   json j;
   j["format"] = "mnav-weights";
   j["version"] = 1;
   j["network"] = meta.net.network;
   j["model_file"] = fs::path(pt).filename().string();
-  j["model_bytes"] = size;
+  j["model_bytes"] = static_cast<std::uint64_t>(bytes.size());
   char hex[32];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(hash));
   j["model_fnv1a64"] = hex;
@@ -163,9 +170,10 @@ void save_weights(const std::string& pt, ActorCritic& net, const WeightsMeta& me
   j["obs"] = to_json(meta.obs);
   j["obs_norm"] = {{"count", meta.norm.count}, {"mean", meta.norm.mean}, {"var", meta.norm.var}};
   j["provenance"] = meta.provenance;
-  fs::rename(tmp, pt, ec);
-  if (ec) bad(pt, "", "cannot rename weights into place: " + ec.message());
-  write_file_atomic(sidecar_path(pt), j.dump(1) + "\n");
+  OutputFiles files;
+  files.add(pt, bytes);
+  files.add(sidecar_path(pt), j.dump(1) + "\n");
+  files.commit();
 }
 
 LoadedWeights load_weights(const std::string& pt, const std::string& expect) {

@@ -168,6 +168,40 @@ for fam in circle corridor room random evacuation; do
   fi
 done
 
+# Faults while writing (issue 16 items 3, 4): a file-size limit (as a full
+# disk) or a directory in the way of an output is one line, exit 2, and
+# nothing of the run is left: not the directory it made, not a temporary.
+( ulimit -f 16; exec "$MNAV" run circle.yaml --out fsz/run ) >/dev/null 2>fsz.err
+rc=$?
+[ $rc -eq 2 ] && [ "$(wc -l <fsz.err)" -eq 1 ] && grep -q "write failed (disk full or file-size limit?)" fsz.err \
+  && [ ! -e fsz ] && ok || bad "run under ulimit -f: exit $rc, $(cat fsz.err), left: $(ls -R fsz 2>/dev/null)"
+mkdir -p inway/trajectories.png
+"$MNAV" run circle.yaml --out inway >/dev/null 2>inway.err
+rc=$?
+[ $rc -eq 2 ] && [ "$(wc -l <inway.err)" -eq 1 ] && grep -q "a directory of this name is in the way" inway.err \
+  && [ "$(ls -A inway)" = "trajectories.png" ] && ok || bad "directory in the way: exit $rc, $(cat inway.err), left: $(ls -A inway)"
+# Training: a checkpoint that does not fit is one line; the previous one
+# still resumes; a second trainer on the same directory is refused.
+printf 'network: local-drl\nseed: 3\nthreads: 1\ncheckpoint_every: 1\nenvs: 1\nhorizon: 16\nlaser: {beams: 64}\nppo: {epochs: 1, minibatch: 16}\nstages: [{iterations: 2, scenes: [{family: free, agents: 2}]}]\n' >tiny2.yaml
+sed 's/iterations: 2/iterations: 3/' tiny2.yaml >tiny3.yaml
+sed 's/iterations: 2/iterations: 400/' tiny2.yaml >tiny400.yaml
+if "$MNAV" train tiny2.yaml --out tr --quiet >/dev/null 2>tr.err; then
+  ( ulimit -f 64; exec "$MNAV" train tiny3.yaml --out tr --resume --quiet ) >/dev/null 2>trfull.err
+  rc=$?
+  [ $rc -eq 2 ] && [ "$(wc -l <trfull.err)" -eq 1 ] && grep -q "write failed" trfull.err && ok \
+    || bad "train under ulimit -f: exit $rc, $(head -c 400 trfull.err)"
+  ls tr/checkpoints | grep -q tmp && bad "train under ulimit -f left $(ls tr/checkpoints)" || ok
+  "$MNAV" train tiny3.yaml --out tr --resume --quiet >/dev/null 2>tr.err && [ -s tr/model.pt ] && ok \
+    || bad "resume after a failed checkpoint: $(cat tr.err)"
+else
+  bad "tiny training failed: $(cat tr.err)"
+fi
+"$MNAV" train tiny400.yaml --out lk --quiet >/dev/null 2>&1 &
+first=$!
+for _ in $(seq 100); do [ -s lk/log.csv ] && break; sleep 0.1; done
+expect_bad_noout lock "another mnav train is using this directory" -- "$MNAV" train tiny400.yaml --out lk --resume --quiet
+kill $first 2>/dev/null; wait $first 2>/dev/null
+
 # Without --out nothing is written; with it, three files.
 mkdir -p quiet && (cd quiet && "$MNAV" run ../circle.yaml >/dev/null) && [ -z "$(ls -A quiet)" ] && ok || bad "run without --out wrote files"
 if "$MNAV" run circle.yaml --out res >/dev/null; then

@@ -62,6 +62,34 @@ TEST(Training, ResumeEqualsUninterrupted) {
   fs::remove_all(d);
 }
 
+// A run killed before its first checkpoint was complete resumes too (issue
+// 16 item 4): with no checkpoint at all it starts over, with a checkpoint
+// but no `latest` (killed between the two) it takes the newest complete
+// checkpoint; either way it ends where an uninterrupted run ends.
+TEST(Training, ResumeWithoutLatestOrAnyCheckpoint) {
+  const fs::path d = temp_dir("resumenone");
+  const std::string full = write_config(d, "full.yaml", 4, 10);
+  const std::string part = write_config(d, "part.yaml", 3, 3);
+  train({full, (d / "a").string(), false, 1, true});
+  fs::create_directories(d / "b" / "checkpoints" / "ckpt-0000001.tmp");  // a torn first checkpoint
+  std::ofstream(d / "b" / "log.csv") << "iteration,stage\n0,a\n";
+  train({full, (d / "b").string(), true, 1, true});
+  train({part, (d / "c").string(), false, 1, true});
+  fs::remove(d / "c" / "checkpoints" / "latest");
+  train({full, (d / "c").string(), true, 1, true});
+  LoadedWeights wa = load_weights((d / "a" / "model.pt").string());
+  for (const char* run : {"b", "c"}) {
+    LoadedWeights w = load_weights((d / run / "model.pt").string());
+    auto pa = wa.net->named_parameters(), pw = w.net->named_parameters();
+    for (const auto& p : pa) EXPECT_TRUE(torch::equal(p.value(), pw[p.key()])) << run << " " << p.key();
+    std::ifstream log(d / run / "log.csv");
+    int rows = -1;
+    for (std::string line; std::getline(log, line);) ++rows;
+    EXPECT_EQ(rows, 4) << run;
+  }
+  fs::remove_all(d);
+}
+
 // Resume checks its files (issue 16 item 4): a garbage log line, an
 // iteration that is not an integer or lies outside the configuration, are
 // one clear error naming the file, never a raw library message or a run
