@@ -71,6 +71,21 @@ struct Simulation::Impl {
 };
 
 Simulation::Simulation(const Scenario& sc, const Registries& reg, const RunOptions& opt) {
+  if (opt.record) {
+    // Recording keeps every step of every agent in memory (and trajectories
+    // .csv holds ~56 bytes per sample): refuse a run that could not finish,
+    // before it starts (issue 16 item 5: time_limit 1e7 grew without bound).
+    const double samples = std::floor(sc.config.time_limit / sc.config.dt) + 1.0;
+    const double total = samples * static_cast<double>(sc.agents.size());
+    if (total > kMaxRecordedSamples) {
+      char b[256];
+      std::snprintf(b, sizeof b,
+                    "recording %.0f steps x %zu agents = %.3g agent-samples exceeds %.0e (about %.0f GB of "
+                    "trajectories.csv); lower time_limit or run without --out",
+                    samples, sc.agents.size(), total, kMaxRecordedSamples, total * 56e-9);
+      throw Error(sc.source.empty() ? sc.name : sc.source, "time_limit", b);
+    }
+  }
   impl_ = std::make_unique<Impl>(make_scene(sc), opt.threads);
   impl_->seed = opt.seed.value_or(sc.seed);
   impl_->record = opt.record;

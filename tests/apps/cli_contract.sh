@@ -118,6 +118,8 @@ expect_bad thrownewline "policy 'fault-newline': act() failed at step 1: first l
 expect_bad throwcreate "policy 'fault-create' could not be created: no way" -- "$MNAV" $FP run good.yaml --policy fault-create
 expect_bad throwreset "policy 'fault-reset': reset() failed: deliberate reset failure" -- "$MNAV" $FP run good.yaml --policy fault-reset
 expect_bad plugpathmissing "MNAV_PLUGIN_PATH: '$T/no-such-dir' is not a directory" -- env MNAV_PLUGIN_PATH="$T/no-such-dir" "$MNAV" run good.yaml
+printf '%s\ntime_limit: 1e7\n' "$A" >longrec.yaml
+expect_bad longrec "longrec.yaml: time_limit: recording 100000001 steps x 2 agents" -- "$MNAV" run longrec.yaml
 expect_bad_noout nocommand "no command given (see mnav --help)" -- "$MNAV"
 printf 'agents:\n  - {start: [0, 0, 0], goal: [2, 0]}\n"t\\u2028m\\x85e\\x1b": 1\n' >unicode.yaml
 expect_bad unicodeecho "t m e\\x1b: unknown field" -- "$MNAV" run unicode.yaml

@@ -15,6 +15,11 @@
 
 namespace mnav {
 
+/// The most agent-samples (recorded steps x agents) a recording run may
+/// need: 1000 agents for 2000 s at dt = 0.1 s. Larger recordings are
+/// refused before the run.
+inline constexpr double kMaxRecordedSamples = 2e7;
+
 struct RunOptions {
   std::size_t threads = 1;  ///< workers for the act phase; results do not depend on it
   /// Replaces every agent's policy (the scenario's and per-agent ones).
@@ -22,7 +27,7 @@ struct RunOptions {
   /// Merged into the scenario-level policy's parameters (or the --policy one).
   std::map<std::string, std::string> params{};
   std::optional<std::uint64_t> seed{};  ///< replaces the scenario's seed
-  bool record = false;                ///< keep every step's state (trajectories.csv)
+  bool record = false;                ///< keep every step's state (trajectories.csv); see kMaxRecordedSamples
 };
 
 /// Every agent's state after every step, step-major: sample (k, i) is
