@@ -255,6 +255,20 @@ else
   bad "bench failed: $(cat bench.err)"
 fi
 
+# Determinism where it can break (issue 16 item 5): every built-in policy,
+# learned ones included, at 1 and 2 threads and repeated, byte for byte
+# (episodes.csv without its two wall-time columns; compare's files whole).
+ALL=straight,orca,nh-orca,local-drl,deepmnavigate
+for r in 1 2 3; do
+  th=$(( r == 1 ? 1 : 2 ))
+  "$MNAV" bench --policies $ALL --families circle,room --agents 6 --seeds 2 --threads $th --no-progress \
+    --out det$r >/dev/null 2>det.err || bad "determinism bench $r: $(cat det.err)"
+  cut -d, -f1-11 det$r/episodes.csv >det$r.csv
+  "$MNAV" compare room.yaml --policies $ALL --threads $th --out detc$r >/dev/null 2>det.err || bad "determinism compare $r: $(cat det.err)"
+done
+cmp -s det1.csv det2.csv && cmp -s det2.csv det3.csv && ok || bad "bench episodes differ between runs or thread counts"
+diff -rq detc1 detc2 >/dev/null && diff -rq detc2 detc3 >/dev/null && ok || bad "compare outputs differ: $(diff -rq detc1 detc2; diff -rq detc2 detc3)"
+
 # The embedded default comparison.
 "$MNAV" compare >cmp.txt 2>&1 && grep -q "| straight |" cmp.txt && ok || bad "compare: $(cat cmp.txt)"
 
