@@ -321,6 +321,84 @@ void validate_scenario(const Scenario& s, const ScenarioLimits& lim) {
   }
 }
 
+void check_yaml_text(const std::string& y, const std::string& source) {
+  // A small scanner: quoted scalars (which may span lines), comments, flow
+  // depth, block scalars (| and >: their more-indented lines are text), and
+  // whether the scanner stands where a token may begin (line start, after
+  // "- ", "? ", ": ", after a flow indicator).
+  int depth = 0;
+  char quote = 0;
+  std::size_t line = 1, block_indent = std::string::npos;
+  std::size_t k = 0;
+  const std::size_t n = y.size();
+  auto space = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+  while (k < n) {
+    const std::size_t start = k;
+    while (k < n && y[k] == ' ') ++k;
+    const std::size_t indent = k - start;
+    if (block_indent != std::string::npos) {
+      if (k < n && y[k] != '\n' && indent <= block_indent) {
+        block_indent = std::string::npos;
+      } else {
+        while (k < n && y[k] != '\n') ++k;
+        ++k, ++line;
+        continue;
+      }
+    }
+    bool token = quote == 0;  // may a token begin here?
+    char ind = 0;             // an indicator ('-', '?', ':') if whitespace follows
+    if (token && indent == 0 && k + 3 <= n && (y.compare(k, 3, "---") == 0 || y.compare(k, 3, "...") == 0) &&
+        (k + 3 == n || space(y[k + 3]) || y[k + 3] == '\n'))
+      k += 3;  // a document marker: a token may follow
+    for (; k < n && y[k] != '\n'; ++k) {
+      const char c = y[k];
+      if (quote) {
+        if (quote == '\'' && c == '\'') {
+          if (k + 1 < n && y[k + 1] == '\'') ++k;
+          else quote = 0;
+        } else if (quote == '"' && c == '\\') {
+          ++k;
+        } else if (quote == '"' && c == '"') {
+          quote = 0;
+        }
+        continue;
+      }
+      if (space(c)) {
+        if (ind) token = true;
+        ind = 0;
+        continue;
+      }
+      if (c == '#' && (k == start + indent || space(y[k - 1]))) {
+        while (k + 1 < n && y[k + 1] != '\n') ++k;
+        continue;
+      }
+      const bool was_token = token;
+      token = false;
+      ind = 0;
+      if (c == ',' && depth == 0 && was_token)
+        throw Error(source, "", "YAML syntax error at line " + std::to_string(line) +
+                                    ": ',' outside a flow collection ([...] or {...})");
+      if ((c == '\'' || c == '"') && (was_token || depth > 0)) {
+        quote = c;
+      } else if ((c == '[' || c == '{') && (was_token || depth > 0)) {
+        ++depth;
+        token = true;
+      } else if ((c == ']' || c == '}') && depth > 0) {
+        --depth;
+        token = true;
+      } else if (c == ',' && depth > 0) {
+        token = true;
+      } else if (c == ':' || ((c == '-' || c == '?') && was_token)) {
+        ind = c;
+        if (c == ':' && depth > 0) token = true;
+      } else if ((c == '|' || c == '>') && depth == 0 && was_token) {
+        block_indent = indent;  // the more-indented lines that follow are the scalar's text
+      }
+    }
+    ++k, ++line;
+  }
+}
+
 Scenario parse_scenario(const std::string& yaml, const std::string& source, const ScenarioLimits& lim) {
   if (yaml.size() > lim.max_file_bytes)
     throw Error(source, "", "file is absurdly large (" + std::to_string(yaml.size()) + " bytes)");
@@ -328,6 +406,7 @@ Scenario parse_scenario(const std::string& yaml, const std::string& source, cons
   try {
     // One document per file: a '---' or '...' line in the middle would
     // otherwise end the scenario there and drop the rest unread.
+    check_yaml_text(yaml, source);
     const std::vector<YAML::Node> docs = YAML::LoadAll(yaml);
     if (docs.size() > 1)
       throw Error(source, "", "the file holds " + std::to_string(docs.size()) +

@@ -97,6 +97,7 @@ TrainConfig load_train_config(const std::string& path) {
     ss << f.rdbuf();
     try {
       // One document per file: a '---' or '...' line must not end it early.
+      check_yaml_text(ss.str(), path);  // inputs yaml-cpp would loop on
       const std::vector<YAML::Node> docs = YAML::LoadAll(ss.str());
       if (docs.size() > 1)
         in.fail("", "the file holds " + std::to_string(docs.size()) +

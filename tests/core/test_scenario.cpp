@@ -127,6 +127,12 @@ TEST(Scenario, BadInputNamesTheField) {
   EXPECT_EQ(error_field(with_agents(ok, "seed: +5\n")), "seed");
   EXPECT_EQ(error_field(with_agents(ok, "seed: \"5\"\n")), "seed");
   EXPECT_EQ(error_field(with_agents(ok, "time_limit: !!float 30\nseed: !!int 4\ndt: .05\n")), "<no error>");
+  // Inputs yaml-cpp 0.7 loops on forever (found by fuzz_scenario): refused.
+  for (const char* hang : {",'", ",a", "[a]\n,'b'", "--- ,'a'", "agents: ,x\n"})
+    EXPECT_EQ(error_field(hang), "") << hang;
+  // ... while commas where YAML allows them still load.
+  EXPECT_EQ(error_field(with_agents(ok, "name: 'a, b'\ndescription: |\n  ,starts with a comma\n  x, y\n")), "<no error>");
+  EXPECT_EQ(error_field(with_agents(ok, "name: a ,b # c, d\nobstacles: [[[5, 5],\n  [6, 5], [6, 6]]]\n")), "<no error>");
 }
 
 // The shared number grammar against a hand-made list (issue 16 item 2): a

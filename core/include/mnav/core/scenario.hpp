@@ -57,6 +57,12 @@ struct ScenarioLimits {
 /// overlapping starts and starts or goals inside obstacles.
 MNAV_CORE_API Scenario parse_scenario(const std::string& yaml, const std::string& source,
                                       const ScenarioLimits& limits = {});
+/// Refuses YAML text that yaml-cpp 0.7 would loop on forever instead of
+/// reporting (found by fuzzing, docs/reliability.md): a ',' that begins a
+/// token outside any flow collection (",a", "[a]\n,'b'"), which YAML does
+/// not allow anyway (',' cannot start a plain scalar). Throws mnav::Error
+/// naming `source` and the line. Every mnav YAML reader calls it first.
+MNAV_CORE_API void check_yaml_text(const std::string& yaml, const std::string& source);
 /// Reads and parses a file.
 MNAV_CORE_API Scenario load_scenario(const std::string& path, const ScenarioLimits& limits = {});
 /// Checks a scenario built in code the same way parse_scenario checks files.
