@@ -1,5 +1,6 @@
 #include "mnav/core/parallel.hpp"
 
+#include <chrono>
 #include <condition_variable>
 #include <exception>
 #include <mutex>
@@ -84,6 +85,32 @@ void ThreadPool::parallel_for(std::size_t n, const std::function<void(std::size_
   std::unique_lock<std::mutex> lk(impl_->m);
   impl_->cv_done.wait(lk, [&] { return impl_->pending == 0; });
   if (impl_->error) std::rethrow_exception(impl_->error);
+}
+
+bool run_with_deadline(std::function<void()> f, double seconds, std::exception_ptr& error) {
+  struct State {
+    std::mutex m;
+    std::condition_variable cv;
+    bool done = false;
+    std::exception_ptr error;
+  };
+  auto st = std::make_shared<State>();
+  std::thread([st, f = std::move(f)] {
+    std::exception_ptr e;
+    try {
+      f();
+    } catch (...) {
+      e = std::current_exception();
+    }
+    std::lock_guard<std::mutex> lk(st->m);
+    st->error = e;
+    st->done = true;
+    st->cv.notify_all();
+  }).detach();
+  std::unique_lock<std::mutex> lk(st->m);
+  if (!st->cv.wait_for(lk, std::chrono::duration<double>(seconds), [&] { return st->done; })) return false;
+  error = st->error;
+  return true;
 }
 
 }  // namespace mnav

@@ -14,12 +14,27 @@
 
 #include "mnav/core/error.hpp"
 #include "mnav/core/geometry.hpp"
+#include "mnav/core/parallel.hpp"
 #include "mnav/core/params.hpp"
 #include "mnav/core/scenario.hpp"
 
 namespace mnav {
 
 namespace {
+
+// YAML::LoadAll under a deadline (yaml-cpp 0.7 loops forever on some
+// malformed inputs that check_yaml_text does not catch; fuzzing found
+// several): 5 s plus 2 s per MiB.
+std::vector<YAML::Node> load_yaml_all(const std::string& text, const std::string& source) {
+  auto job = std::make_shared<std::pair<std::string, std::vector<YAML::Node>>>(text, std::vector<YAML::Node>{});
+  std::exception_ptr err;
+  const double budget = 5.0 + 2.0 * static_cast<double>(text.size()) / (1 << 20);
+  if (!run_with_deadline([job] { job->second = YAML::LoadAll(job->first); }, budget, err))
+    throw Error(source, "", "not valid YAML: the YAML parser did not finish in " + std::to_string(static_cast<int>(budget)) +
+                                " s (yaml-cpp 0.7 loops on some malformed inputs)");
+  if (err) std::rethrow_exception(err);
+  return std::move(job->second);
+}
 
 const char* node_kind(const YAML::Node& n) {
   switch (n.Type()) {
@@ -332,6 +347,15 @@ void check_yaml_text(const std::string& y, const std::string& source) {
   std::size_t k = 0;
   const std::size_t n = y.size();
   auto space = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
+  // YAML is printable text: no control bytes but tab, LF and CR (a NUL
+  // made yaml-cpp stop reading and loop).
+  for (std::size_t j = 0, l = 1; j < n; ++j) {
+    const auto c = static_cast<unsigned char>(y[j]);
+    if (c == '\n') ++l;
+    else if ((c < 0x20 && c != '\t' && c != '\r') || c == 0x7F)
+      throw Error(source, "", "YAML syntax error at line " + std::to_string(l) + ": control character " +
+                                  one_line(std::string(1, static_cast<char>(c))) + " (YAML is printable text)");
+  }
   while (k < n) {
     const std::size_t start = k;
     while (k < n && y[k] == ' ') ++k;
@@ -346,6 +370,8 @@ void check_yaml_text(const std::string& y, const std::string& source) {
       }
     }
     bool token = quote == 0;  // may a token begin here?
+    bool plain = false;       // inside a plain scalar (where ',' is text in block context)
+    bool scalar_done = false; // a quoted scalar ended here: no plain scalar until the next token
     char ind = 0;             // an indicator ('-', '?', ':') if whitespace follows
     if (token && indent == 0 && k + 3 <= n && (y.compare(k, 3, "---") == 0 || y.compare(k, 3, "...") == 0) &&
         (k + 3 == n || space(y[k + 3]) || y[k + 3] == '\n'))
@@ -361,10 +387,11 @@ void check_yaml_text(const std::string& y, const std::string& source) {
         } else if (quote == '"' && c == '"') {
           quote = 0;
         }
+        if (!quote) scalar_done = true, plain = false;
         continue;
       }
       if (space(c)) {
-        if (ind) token = true;
+        if (ind) token = true, plain = false, scalar_done = false;
         ind = 0;
         continue;
       }
@@ -372,10 +399,20 @@ void check_yaml_text(const std::string& y, const std::string& source) {
         while (k + 1 < n && y[k + 1] != '\n') ++k;
         continue;
       }
+      if ((c == '!' || c == '&') && token) {
+        // A node property (tag or anchor): the node itself still begins after it.
+        while (k + 1 < n && !space(y[k + 1]) && y[k + 1] != '\n' && y[k + 1] != ',' && y[k + 1] != '[' &&
+               y[k + 1] != ']' && y[k + 1] != '{' && y[k + 1] != '}')
+          ++k;
+        continue;
+      }
       const bool was_token = token;
       token = false;
       ind = 0;
-      if (c == ',' && depth == 0 && was_token)
+      // In block context a ',' is text inside a plain scalar and nothing
+      // anywhere else (yaml-cpp loops on it: after a quoted scalar, a flow
+      // collection, a property, at a token start).
+      if (c == ',' && depth == 0 && !plain)
         throw Error(source, "", "YAML syntax error at line " + std::to_string(line) +
                                     ": ',' outside a flow collection ([...] or {...})");
       if ((c == '\'' || c == '"') && (was_token || depth > 0)) {
@@ -394,6 +431,11 @@ void check_yaml_text(const std::string& y, const std::string& source) {
       } else if ((c == '|' || c == '>') && depth == 0 && was_token) {
         block_indent = indent;  // the more-indented lines that follow are the scalar's text
       }
+      // A plain scalar begins at a token start with any other character and
+      // goes on up to ": " (handled by ind above) or the line's end.
+      if (depth == 0 && !quote && !scalar_done && c != ']' && c != '}' && c != '[' && c != '{' && c != '|' && c != '>' &&
+          !((c == '-' || c == '?') && was_token) && c != ':')
+        plain = true;
     }
     ++k, ++line;
   }
@@ -407,7 +449,7 @@ Scenario parse_scenario(const std::string& yaml, const std::string& source, cons
     // One document per file: a '---' or '...' line in the middle would
     // otherwise end the scenario there and drop the rest unread.
     check_yaml_text(yaml, source);
-    const std::vector<YAML::Node> docs = YAML::LoadAll(yaml);
+    const std::vector<YAML::Node> docs = load_yaml_all(yaml, source);
     if (docs.size() > 1)
       throw Error(source, "", "the file holds " + std::to_string(docs.size()) +
                                   " YAML documents (a '---' or '...' line ends the first); a scenario is one");

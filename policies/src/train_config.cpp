@@ -8,6 +8,7 @@
 #include <yaml-cpp/yaml.h>
 
 #include "mnav/core/error.hpp"
+#include "mnav/core/parallel.hpp"
 #include "mnav/core/params.hpp"
 #include "mnav/core/scenario.hpp"
 
@@ -98,7 +99,13 @@ TrainConfig load_train_config(const std::string& path) {
     try {
       // One document per file: a '---' or '...' line must not end it early.
       check_yaml_text(ss.str(), path);  // inputs yaml-cpp would loop on
-      const std::vector<YAML::Node> docs = YAML::LoadAll(ss.str());
+      // And under a deadline, for those check_yaml_text does not catch.
+      auto job = std::make_shared<std::pair<std::string, std::vector<YAML::Node>>>(ss.str(), std::vector<YAML::Node>{});
+      std::exception_ptr err;
+      if (!run_with_deadline([job] { job->second = YAML::LoadAll(job->first); }, 10.0, err))
+        in.fail("", "not valid YAML: the YAML parser did not finish in 10 s (yaml-cpp 0.7 loops on some malformed inputs)");
+      if (err) std::rethrow_exception(err);
+      const std::vector<YAML::Node>& docs = job->second;
       if (docs.size() > 1)
         in.fail("", "the file holds " + std::to_string(docs.size()) +
                         " YAML documents (a '---' or '...' line ends the first); a configuration is one");

@@ -2,6 +2,10 @@
 // parameters, and determinism across thread counts (golden hash test).
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
+#include <thread>
+
 #include <cmath>
 
 #include "mnav/baselines/baselines.hpp"
@@ -160,4 +164,24 @@ TEST(Determinism, SameHashAtAnyThreadCount) {
     EXPECT_EQ(h[0], h[1]) << family;
     EXPECT_EQ(h[0], h[2]) << family;
   }
+}
+
+// The deadline around third-party code that may never return (yaml-cpp):
+// a call that finishes passes its exception back, one that does not is
+// reported while it runs on, detached.
+TEST(Parallel, RunWithDeadline) {
+  std::exception_ptr err;
+  EXPECT_TRUE(mnav::run_with_deadline([] {}, 10.0, err));
+  EXPECT_FALSE(err);
+  EXPECT_TRUE(mnav::run_with_deadline([] { throw std::runtime_error("inner"); }, 10.0, err));
+  ASSERT_TRUE(err);
+  EXPECT_THROW(std::rethrow_exception(err), std::runtime_error);
+  auto flag = std::make_shared<std::atomic<bool>>(false);
+  err = nullptr;
+  EXPECT_FALSE(mnav::run_with_deadline(
+      [flag] {
+        while (!flag->load()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+      },
+      0.05, err));
+  flag->store(true);  // let the detached thread end
 }

@@ -128,8 +128,10 @@ TEST(Scenario, BadInputNamesTheField) {
   EXPECT_EQ(error_field(with_agents(ok, "seed: \"5\"\n")), "seed");
   EXPECT_EQ(error_field(with_agents(ok, "time_limit: !!float 30\nseed: !!int 4\ndt: .05\n")), "<no error>");
   // Inputs yaml-cpp 0.7 loops on forever (found by fuzz_scenario): refused.
-  for (const char* hang : {",'", ",a", "[a]\n,'b'", "--- ,'a'", "agents: ,x\n"})
+  for (const char* hang : {",'", ",a", "[a]\n,'b'", "--- ,'a'", "agents: ,x\n", "!,.1{", "&a ,x", "!!str ,x", "'a'\n,'b'", "[1] ,x", "'a'!,x"})
     EXPECT_EQ(error_field(hang), "") << hang;
+  EXPECT_EQ(error_field(std::string("\0,%YAML 1.2'", 12)), "");  // control bytes: not YAML
+  EXPECT_EQ(error_field(with_agents(ok, "name: a\x01b\n")), "");
   // ... while commas where YAML allows them still load.
   EXPECT_EQ(error_field(with_agents(ok, "name: 'a, b'\ndescription: |\n  ,starts with a comma\n  x, y\n")), "<no error>");
   EXPECT_EQ(error_field(with_agents(ok, "name: a ,b # c, d\nobstacles: [[[5, 5],\n  [6, 5], [6, 6]]]\n")), "<no error>");

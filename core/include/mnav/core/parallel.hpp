@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <exception>
 #include <functional>
 #include <memory>
 
@@ -28,5 +29,13 @@ class MNAV_CORE_API ThreadPool {
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };
+
+/// Runs `f` on a thread of its own and waits at most `seconds` for it.
+/// True when it finished (its exceptions are caught and passed back in
+/// `error`); false when it did not, and then the thread is left running
+/// detached, so `f` must own everything it touches (e.g. through a
+/// shared_ptr). For third-party code that may never return (yaml-cpp 0.7
+/// loops on some malformed inputs): the caller reports the input as bad.
+MNAV_CORE_API bool run_with_deadline(std::function<void()> f, double seconds, std::exception_ptr& error);
 
 }  // namespace mnav
