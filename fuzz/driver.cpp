@@ -144,6 +144,11 @@ int main(int argc, char** argv) {
   }
   std::vector<std::string> corpus;
   if (!corpus_dir.empty()) {
+    std::error_code ec;
+    if (!fs::is_directory(corpus_dir, ec)) {
+      std::fprintf(stderr, "mnav_fuzz: %s: corpus directory not found\n", corpus_dir.c_str());
+      return 2;
+    }
     std::vector<fs::path> files;
     for (const auto& e : fs::directory_iterator(corpus_dir))
       if (e.is_regular_file()) files.push_back(e.path());
