@@ -12,7 +12,9 @@ set_target_properties(mnav_template_seek PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${C
 add_test(NAME cli_contract
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_contract.sh $<TARGET_FILE:mnav>
           ${CMAKE_CURRENT_BINARY_DIR}/fixtures ${CMAKE_CURRENT_BINARY_DIR}/good ${PROJECT_SOURCE_DIR})
-set_tests_properties(cli_contract PROPERTIES LABELS "cli" TIMEOUT 300)
+# Under ASan (./dev test --sanitize) it takes 3-5x longer: the determinism
+# check runs the learned policies many times.
+set_tests_properties(cli_contract PROPERTIES LABELS "cli" TIMEOUT 1500)
 
 add_test(NAME installed_package
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/installed_package.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
