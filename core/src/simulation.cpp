@@ -16,19 +16,22 @@ namespace mnav {
 namespace {
 
 // Runs f, turning whatever a policy throws into one mnav::Error that names
-// it (a plugin may throw anything, including non-std types).
-template <class F>
-void guarded(const std::string& file, const std::string& field, const std::string& what, F&& f) {
+// it (a plugin may throw anything, including non-std types). `what()` gives
+// the call's description, built only when something was thrown (f runs
+// every step).
+template <class F, class W>
+void guarded(const std::string& type, W&& what, F&& f) {
+  const auto field = [&] { return "policy '" + type + "'"; };
   try {
     f();
   } catch (const Error& e) {
-    throw Error(e.file().empty() ? file : e.file(), e.field().empty() ? field : e.field(), what + ": " + e.message());
+    throw Error(e.file(), e.field().empty() ? field() : e.field(), what() + ": " + e.message());
   } catch (const std::bad_alloc&) {
     throw;
   } catch (const std::exception& e) {
-    throw Error(file, field, what + ": " + e.what());
+    throw Error("", field(), what() + ": " + e.what());
   } catch (...) {
-    throw Error(file, field, what + ": threw an exception of a non-standard type");
+    throw Error("", field(), what() + ": threw an exception of a non-standard type");
   }
 }
 
@@ -129,7 +132,7 @@ Simulation::Simulation(const Scenario& sc, const Registries& reg, const RunOptio
   }
   for (auto& g : impl_->groups) {
     g.actions.resize(g.agents.size());
-    guarded("", "policy '" + g.spec.type + "'", "reset() failed",
+    guarded(g.spec.type, [] { return std::string("reset() failed"); },
             [&] { g.policy->reset(impl_->scene, g.agents, g.seed); });
   }
   impl_->actions.resize(sc.agents.size());
@@ -144,7 +147,7 @@ StepReport Simulation::step() {
   // Act: every group reads the same (current) state; outputs are disjoint.
   for (auto& g : s.groups) {
     StepContext ctx{s.scene, s.pool, g.seed};
-    guarded("", "policy '" + g.spec.type + "'", "act() failed at step " + std::to_string(s.scene.steps() + 1),
+    guarded(g.spec.type, [&] { return "act() failed at step " + std::to_string(s.scene.steps() + 1); },
             [&] { g.policy->act(ctx, g.agents, g.actions); });
     for (std::size_t k = 0; k < g.agents.size(); ++k) {
       const Action& a = g.actions[k];
