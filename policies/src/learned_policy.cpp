@@ -73,7 +73,15 @@ class LearnedPolicy final : public Policy {
       throw Error("", "params.weights",
                   "no weights given and no shipped " + network + " model found (set weights=FILE.pt or MNAV_MODELS_DIR)");
     tune_allocator();
-    w_ = load_weights(file, network);
+    {
+      // Building and loading the network under the forward lock too: it is
+      // libtorch's shared state (its allocator and deserialiser), and with
+      // concurrent loads ThreadSanitizer reported races inside libtorch that
+      // it cannot see the synchronisation of (libtorch is not instrumented).
+      // A load is once per policy, so the lock costs nothing measurable.
+      std::lock_guard<std::mutex> lock(forward_mutex());
+      w_ = load_weights(file, network);
+    }
     // The guide: as the network was trained (`model`: its sidecar's), on
     // with this plugin's clearance and lane (`roadmap`), or off.
     if (const std::string g = p.get_string("guide"); g != "model") {
@@ -172,7 +180,7 @@ class LearnedPolicy final : public Policy {
     const double dt = s.config().dt, th = s.theta()[i];
     const AgentParams& p = s.params(i);
     if (r.left == 0 && r.blocked_steps * dt >= recovery_after_) {
-      const double turn = laser_guard_->open_direction(frame, kOpen);
+      const double turn = laser_guard_->open_direction(frame, p.radius, kOpen);
       r.heading = th + turn;
       r.sign = turn >= 0.0 ? 1.0 : -1.0;
       r.left = static_cast<int>(std::lround(recovery_time_ / dt));

@@ -209,17 +209,32 @@ void RunningNorm::apply(std::span<float> rows, std::size_t width) const {
     }
 }
 
-double LaserGuard::open_direction(std::span<const float> frame, double open) const {
-  const std::size_t n = frame.size();
+double LaserGuard::free_travel(std::span<const float> frame, double radius, std::size_t k) const {
+  // The guard's terms: the disc keeps kGuardMargin from every point, and a
+  // point already nearer than that may not be approached at all.
+  const double ux = cos_[k], uy = sin_[k], R = radius + kGuardMargin;
+  double best = range_;
+  for (std::size_t j = 0; j < frame.size() && j < cos_.size(); ++j) {
+    if (frame[j] >= 1.0f) continue;  // nothing within range
+    const double r = frame[j] * range_;
+    const double qx = r * cos_[j], qy = r * sin_[j];
+    const double along = qx * ux + qy * uy;
+    if (along <= 0.0) continue;  // behind the start: driving away from it
+    if (r < R) return 0.0;       // within the guard's floor and approached
+    const double across = qx * uy - qy * ux;
+    if (std::abs(across) >= R) continue;  // the disc passes it
+    best = std::min(best, along - std::sqrt(R * R - across * across));
+  }
+  return std::max(0.0, best);
+}
+
+double LaserGuard::open_direction(std::span<const float> frame, double radius, double open) const {
+  const std::size_t n = std::min(frame.size(), cos_.size());
   if (n == 0) return 0.0;
-  const double spacing = n > 1 ? (angle_.back() - angle_.front()) / static_cast<double>(n - 1) : 1.0;
-  const auto half = static_cast<std::size_t>(std::lround(0.349 / std::max(spacing, 1e-9)));  // 20 degrees
   double best = -1.0, best_angle = 0.0;
   std::size_t best_off = n;  // |2k - (n - 1)|: twice the beam's index distance from the centre
   for (std::size_t k = 0; k < n; ++k) {
-    const std::size_t lo = k > half ? k - half : 0, hi = std::min(n - 1, k + half);
-    const double room = *std::min_element(frame.begin() + static_cast<std::ptrdiff_t>(lo),
-                                          frame.begin() + static_cast<std::ptrdiff_t>(hi) + 1);
+    const double room = free_travel(frame, radius, k);
     // Ties go to the beam nearest the heading by index, then to the left
     // one (the later k): exact, whatever the rounding of the angles.
     const std::size_t off = 2 * k > n - 1 ? 2 * k - (n - 1) : (n - 1) - 2 * k;
@@ -229,7 +244,7 @@ double LaserGuard::open_direction(std::span<const float> frame, double open) con
       best_off = off;
     }
   }
-  if (best * range_ >= open) return best_angle;
+  if (best >= open) return best_angle;
   double left = 0.0, right = 0.0;
   for (std::size_t k = 0; k < n; ++k) (angle_[k] > 0.0 ? left : right) += frame[k];
   return left >= right ? M_PI : -M_PI;

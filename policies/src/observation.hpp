@@ -114,12 +114,17 @@ class LaserGuard {
   double scale(std::span<const float> frame, double radius, double v, double w, double dt, double fraction) const;
 
   /// The recovery's turn (rad, relative to the heading, in [-pi, pi]): the
-  /// direction of the newest frame with the most room, the beam whose
-  /// smallest range within +-20 degrees is largest (on ties the beam nearest
-  /// the heading by index, then the left one); when even that is below
-  /// `open` m, a half turn, toward the side whose beams see farther on average
-  /// (behind is where the robot came from).
-  double open_direction(std::span<const float> frame, double open) const;
+  /// beam direction along which the robot's disc (`radius`) can drive
+  /// farthest before it comes within the guard's 1 cm of a point of the
+  /// newest frame (the swept disc, exact against the scan's points; a
+  /// direction that approaches a point already within 1 cm is worth 0, as
+  /// the guard would not move there), capped at the laser's range; on ties
+  /// the beam nearest the heading by index, then the left one. When even
+  /// that is below `open` m, a half turn, toward the side whose beams see
+  /// farther on average (behind is where the robot came from).
+  double open_direction(std::span<const float> frame, double radius, double open) const;
+  /// How far the disc can drive straight along beam k's direction (m).
+  double free_travel(std::span<const float> frame, double radius, std::size_t k) const;
 
  private:
   std::vector<double> angle_;  // (beams) beam angles

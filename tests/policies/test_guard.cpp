@@ -87,8 +87,11 @@ TEST(LaserGuard, HandComputedHeadOn) {
 
 // The recovery's direction, by hand: 181 beams over 180 degrees (one per
 // degree, -90 at beam 0), everything free but a wall 0.2 m away within 30
-// degrees of the heading. The beams whose +-20 degree window misses the
-// wall are |a| >= 51; of the two nearest the heading the left one (+51) wins.
+// degrees of the heading, and a robot of radius 0.12. The disc, kept 1 cm
+// off every point (R = 0.13), passes a point at 0.2 m when the drive
+// direction is more than asin(0.13 / 0.2) = 40.54 degrees from it, so the
+// directions |a| >= 71 degrees are free to the laser's range; of the two
+// nearest the heading the left one (+71) wins.
 TEST(LaserGuard, OpenDirectionByHand) {
   sensors::LaserConfig cfg;
   cfg.beams = 181;
@@ -96,16 +99,80 @@ TEST(LaserGuard, OpenDirectionByHand) {
   const LaserGuard guard(cfg);
   std::vector<float> frame(cfg.beams, 1.0f);
   for (int k = 60; k <= 120; ++k) frame[static_cast<std::size_t>(k)] = 0.05f;
-  EXPECT_NEAR(guard.open_direction(frame, 0.6), 51.0 * M_PI / 180.0, 1e-9);
+  EXPECT_NEAR(guard.open_direction(frame, 0.12, 0.6), 71.0 * M_PI / 180.0, 1e-9);
+  EXPECT_DOUBLE_EQ(guard.free_travel(frame, 0.12, 90 + 71), 4.0);
+  EXPECT_LT(guard.free_travel(frame, 0.12, 90 + 70), 0.2);
   // Open straight ahead: straight ahead.
   std::fill(frame.begin(), frame.end(), 1.0f);
-  EXPECT_NEAR(guard.open_direction(frame, 0.6), 0.0, 1e-12);
+  EXPECT_NEAR(guard.open_direction(frame, 0.12, 0.6), 0.0, 1e-12);
   // Nothing open 0.6 m away: a half turn, by the side that sees farther.
   std::fill(frame.begin(), frame.end(), 0.1f / 4.0f);
   for (int k = 91; k < 181; ++k) frame[static_cast<std::size_t>(k)] = 0.15f / 4.0f;  // left (positive angles)
-  EXPECT_EQ(guard.open_direction(frame, 0.6), M_PI);
+  EXPECT_EQ(guard.open_direction(frame, 0.12, 0.6), M_PI);
   for (int k = 0; k < 90; ++k) frame[static_cast<std::size_t>(k)] = 0.2f / 4.0f;  // now the right sees farther
-  EXPECT_EQ(guard.open_direction(frame, 0.6), -M_PI);
+  EXPECT_EQ(guard.open_direction(frame, 0.12, 0.6), -M_PI);
+}
+
+// free_travel against a brute-force oracle: the disc is moved along the
+// beam's direction in 0.1 mm steps until some point it is approaching is
+// within radius + 1 cm (random frames, every beam direction).
+TEST(LaserGuard, FreeTravelMatchesSweptDisc) {
+  sensors::LaserConfig cfg;
+  cfg.beams = 90;
+  cfg.range = 2.0;
+  const LaserGuard guard(cfg);
+  const sensors::Laser2D laser(cfg);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const double radius = 0.12, R = radius + 0.01, step = 1e-4;
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<float> frame(cfg.beams, 1.0f);
+    for (auto& f : frame)
+      if (u(rng) < 0.3) f = static_cast<float>(0.07 + 0.9 * u(rng));  // 0.14-2 m
+    for (std::uint32_t k = 0; k < cfg.beams; k += 3) {
+      const double ux = std::cos(laser.beam_angle(k)), uy = std::sin(laser.beam_angle(k));
+      double oracle = cfg.range;
+      for (double t = 0.0; t < cfg.range && oracle == cfg.range; t += step)
+        for (std::uint32_t j = 0; j < cfg.beams; ++j) {
+          if (frame[j] >= 1.0f) continue;
+          const double r = frame[j] * cfg.range, qx = r * std::cos(laser.beam_angle(j)),
+                       qy = r * std::sin(laser.beam_angle(j));
+          const bool approaching = qx * ux + qy * uy > t;  // d/dt |q - t u| < 0
+          if (approaching && std::hypot(qx - t * ux, qy - t * uy) < R) {
+            oracle = t;
+            break;
+          }
+        }
+      EXPECT_NEAR(guard.free_travel(frame, radius, k), oracle, 2 * step) << "trial " << trial << " beam " << k;
+    }
+  }
+}
+
+// The case that made the recovery swept: a robot pressed (6 mm) against
+// another at its front right, with the corridor free straight ahead. The
+// old window test (smallest range within +-20 degrees) chose straight
+// ahead, which approaches the other robot, so the guard held it and the
+// two stayed locked. The swept choice leads away from the contact, and the
+// guard lets the robot drive there.
+TEST(LaserGuard, RecoveryLeadsAwayFromAContact) {
+  sensors::LaserConfig cfg;  // 512 beams over 180 degrees to 4 m
+  const LaserGuard guard(cfg);
+  const sensors::Laser2D laser(cfg);
+  const double radius = 0.12;
+  // The other robot: centre at 45 degrees right, 2 radii + 6 mm away.
+  const double ca = -M_PI / 4, cd = 2 * radius + 0.006, cx = cd * std::cos(ca), cy = cd * std::sin(ca);
+  std::vector<float> frame(cfg.beams, 1.0f);
+  for (std::uint32_t k = 0; k < cfg.beams; ++k) {
+    const double ux = std::cos(laser.beam_angle(k)), uy = std::sin(laser.beam_angle(k));
+    const double along = cx * ux + cy * uy, across2 = cx * cx + cy * cy - along * along;
+    if (along > 0.0 && across2 < radius * radius)
+      frame[k] = static_cast<float>((along - std::sqrt(radius * radius - across2)) / cfg.range);
+  }
+  ASSERT_GT(cx, 0.0);  // straight ahead approaches the contact
+  EXPECT_EQ(guard.scale(frame, radius, 1.0, 0.0, 0.1, 0.25), 0.0);  // so the guard holds it there
+  const double turn = guard.open_direction(frame, radius, 0.6);
+  EXPECT_LE(std::cos(turn) * cx + std::sin(turn) * cy, 0.0) << "the chosen way approaches the contact";
+  EXPECT_LT(std::abs(turn), M_PI) << "room everywhere but at the contact: no half turn";
 }
 
 // The property it is for: with the guard (on by default) the shipped local-drl never
