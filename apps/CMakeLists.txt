@@ -8,6 +8,7 @@ add_executable(mnav
   mnav/cli.cpp
   mnav/cmd_run.cpp
   mnav/cmd_bench.cpp
+  mnav/help.cpp
   mnav/cmd_info.cpp
   mnav/cmd_observe.cpp
   mnav/cmd_train.cpp)

@@ -106,6 +106,75 @@ std::map<std::string, std::string> Args::params() const {
   return p;
 }
 
+std::vector<PolicyVariant> policy_variants(const std::vector<std::string>& items, const std::string& flag) {
+  std::vector<PolicyVariant> out;
+  auto add_param = [&](PolicyVariant& v, const std::string& kv) {
+    const auto eq = kv.find('=');
+    if (eq == std::string::npos || eq == 0)
+      throw Error("", flag, "expected NAME:PARAM=VALUE, got '" + v.label + "' ('" + kv + "' is not PARAM=VALUE)");
+    if (!v.params.emplace(kv.substr(0, eq), kv.substr(eq + 1)).second)
+      throw Error("", flag, "'" + v.label + "': parameter '" + kv.substr(0, eq) + "' given twice");
+  };
+  for (const auto& item : items) {
+    const auto colon = item.find(':'), eq = item.find('=');
+    if (eq != std::string::npos && (colon == std::string::npos || eq < colon)) {
+      // K=V after a comma: more parameters of the variant before it.
+      if (out.empty()) throw Error("", flag, "'" + item + "' is a parameter, but no policy comes before it");
+      out.back().label += "," + item;
+      add_param(out.back(), item);
+      continue;
+    }
+    PolicyVariant v;
+    v.label = item;
+    v.name = item.substr(0, colon);
+    if (v.name.empty()) throw Error("", flag, "'" + item + "': no policy name before ':'");
+    if (colon != std::string::npos) {
+      std::size_t pos = colon + 1;
+      while (pos <= item.size()) {
+        const std::size_t end = std::min(item.find(':', pos), item.size());
+        add_param(v, item.substr(pos, end - pos));
+        pos = end + 1;
+      }
+    }
+    out.push_back(std::move(v));
+  }
+  for (std::size_t i = 0; i < out.size(); ++i)
+    for (std::size_t j = 0; j < i; ++j)
+      if (out[i].label == out[j].label) throw Error("", flag, "'" + out[i].label + "' given twice");
+  return out;
+}
+
+void resolve_variant(PolicyVariant& v, const std::map<std::string, std::string>& common, const std::string& flag,
+                     std::map<std::string, bool>* declared) {
+  const auto& entry = registries().policies.at(v.name, flag);
+  auto declares = [&](const std::string& k) {
+    return std::any_of(entry.params.begin(), entry.params.end(), [&](const ParamSpec& p) { return p.name == k; });
+  };
+  for (const auto& [k, val] : v.params)
+    if (!declares(k))
+      throw Error("", flag, "'" + v.label + "': policy '" + v.name + "' has no parameter '" + k + "'");
+  // Validate the variant's own values, then --param's, each naming its flag.
+  Params::resolve(entry.params, v.params, flag + "[" + v.label + "].");
+  std::map<std::string, std::string> merged = v.params;
+  for (const auto& [k, val] : common)
+    if (declares(k)) {
+      Params::resolve(entry.params, {{k, val}}, "--param ");
+      merged.emplace(k, val);
+      if (declared) (*declared)[k] = true;
+    }
+  v.params = std::move(merged);
+}
+
+void check_common_params(const std::map<std::string, std::string>& common, const std::map<std::string, bool>& declared,
+                         const std::vector<PolicyVariant>& variants) {
+  std::string names;
+  for (const auto& v : variants)
+    if (names.find(v.name) == std::string::npos) names += (names.empty() ? "" : ", ") + v.name;
+  for (const auto& [k, v] : common)
+    if (!declared.count(k))
+      throw Error("", "--param", "'" + k + "' is not a parameter of any of the policies given (" + names + ")");
+}
+
 std::string metrics_table(const Metrics& m, const std::string& scenario, const std::string& policy,
                           std::uint64_t seed) {
   auto f = [](double v, const char* unit) {

@@ -36,6 +36,35 @@ class Args {
   std::map<std::string, std::vector<std::string>> opts_;
 };
 
+/// One policy as written on the command line: NAME, or NAME:K=V[:K=V...].
+/// In a --policies list an item K=V (a '=' before any ':') continues the
+/// variant before it, so 'orca:time_horizon=5,neighbor_dist=10,nh-orca' is
+/// two variants. `label` is the variant as written (its table row).
+struct PolicyVariant {
+  std::string label, name;
+  std::map<std::string, std::string> params;
+};
+
+/// Splits `items` (already split at commas) into variants. Errors name `flag`.
+std::vector<PolicyVariant> policy_variants(const std::vector<std::string>& items, const std::string& flag);
+
+/// Checks a variant against the registry before anything runs: the name is
+/// registered and each of its parameters is declared and valid. `common`
+/// (--param) is added where the policy declares the parameter (a variant's
+/// own value wins); `declared` collects the --param names some variant
+/// declares. Errors name `flag` (or --param), not a file.
+void resolve_variant(PolicyVariant& v, const std::map<std::string, std::string>& common, const std::string& flag,
+                     std::map<std::string, bool>* declared = nullptr);
+
+/// Refuses a --param that none of the variants declares.
+void check_common_params(const std::map<std::string, std::string>& common, const std::map<std::string, bool>& declared,
+                         const std::vector<PolicyVariant>& variants);
+
+/// The help of one command (every option), or "" for an unknown one.
+std::string command_help(const std::string& cmd);
+/// The top-level usage (every command with every option).
+const char* usage_text();
+
 /// Human-readable metrics block.
 std::string metrics_table(const Metrics& m, const std::string& scenario, const std::string& policy,
                           std::uint64_t seed);

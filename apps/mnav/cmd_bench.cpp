@@ -26,7 +26,8 @@ namespace mnav::app {
 namespace {
 
 struct Job {
-  std::string policy, family;
+  std::string policy, family;  // the variant's label, the table (family or scenario file)
+  std::size_t variant = 0;
   int agents = 0;
   std::uint64_t seed = 0;
   Metrics m;
@@ -104,13 +105,31 @@ Reference load_reference(const std::string& path, std::vector<std::string>& meth
 
 int cmd_bench(const std::vector<std::string>& argv) {
   Args a(argv, {"--no-progress"}, {"--seeds", "--first-seed", "--threads", "--out", "--reference"},
-         {"--policies", "--families", "--agents", "--param"});
+         {"--policies", "--families", "--agents", "--param", "--scenarios"});
   if (!a.positional().empty()) throw Error("", a.positional()[0], "unexpected argument");
-  std::vector<std::string> policies = a.list("--policies");
-  if (policies.empty()) policies = {"straight"};
-  for (const auto& p : policies) registries().policies.at(p, "--policies");
+  const auto common = a.params();
+  std::vector<PolicyVariant> variants = policy_variants(a.list("--policies"), "--policies");
+  if (variants.empty()) variants = {{"straight", "straight", {}}};
+  std::map<std::string, bool> declared;
+  for (auto& v : variants) resolve_variant(v, common, "--policies", &declared);
+  check_common_params(common, declared, variants);
+  std::vector<std::string> policies;
+  for (const auto& v : variants) policies.push_back(v.label);
+  // The user's scenario files: one table each, named by the file's stem (or
+  // its path when two stems agree).
+  const std::vector<std::string> files_in = a.list("--scenarios");
+  std::vector<std::pair<std::string, Scenario>> user;
+  for (const auto& path : files_in) {
+    Scenario sc = load_scenario(path);
+    std::string label = std::filesystem::path(path).stem().string();
+    for (const auto& [l, s] : user)
+      if (l == label) label = path;
+    for (const auto& [l, s] : user)
+      if (l == label) throw Error(path, "--scenarios", "given twice");
+    user.emplace_back(label, std::move(sc));
+  }
   std::vector<std::string> families = a.list("--families");
-  if (families.empty()) families = scenario_families();
+  if (families.empty() && user.empty()) families = scenario_families();
   std::vector<int> counts;
   for (const auto& c : a.list("--agents")) {
     long long v = 0;
@@ -121,7 +140,6 @@ int cmd_bench(const std::vector<std::string>& argv) {
   const auto first = static_cast<std::uint64_t>(a.get_int("--first-seed", 0, 0, 1LL << 62));
   const auto threads = static_cast<std::size_t>(
       a.get_int("--threads", std::max(1u, std::thread::hardware_concurrency()), 1, 256));
-  const auto params = a.params();
   const auto out = a.get("--out");
   OutputFiles files;  // episodes.csv, summary.csv, tables.md, time_per_step.png: all, or none
   if (out) files.make_dir(*out, "--out");  // refused now, not after the run
@@ -129,18 +147,27 @@ int cmd_bench(const std::vector<std::string>& argv) {
   Reference ref;
   if (const auto r = a.get("--reference")) ref = load_reference(*r, ref_methods);
 
-  std::vector<Job> jobs;
+  // Tables: the families, then the files; each with its agent counts.
+  std::vector<std::pair<std::string, std::vector<int>>> tables;
   for (const auto& f : families) {
-    const std::vector<int> ns = counts.empty() ? paper_agent_counts(f) : counts;
-    for (int n : ns)
-      for (const auto& p : policies)
-        for (int k = 0; k < seeds; ++k) jobs.push_back({p, f, n, first + static_cast<std::uint64_t>(k), {}, 0.0, 0.0});
+    if (std::any_of(user.begin(), user.end(), [&](const auto& u) { return u.first == f; }))
+      throw Error("", "--scenarios", "a file named like the family '" + f + "': rename it");
+    tables.emplace_back(f, counts.empty() ? paper_agent_counts(f) : counts);
   }
+  for (const auto& [label, sc] : user) tables.emplace_back(label, std::vector<int>{static_cast<int>(sc.agents.size())});
+  std::vector<Job> jobs;
+  for (const auto& [f, ns] : tables)
+    for (int n : ns)
+      for (std::size_t v = 0; v < variants.size(); ++v)
+        for (int k = 0; k < seeds; ++k)
+          jobs.push_back({variants[v].label, f, v, n, first + static_cast<std::uint64_t>(k), {}, 0.0, 0.0});
   // Generate every scenario up front so bad arguments fail before any run.
   std::map<std::tuple<std::string, int, std::uint64_t>, Scenario> scenes;
   for (const auto& j : jobs) {
     auto key = std::make_tuple(j.family, j.agents, j.seed);
-    if (!scenes.count(key)) scenes.emplace(key, generate_scenario(j.family, j.agents, j.seed));
+    if (scenes.count(key)) continue;
+    const auto u = std::find_if(user.begin(), user.end(), [&](const auto& x) { return x.first == j.family; });
+    scenes.emplace(key, u != user.end() ? u->second : generate_scenario(j.family, j.agents, j.seed));
   }
 
   // Episodes in parallel, one thread each: results land in their own slot,
@@ -158,8 +185,8 @@ int cmd_bench(const std::vector<std::string>& argv) {
       for (std::size_t k = w; k < jobs.size(); k += threads) {
         Job& j = jobs[k];
         RunOptions opt;
-        opt.policy = j.policy;
-        opt.params = params;
+        opt.policy = variants[j.variant].name;
+        opt.params = variants[j.variant].params;
         opt.seed = j.seed;
         const auto s0 = std::chrono::steady_clock::now();
         Simulation sim(scenes.at({j.family, j.agents, j.seed}), registries(), opt);
@@ -205,8 +232,7 @@ int cmd_bench(const std::vector<std::string>& argv) {
 
   std::ostringstream md;
   md << "Means over " << seeds << " seed(s) (" << first << ".." << first + seeds - 1 << ").\n";
-  for (const auto& f : families) {
-    const std::vector<int> ns = counts.empty() ? paper_agent_counts(f) : counts;
+  for (const auto& [f, ns] : tables) {
     md << "\n### " << f << "\n\n| Metrics | Methods |";
     for (int n : ns) md << " " << n << " |";
     md << "\n|---|---|";
@@ -230,7 +256,9 @@ int cmd_bench(const std::vector<std::string>& argv) {
         md << "\n";
         first_row = false;
       }
-      for (const auto& p : ref_methods) {
+      // Published numbers are for the families, not for a user's file.
+      const bool family = std::find(families.begin(), families.end(), f) != families.end();
+      for (const auto& p : family ? ref_methods : std::vector<std::string>{}) {
         bool any = false;
         for (int n : ns) any = any || ref.count({f, n, p});
         if (!any) continue;

@@ -126,15 +126,6 @@ int cmd_observe(const std::vector<std::string>& argv) {
                 "index " + std::to_string(agent) + " out of range (the scenario has " +
                     std::to_string(sc.agents.size()) + " agents)");
 
-  // Default: the paper preset of the chosen map; --cells / --extent override it.
-  const maps::MapFrame frame = map_name == "local-map" ? maps::MapFrame::Local : maps::MapFrame::Global;
-  maps::MapConfig mc = maps::map_preset(frame, "paper");
-  if (cells_opt != 0) mc.cells = static_cast<std::uint32_t>(cells_opt);
-  if (extent_opt) mc.extent = *extent_opt;
-  if (extra == "motion") mc.extra = maps::MapExtra::Motion;
-  maps::MotionMapEncoder encoder(mc);
-  sensors::Laser2D laser;
-
   RunOptions opt;
   opt.policy = a.get("--policy");
   if (opt.policy) registries().policies.at(*opt.policy, "--policy");
@@ -142,6 +133,29 @@ int cmd_observe(const std::vector<std::string>& argv) {
   for (long long k = 0; k < steps && !sim.scene().done(); ++k) sim.step();
   const Scene& scene = sim.scene();
   const auto id = static_cast<AgentId>(agent);
+
+  // The paper preset's cells; --cells / --extent override them. The default
+  // extent covers the scene: the global map (centred on the origin) every
+  // obstacle, start and goal; the local map (centred on the agent) all of
+  // them from where the agent is, plus a 1 m margin.
+  const maps::MapFrame frame = map_name == "local-map" ? maps::MapFrame::Local : maps::MapFrame::Global;
+  maps::MapConfig mc = maps::map_preset(frame, "paper");
+  if (cells_opt != 0) mc.cells = static_cast<std::uint32_t>(cells_opt);
+  if (extent_opt) {
+    mc.extent = *extent_opt;
+  } else {
+    const Vec2 c = frame == maps::MapFrame::Local ? scene.position(id) : Vec2{0.0, 0.0};
+    double reach = 0.0;
+    auto cover = [&](Vec2 p) { reach = std::max({reach, std::abs(p.x - c.x), std::abs(p.y - c.y)}); };
+    for (const auto& poly : sc.obstacles)
+      for (const Vec2 v : poly) cover(v);
+    for (const auto& ag : sc.agents) cover(ag.start), cover(ag.goal);
+    for (AgentId j = 0; j < scene.num_agents(); ++j) cover(scene.position(j));
+    mc.extent = 2.0 * (reach + 1.0);
+  }
+  if (extra == "motion") mc.extra = maps::MapExtra::Motion;
+  maps::MotionMapEncoder encoder(mc);
+  sensors::Laser2D laser;
 
   std::vector<double> ranges(laser.config().beams);
   laser.scan(scene, id, ranges);

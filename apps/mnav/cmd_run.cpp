@@ -1,5 +1,9 @@
 // mnav run / mnav compare
+#include <algorithm>
+#include <cmath>
+#include <cctype>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <memory>
 
@@ -27,6 +31,16 @@ void stage_outputs(OutputFiles& files, const std::string& dir, const Simulation&
   files.add(dir + "/trajectories.png", trajectory_png(sim.scene(), sim.trajectory(), title));
 }
 
+// A directory name for a variant's label: characters that a path would
+// read as separators or that shells need quoted become '_'.
+std::string dir_name(const std::string& label) {
+  std::string d = label;
+  for (char& c : d)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || std::strchr("._:=,+-", c))) c = '_';
+  if (d.empty() || d[0] == '.') d = "_" + d;
+  return d;
+}
+
 Scenario load_or_default(const Args& a) {
   if (a.positional().size() > 1) throw Error("", a.positional()[1], "unexpected argument (one scenario file)");
   if (a.positional().empty()) {
@@ -36,6 +50,36 @@ Scenario load_or_default(const Args& a) {
   return load_scenario(a.positional()[0]);
 }
 
+// The one policy of `run` / `observe`: --policy NAME[:K=V,...] with --param,
+// or the scenario's own policy with --param. Checked here, so that a bad
+// value names the flag and not the scenario file.
+void apply_policy_flags(const Args& a, const Scenario& sc, RunOptions& opt, const std::string& flag) {
+  const auto common = a.params();
+  if (const auto p = a.get(flag)) {
+    std::vector<std::string> items;
+    std::size_t pos = 0;
+    while (pos <= p->size()) {
+      const std::size_t end = std::min(p->find(',', pos), p->size());
+      if (end > pos) items.push_back(p->substr(pos, end - pos));
+      pos = end + 1;
+    }
+    auto vs = policy_variants(items, flag);
+    if (vs.size() != 1) throw Error("", flag, "one policy, got '" + *p + "'");
+    std::map<std::string, bool> declared;
+    resolve_variant(vs[0], common, flag, &declared);
+    check_common_params(common, declared, vs);
+    opt.policy = vs[0].name;
+    opt.params = vs[0].params;
+    return;
+  }
+  if (common.empty()) return;
+  PolicyVariant v{sc.policy.type, sc.policy.type, {}};
+  std::map<std::string, bool> declared;
+  resolve_variant(v, common, "--param", &declared);
+  check_common_params(common, declared, {v});
+  opt.params = common;
+}
+
 }  // namespace
 
 int cmd_run(const std::vector<std::string>& argv) {
@@ -43,8 +87,7 @@ int cmd_run(const std::vector<std::string>& argv) {
   if (a.positional().empty()) throw Error("", "SCENARIO", "mnav run needs a scenario file");
   Scenario sc = load_or_default(a);
   RunOptions opt;
-  opt.policy = a.get("--policy");
-  opt.params = a.params();
+  apply_policy_flags(a, sc, opt, "--policy");
   if (a.has("--seed")) opt.seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, (1LL << 62)));
   opt.threads = static_cast<std::size_t>(a.get_int("--threads", 1, 1, 256));
   const auto out = a.get("--out");
@@ -63,63 +106,91 @@ int cmd_run(const std::vector<std::string>& argv) {
 }
 
 int cmd_compare(const std::vector<std::string>& argv) {
-  Args a(argv, {}, {"--seed", "--out", "--threads"}, {"--policies"});
+  Args a(argv, {}, {"--seed", "--seeds", "--out", "--threads"}, {"--policies", "--param"});
   Scenario sc = load_or_default(a);
-  std::vector<std::string> policies = a.list("--policies");
+  const auto common = a.params();
+  std::vector<PolicyVariant> variants = policy_variants(a.list("--policies"), "--policies");
   // Without --policies: every registered policy that can be built (a
   // learned one without weights is reported and skipped, not an error).
-  const bool all = policies.empty();
+  const bool all = variants.empty();
   if (all)
-    for (const auto* e : registries().policies.entries()) policies.push_back(e->name);
+    for (const auto* e : registries().policies.entries()) variants.push_back({e->name, e->name, {}});
   const auto out = a.get("--out");
   // Every named policy is checked and built before any runs, so that a bad
   // name or parameter is refused with nothing written (issue 16).
-  for (const auto& p : policies) registries().policies.at(p, "--policies");
+  std::map<std::string, bool> declared;
+  for (auto& v : variants) resolve_variant(v, common, "--policies", &declared);
+  check_common_params(common, declared, variants);
   RunOptions base;
-  if (a.has("--seed")) base.seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, (1LL << 62)));
+  const std::uint64_t first =
+      a.has("--seed") ? static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, (1LL << 62))) : sc.seed;
+  const int seeds = static_cast<int>(a.get_int("--seeds", 1, 1, 100000));
+  if (a.has("--seed") || seeds > 1) base.seed = first;
   base.threads = static_cast<std::size_t>(a.get_int("--threads", 1, 1, 256));
   base.record = out.has_value();
-  std::vector<std::unique_ptr<Simulation>> sims;
-  std::vector<std::string> skipped(policies.size());
+  std::vector<std::vector<std::unique_ptr<Simulation>>> sims(variants.size());
+  std::vector<std::string> skipped(variants.size());
   OutputFiles files;  // every policy's outputs, or none
   if (out) files.make_dir(*out, "--out");
-  for (std::size_t k = 0; k < policies.size(); ++k) {
-    RunOptions opt = base;
-    opt.policy = policies[k];
-    try {
-      sims.push_back(std::make_unique<Simulation>(sc, registries(), opt));
-    } catch (const Error& e) {
-      if (!all) throw;
-      sims.push_back(nullptr);
-      skipped[k] = e.message();
+  for (std::size_t k = 0; k < variants.size(); ++k) {
+    for (int s = 0; s < seeds; ++s) {
+      RunOptions opt = base;
+      opt.policy = variants[k].name;
+      opt.params = variants[k].params;
+      if (base.seed) opt.seed = first + static_cast<std::uint64_t>(s);
+      try {
+        sims[k].push_back(std::make_unique<Simulation>(sc, registries(), opt));
+      } catch (const Error& e) {
+        if (!all) throw;
+        sims[k].clear();
+        skipped[k] = e.message();
+        break;
+      }
     }
   }
-  std::printf("Comparing %zu policies on %s (%zu agents, %zu obstacles)\n\n", policies.size(),
-              sc.name.c_str(), sc.agents.size(), sc.obstacles.size());
+  std::printf("Comparing %zu policies on %s (%zu agents, %zu obstacles", variants.size(), sc.name.c_str(),
+              sc.agents.size(), sc.obstacles.size());
+  if (seeds > 1)
+    std::printf("; means over seeds %llu..%llu", static_cast<unsigned long long>(first),
+                static_cast<unsigned long long>(first + static_cast<std::uint64_t>(seeds) - 1));
+  std::printf(")\n\n");
   std::printf("| policy | success | collision | stuck | extra time (s) | avg speed (m/s) | makespan (s) |\n");
   std::printf("|---|---|---|---|---|---|---|\n");
-  for (std::size_t k = 0; k < policies.size(); ++k) {
-    const std::string& p = policies[k];
-    if (!sims[k]) {
+  auto f = [](double v) {
+    char b[32];
+    if (!std::isfinite(v)) return std::string("-");
+    std::snprintf(b, sizeof b, "%.3f", v);
+    return std::string(b);
+  };
+  for (std::size_t k = 0; k < variants.size(); ++k) {
+    const std::string& p = variants[k].label;
+    if (sims[k].empty()) {
       std::printf("| %s | skipped: %s |||||\n", p.c_str(), skipped[k].c_str());
       continue;
     }
-    std::unique_ptr<Simulation> simp = std::move(sims[k]);
-    Simulation& sim = *simp;
-    sim.run();
-    for (const auto& w : sim.warnings()) std::fprintf(stderr, "mnav: warning: %s\n", one_line(w).c_str());
-    const Metrics m = compute_metrics(sim.scene());
-    auto f = [](double v) {
-      char b[32];
-      if (!std::isfinite(v)) return std::string("-");
-      std::snprintf(b, sizeof b, "%.3f", v);
-      return std::string(b);
-    };
-    std::printf("| %s | %s | %s | %s | %s | %s | %s |\n", p.c_str(), f(m.success_rate).c_str(),
-                f(m.collision_rate).c_str(), f(m.stuck_rate).c_str(), f(m.extra_time).c_str(),
-                f(m.average_speed).c_str(), f(m.makespan).c_str());
+    // Means over the seeds of the values that exist (extra time and speed
+    // are undefined when no agent arrived).
+    double sum[6] = {0, 0, 0, 0, 0, 0};
+    int cnt[6] = {0, 0, 0, 0, 0, 0};
+    for (int s = 0; s < seeds; ++s) {
+      std::unique_ptr<Simulation> simp = std::move(sims[k][static_cast<std::size_t>(s)]);
+      Simulation& sim = *simp;
+      sim.run();
+      for (const auto& w : sim.warnings()) std::fprintf(stderr, "mnav: warning: %s\n", one_line(w).c_str());
+      const Metrics m = compute_metrics(sim.scene());
+      const double vals[6] = {m.success_rate, m.collision_rate, m.stuck_rate,
+                              m.extra_time,   m.average_speed,  m.makespan};
+      for (int q = 0; q < 6; ++q)
+        if (std::isfinite(vals[q])) sum[q] += vals[q], ++cnt[q];
+      if (out)
+        stage_outputs(files, *out + "/" + dir_name(p) + (seeds > 1 ? "/seed-" + std::to_string(sim.seed()) : ""), sim, sc,
+                      m);
+    }
+    double mean[6];
+    for (int q = 0; q < 6; ++q) mean[q] = cnt[q] ? sum[q] / cnt[q] : NAN;
+    std::printf("| %s | %s | %s | %s | %s | %s | %s |\n", p.c_str(), f(mean[0]).c_str(), f(mean[1]).c_str(),
+                f(mean[2]).c_str(), f(mean[3]).c_str(), f(mean[4]).c_str(), f(mean[5]).c_str());
     std::fflush(stdout);
-    if (out) stage_outputs(files, *out + "/" + p, sim, sc, m);
   }
   files.commit();  // every policy's outputs, or none
   if (out) std::printf("\nper-policy metrics.json, trajectories.csv and trajectories.png in %s/\n", out->c_str());

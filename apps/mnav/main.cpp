@@ -9,33 +9,6 @@
 #include "cli.hpp"
 #include "mnav/core/error.hpp"
 
-namespace {
-
-const char* kUsage =
-    "usage: mnav [--plugin FILE]... COMMAND [ARGS]\n"
-    "\n"
-    "commands:\n"
-    "  run SCENARIO.yaml [--policy NAME] [--param K=V]... [--seed N] [--threads N] [--out DIR]\n"
-    "      run one episode, print the metrics; with --out write metrics.json,\n"
-    "      trajectories.csv and trajectories.png\n"
-    "  compare [SCENARIO.yaml] [--policies A,B,...] [--seed N] [--out DIR]\n"
-    "      run several policies on one scenario (default: the embedded one)\n"
-    "  bench [--policies A,B] [--families F,G] [--agents N,M] [--seeds K] [--threads N] [--out DIR]\n"
-    "      policies x families x agent counts x seeds; tables like the paper's II and III\n"
-    "  scenario FAMILY --agents N [--seed S] [--policy NAME]\n"
-    "      write a benchmark scenario (circle, corridor, room, random, evacuation) to stdout\n"
-    "  observe SCENARIO.yaml --agent I [--map global-map|local-map] [--cells N] [--extent M]\n"
-    "          [--steps K] [--policy P] --out DIR\n"
-    "      after K steps write what agent I sees: scan.csv, map.csv and observe.png\n"
-    "  train CONFIG.yaml --out DIR [--resume] [--threads N] [--quiet]\n"
-    "      PPO training of local-drl / deepmnavigate; checkpoints in DIR/checkpoints\n"
-    "  plugins\n"
-    "      list registered policies, map encoders and sensors with their parameters\n"
-    "\n"
-    "Plugins are also loaded from the directories in MNAV_PLUGIN_PATH.\n"
-    "Exit status: 0 success, 2 bad input (one line on stderr names the file and field).\n";
-
-}  // namespace
 
 int main(int argc, char** argv) {
   // A file-size limit (ulimit -f) makes a write fail with EFBIG, reported as
@@ -48,7 +21,7 @@ int main(int argc, char** argv) {
     std::size_t i = 0;
     while (i < args.size() && args[i].rfind("--", 0) == 0) {
       if (args[i] == "--help" || args[i] == "-h") {
-        std::fputs(kUsage, stdout);
+        std::fputs(mnav::app::usage_text(), stdout);
         return 0;
       }
       if (args[i] == "--plugin" && i + 1 < args.size()) {
@@ -76,6 +49,14 @@ int main(int argc, char** argv) {
         ++k;
       }
     }
+    // COMMAND --help (or -h) anywhere among its arguments: the command's options.
+    for (const auto& r : rest)
+      if (r == "--help" || r == "-h") {
+        const std::string h = mnav::app::command_help(cmd);
+        if (h.empty()) break;  // an unknown command: reported below
+        std::fputs(h.c_str(), stdout);
+        return 0;
+      }
     mnav::app::load_plugins(plugins);
     if (cmd == "run") return mnav::app::cmd_run(rest);
     if (cmd == "compare") return mnav::app::cmd_compare(rest);
@@ -85,7 +66,7 @@ int main(int argc, char** argv) {
     if (cmd == "observe") return mnav::app::cmd_observe(rest);
     if (cmd == "train") return mnav::app::cmd_train(rest);
     if (cmd == "help") {
-      std::fputs(kUsage, stdout);
+      std::fputs(mnav::app::usage_text(), stdout);
       return 0;
     }
     throw mnav::Error("", cmd, "unknown command (run, compare, bench, scenario, observe, train, plugins)");

@@ -91,9 +91,16 @@ expect_bad many "many.yaml: agents: 100001 agents is absurd" -- "$MNAV" run many
 expect_bad missing "nosuch.yaml: cannot open" -- "$MNAV" run nosuch.yaml
 expect_bad directory "plugdir: cannot read" -- "$MNAV" run plugdir
 expect_bad policy "unknown policy 'warp' (available:" -- "$MNAV" run good.yaml --policy warp
-expect_bad param "policy.params.sped: unknown parameter" -- "$MNAV" run good.yaml --param sped=1
-expect_bad paramnan "policy.params.speed: expected a finite decimal number" -- "$MNAV" run good.yaml --param speed=nan
-expect_bad paramplus "policy.params.speed: expected a finite decimal number, got '+1'" -- "$MNAV" run good.yaml --param speed=+1
+# Errors in command-line parameters name the flag, not the scenario file (issue 13).
+expect_bad param "mnav: error: --param: 'sped' is not a parameter of any of the policies given (straight)" -- "$MNAV" run good.yaml --param sped=1
+expect_bad paramnan "mnav: error: --param speed: expected a finite decimal number" -- "$MNAV" run good.yaml --param speed=nan
+expect_bad paramplus "mnav: error: --param speed: expected a finite decimal number, got '+1'" -- "$MNAV" run good.yaml --param speed=+1
+expect_bad variantparam "mnav: error: --policy[straight:speed=fast].speed: expected a finite decimal number" -- "$MNAV" run good.yaml --policy straight:speed=fast
+expect_bad variantunknown "mnav: error: --policies: 'orca:sped=1': policy 'orca' has no parameter 'sped'" -- "$MNAV" compare good.yaml --policies straight,orca:sped=1
+expect_bad variantform "--policies: expected NAME:PARAM=VALUE, got 'orca:5'" -- "$MNAV" compare good.yaml --policies orca:5
+expect_bad varianttwice "--policies: 'orca' given twice" -- "$MNAV" compare good.yaml --policies orca,straight,orca
+expect_bad benchparam "mnav: error: --param: 'gain' is not a parameter of any of the policies given (orca, straight)" -- "$MNAV" bench --policies orca,straight --families circle --agents 3 --param gain=1
+expect_bad benchscen "nosuch.yaml: cannot open" -- "$MNAV" bench --scenarios nosuch.yaml
 expect_bad seedplus "--seed: expected an integer, got '+5'" -- "$MNAV" run good.yaml --seed +5
 expect_bad paramform "--param: expected NAME=VALUE" -- "$MNAV" run good.yaml --param speed
 expect_bad paramtwice "--param: 'speed' given twice" -- "$MNAV" run good.yaml --param speed=1 --param speed=0.5
@@ -253,6 +260,85 @@ if "$MNAV" bench --policies straight --families circle,corridor --agents 8 --see
   [ -s b/time_per_step.png ] && ok || bad "bench time_per_step.png"
 else
   bad "bench failed: $(cat bench.err)"
+fi
+
+# Every command's --help lists every option the command takes (the list
+# comes from the parser itself: an unknown option's error names them all),
+# and the top-level help lists them too (issue 13).
+for c in run compare bench scenario observe train; do
+  "$MNAV" $c --help >help.txt 2>help.err && [ ! -s help.err ] || { bad "$c --help: $(cat help.err)"; continue; }
+  "$MNAV" --help >top.txt
+  "$MNAV" $c x --no-such-option >/dev/null 2>opts.err
+  opts=$(sed -n 's/.*this command takes: \([^)]*\)).*/\1/p' opts.err)
+  [ -n "$opts" ] || { bad "$c: no option list in '$(cat opts.err)'"; continue; }
+  for o in $opts; do
+    grep -qe "$o" help.txt && ok || bad "$c --help does not list $o"
+    grep -qe "$o" top.txt && ok || bad "mnav --help does not list $c's $o"
+  done
+done
+# Variants: one row each, labelled as written; a --param reaches the
+# policies that declare it; a variant's own value wins.
+if "$MNAV" bench --policies 'straight,straight:speed=0.5' --scenarios good.yaml --seeds 1 --no-progress \
+    --out var >var.txt 2>var.err; then
+  python3 - var/summary.csv <<'PY' && ok || bad "bench variants: $(cat var/summary.csv)"
+import csv, sys
+rows = {r["policy"]: r for r in csv.DictReader(open(sys.argv[1]))}
+assert set(rows) == {"straight", "straight:speed=0.5"}, rows.keys()
+slow = float(rows["straight:speed=0.5"]["average_speed"])
+assert 0 < slow <= 0.5 + 1e-9 < float(rows["straight"]["average_speed"]), rows
+PY
+else
+  bad "bench variants failed: $(cat var.err)"
+fi
+"$MNAV" bench --policies 'orca:time_horizon=1,max_neighbors=3,straight' --param speed=0.5 --param time_horizon=9 \
+  --families circle --agents 4 --seeds 1 --no-progress >var2.txt 2>var2.err \
+  && grep -q "| orca:time_horizon=1,max_neighbors=3 |" var2.txt && grep -q "| straight |" var2.txt && ok \
+  || bad "variant with two parameters and --param: $(cat var2.err)"
+"$MNAV" run good.yaml --policy 'straight:speed=0.4' --out slow >slow.txt 2>&1 && python3 - slow/metrics.json <<'PY' && ok || bad "run --policy NAME:K=V: $(cat slow.txt)"
+import json, sys
+m = json.load(open(sys.argv[1]))
+assert 0 < m["average_speed"] <= 0.4 + 1e-9, m
+PY
+# Your own scenario files in bench: a table each, with its agent count.
+if "$MNAV" bench --scenarios good.yaml,room.yaml --policies straight --seeds 2 --no-progress --out bs >bs.txt 2>bs.err; then
+  grep -q "^### good$" bs.txt && grep -q "^### room$" bs.txt && ! grep -q "^### circle$" bs.txt && ok || bad "bench --scenarios tables: $(cat bs.txt)"
+  python3 - bs/episodes.csv <<'PY' && ok || bad "bench --scenarios episodes: $(cat bs/episodes.csv)"
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+assert sorted((r["family"], r["agents"], r["seed"]) for r in rows) == [("good", "2", "0"), ("good", "2", "1"), ("room", "8", "0"), ("room", "8", "1")], rows
+PY
+else
+  bad "bench --scenarios failed: $(cat bs.err)"
+fi
+# compare over seeds, with parameters: per policy a directory per seed.
+if "$MNAV" compare good.yaml --policies 'straight,straight:speed=0.5' --param speed=0.8 --seeds 2 --seed 4 --out cs >cs.txt 2>cs.err; then
+  for d in straight/seed-4 straight/seed-5 straight:speed=0.5/seed-4 straight:speed=0.5/seed-5; do
+    [ -s "cs/$d/metrics.json" ] && ok || bad "compare --seeds: no cs/$d/metrics.json"
+  done
+  grep -q "means over seeds 4..5" cs.txt && ok || bad "compare --seeds header: $(head -1 cs.txt)"
+  python3 - cs <<'PY' && ok || bad "compare --param/variant speeds"
+import json, sys
+fast = json.load(open(sys.argv[1] + "/straight/seed-4/metrics.json"))["average_speed"]
+slow = json.load(open(sys.argv[1] + "/straight:speed=0.5/seed-4/metrics.json"))["average_speed"]
+assert 0.5 < fast <= 0.8 + 1e-9 and 0 < slow <= 0.5 + 1e-9, (fast, slow)
+PY
+else
+  bad "compare --seeds failed: $(cat cs.err)"
+fi
+# observe's default map covers the scene: the room's walls fill many cells
+# (the old default, 500 m, drew the 12 m room as a dot).
+if "$MNAV" observe room.yaml --agent 0 --cells 64 --out obsd >/dev/null 2>obsd.err; then
+  python3 - obsd/map.csv <<'PY' && ok || bad "observe default extent: the room does not fill the map"
+import sys
+rows = [l.strip().split(",") for l in open(sys.argv[1])]
+cells = [c for r in rows for c in r]
+walls = sum(c == "4" for c in cells)
+assert walls > 0.05 * len(cells), walls
+# The room's walls ring the scene, 1 m inside the map's edges (64 cells over 14.2 m).
+assert any(c == "4" for r in rows[:8] for c in r) and any(c == "4" for r in rows[-8:] for c in r), "walls near the edges"
+PY
+else
+  bad "observe default: $(cat obsd.err)"
 fi
 
 # Determinism where it can break (issue 16 item 5): every built-in policy,
