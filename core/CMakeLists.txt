@@ -17,8 +17,17 @@ add_library(mnav_core SHARED
   src/roadmap.cpp
   src/scenario_yaml.cpp
   src/scene.cpp
+  src/scene_queries.cpp
   src/simulation.cpp)
 mnav_module(core)
+# Deadlines against runaway input (yaml-cpp loops) stretch by a sanitized
+# build's slowdown (deadline_scale(), parallel.hpp): ThreadSanitizer 5-15x,
+# AddressSanitizer 2-3x. Only this file needs to know.
+if(MNAV_SANITIZE MATCHES "thread")
+  set_source_files_properties(src/parallel.cpp PROPERTIES COMPILE_DEFINITIONS MNAV_SANITIZED=10)
+elseif(MNAV_SANITIZE)
+  set_source_files_properties(src/parallel.cpp PROPERTIES COMPILE_DEFINITIONS MNAV_SANITIZED=3)
+endif()
 # The plugin SDK header travels with the core.
 target_include_directories(mnav_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/plugins/include>)
 target_compile_options(mnav_core PUBLIC -ffp-contract=off)

@@ -2,8 +2,10 @@
 // and a brute-force all-pairs oracle.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "mnav/core/error.hpp"
 #include "mnav/core/geometry.hpp"
 #include "mnav/core/rng.hpp"
 #include "mnav/core/scene.hpp"
@@ -209,5 +211,105 @@ TEST(Scene, CollisionToleranceIgnoresShallowContacts) {
     EXPECT_EQ(s2.status(0), want) << tol;
     EXPECT_EQ(s2.status(1), want) << tol;
     EXPECT_EQ(s2.status(2), want) << tol;  // overlaps the wall by 0.005
+  }
+}
+
+// ---- spatial queries (issue 13) ---------------------------------------------
+
+namespace {
+Scene random_scene(std::uint64_t seed, int agents) {
+  Rng rng(seed, 3);
+  Scene s;
+  for (int i = 0; i < agents; ++i) {
+    AgentParams p;
+    p.radius = 0.1 + 0.3 * rng.uniform();
+    // Coarse coordinates so that equal distances (ties) happen.
+    s.add_agent(p, {std::round(20 * rng.uniform() - 10), std::round(20 * rng.uniform() - 10)}, 0.0, {0, 0});
+  }
+  s.add_obstacle(normalize_polygon({{2, 2}, {4, 2}, {4, 3}, {2, 3}}, "t"));
+  s.add_obstacle(normalize_polygon({{-5, -1}, {-3, -4}, {-2, 0}}, "t"));
+  return s;
+}
+}  // namespace
+
+// The properties that define the answers, checked against every agent.
+TEST(SceneQueries, NeighboursAreExactAndOrdered) {
+  for (std::uint64_t seed = 0; seed < 20; ++seed) {
+    const Scene s = random_scene(seed, 40);
+    Rng rng(seed, 4);
+    const Vec2 p{20 * rng.uniform() - 10, 20 * rng.uniform() - 10};
+    const double r = 8 * rng.uniform();
+    const AgentId ex = static_cast<AgentId>(seed % 40);
+    auto d = [&](AgentId j) { return std::hypot(s.px()[j] - p.x, s.py()[j] - p.y); };
+    const auto in = s.agents_within(p, r, ex);
+    std::size_t expect = 0;
+    for (AgentId j = 0; j < s.num_agents(); ++j) expect += j != ex && d(j) <= r;
+    EXPECT_EQ(in.size(), expect);
+    for (std::size_t q = 0; q < in.size(); ++q) {
+      EXPECT_NE(in[q], ex);
+      EXPECT_LE(d(in[q]), r);
+      if (q) EXPECT_TRUE(d(in[q - 1]) < d(in[q]) || (d(in[q - 1]) == d(in[q]) && in[q - 1] < in[q]));
+    }
+    const std::size_t k = seed % 7;
+    const auto near = s.nearest_agents(p, k, ex);
+    ASSERT_EQ(near.size(), k);
+    for (std::size_t q = 1; q < near.size(); ++q)
+      EXPECT_TRUE(d(near[q - 1]) < d(near[q]) || (d(near[q - 1]) == d(near[q]) && near[q - 1] < near[q]));
+    // Nobody left out is nearer than the farthest kept (ties: lower index kept).
+    for (AgentId j = 0; j < s.num_agents() && k; ++j) {
+      if (j == ex || std::find(near.begin(), near.end(), j) != near.end()) continue;
+      EXPECT_TRUE(d(j) > d(near.back()) || (d(j) == d(near.back()) && j > near.back())) << "agent " << j;
+    }
+  }
+  EXPECT_EQ(random_scene(0, 5).nearest_agents({0, 0}, 99).size(), 5u);
+}
+
+// By hand: a disc and a box on the x axis, the origin inside either.
+TEST(SceneQueries, RayCastByHand) {
+  Scene s;
+  AgentParams p;
+  p.radius = 0.5;
+  s.add_agent(p, {3, 0}, 0.0, {9, 9});
+  s.add_obstacle(normalize_polygon({{5, -1}, {6, -1}, {6, 1}, {5, 1}}, "t"));
+  auto h = s.ray_cast({0, 0}, {2, 0}, 10);
+  EXPECT_EQ(h.kind, Scene::RayHit::Kind::Agent);
+  EXPECT_DOUBLE_EQ(h.distance, 2.5);
+  h = s.ray_cast({0, 0}, {1, 0}, 10, AgentId{0});
+  EXPECT_EQ(h.kind, Scene::RayHit::Kind::Obstacle);
+  EXPECT_DOUBLE_EQ(h.distance, 5.0);
+  h = s.ray_cast({0, 0.3}, {1, 0}, 10);  // 0.3 off the disc's centre line: 3 - sqrt(0.25 - 0.09) = 2.6
+  EXPECT_NEAR(h.distance, 2.6, 1e-12);
+  EXPECT_EQ(s.ray_cast({3.1, 0}, {-1, 0}, 10).distance, 0.0);
+  EXPECT_EQ(s.ray_cast({5.5, 0}, {0, 1}, 10).kind, Scene::RayHit::Kind::Obstacle);
+  EXPECT_EQ(s.ray_cast({5.5, 0}, {0, 1}, 10).distance, 0.0);
+  h = s.ray_cast({0, 0}, {-1, 0}, 4);  // nothing behind
+  EXPECT_EQ(h.kind, Scene::RayHit::Kind::None);
+  EXPECT_EQ(h.distance, 4.0);
+  EXPECT_THROW(s.ray_cast({0, 0}, {0, 0}, 4), Error);
+}
+
+// Against marching: the first sample along the ray inside a disc or an
+// obstacle, 2e-4 m apart, is where the hit is.
+TEST(SceneQueries, RayCastMatchesMarching) {
+  for (std::uint64_t seed = 0; seed < 6; ++seed) {
+    const Scene s = random_scene(seed, 25);
+    Rng rng(seed, 5);
+    for (int r = 0; r < 12; ++r) {
+      const Vec2 o{20 * rng.uniform() - 10, 20 * rng.uniform() - 10};
+      const double a = 2 * M_PI * rng.uniform();
+      const Vec2 u{std::cos(a), std::sin(a)};
+      const auto h = s.ray_cast(o, u, 15.0);
+      const double step = 2e-4;
+      double first = 15.0;
+      for (double t = 0; t <= 15.0 && first == 15.0; t += step) {
+        const Vec2 q{o.x + t * u.x, o.y + t * u.y};
+        for (AgentId j = 0; j < s.num_agents(); ++j)
+          if (std::hypot(q.x - s.px()[j], q.y - s.py()[j]) <= s.radius(j)) first = t;
+        for (const auto& poly : s.obstacles())
+          if (point_in_polygon(q, poly)) first = t;
+      }
+      EXPECT_NEAR(h.distance, first, 2 * step) << "seed " << seed << " ray " << r;
+      EXPECT_EQ(h.kind == Scene::RayHit::Kind::None, first == 15.0);
+    }
   }
 }

@@ -6,6 +6,7 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -115,6 +116,28 @@ class MNAV_CORE_API Scene {
     std::vector<std::pair<AgentId, std::uint32_t>> agent_obstacle;
   };
   Contacts contacts() const;
+
+  // ---- spatial queries at the current state (issue 13) ----------------------
+  // Exact, by direct evaluation over the agents and the obstacles' edges:
+  // O(agents) per query (O(agents + edges) for a ray), no index to go stale
+  // when the state changes. Distances are between centres for the
+  // neighbour queries; every agent counts, whatever its status.
+
+  /// Agents whose centre is within `radius` of `p` (distance <= radius),
+  /// nearest first, ties by index; `exclude` (e.g. the asking agent) left out.
+  std::vector<AgentId> agents_within(Vec2 p, double radius, std::optional<AgentId> exclude = {}) const;
+  /// The `k` agents nearest to `p` (fewer when there are fewer), nearest
+  /// first, ties by index.
+  std::vector<AgentId> nearest_agents(Vec2 p, std::size_t k, std::optional<AgentId> exclude = {}) const;
+  /// The first thing a ray from `origin` along `dir` (any non-zero length)
+  /// meets within `max_range`: an agent's disc (`exclude` left out), or an
+  /// obstacle's edge. An origin inside a disc or an obstacle hits it at 0.
+  struct RayHit {
+    enum class Kind : std::uint8_t { None, Agent, Obstacle } kind = Kind::None;
+    std::uint32_t index = 0;  ///< the agent or the obstacle
+    double distance = 0.0;    ///< m; max_range when nothing was hit
+  };
+  RayHit ray_cast(Vec2 origin, Vec2 dir, double max_range, std::optional<AgentId> exclude = {}) const;
 
   /// Order-independent 64-bit hash of the complete agent state (bit patterns
   /// of positions, headings, velocities and statuses) and the clock.
