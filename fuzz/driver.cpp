@@ -28,6 +28,7 @@
 #include <unistd.h>
 
 #include "mnav/core/error.hpp"
+#include "mnav/core/parallel.hpp"
 #include "mnav/core/rng.hpp"
 #include "targets.hpp"
 
@@ -39,7 +40,8 @@ namespace {
 // kTimeout seconds is a finding too (saved as timeout-TARGET).
 const std::string* g_current = nullptr;
 std::string g_timeout_file;
-constexpr unsigned kTimeout = 10;
+// Sanitized builds stretch the parsers' deadlines and this watchdog alike.
+const unsigned kTimeout = static_cast<unsigned>(10.0 * mnav::deadline_scale());
 
 void on_alarm(int) {
   const int fd = ::open(g_timeout_file.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);

@@ -102,15 +102,26 @@ bool run_with_deadline(std::function<void()> f, double seconds, std::exception_p
     } catch (...) {
       e = std::current_exception();
     }
+    // Handed over, not shared: the caller ends the exception's life, so it is
+    // never freed on this thread while the caller reads it (ThreadSanitizer
+    // cannot see exception_ptr's reference count, which lives in libstdc++).
     std::lock_guard<std::mutex> lk(st->m);
-    st->error = e;
+    st->error = std::move(e);
     st->done = true;
     st->cv.notify_all();
   }).detach();
   std::unique_lock<std::mutex> lk(st->m);
   if (!st->cv.wait_for(lk, std::chrono::duration<double>(seconds), [&] { return st->done; })) return false;
-  error = st->error;
+  error = std::move(st->error);
   return true;
+}
+
+double deadline_scale() {
+#ifdef MNAV_SANITIZED
+  return MNAV_SANITIZED;  // 10 under ThreadSanitizer, 3 under AddressSanitizer
+#else
+  return 1.0;
+#endif
 }
 
 }  // namespace mnav

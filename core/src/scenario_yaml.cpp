@@ -28,7 +28,7 @@ namespace {
 std::vector<YAML::Node> load_yaml_all(const std::string& text, const std::string& source) {
   auto job = std::make_shared<std::pair<std::string, std::vector<YAML::Node>>>(text, std::vector<YAML::Node>{});
   std::exception_ptr err;
-  const double budget = 5.0 + 2.0 * static_cast<double>(text.size()) / (1 << 20);
+  const double budget = (5.0 + 2.0 * static_cast<double>(text.size()) / (1 << 20)) * deadline_scale();
   if (!run_with_deadline([job] { job->second = YAML::LoadAll(job->first); }, budget, err))
     throw Error(source, "", "not valid YAML: the YAML parser did not finish in " + std::to_string(static_cast<int>(budget)) +
                                 " s (yaml-cpp 0.7 loops on some malformed inputs)");

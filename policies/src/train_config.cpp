@@ -102,8 +102,10 @@ TrainConfig load_train_config(const std::string& path) {
       // And under a deadline, for those check_yaml_text does not catch.
       auto job = std::make_shared<std::pair<std::string, std::vector<YAML::Node>>>(ss.str(), std::vector<YAML::Node>{});
       std::exception_ptr err;
-      if (!run_with_deadline([job] { job->second = YAML::LoadAll(job->first); }, 10.0, err))
-        in.fail("", "not valid YAML: the YAML parser did not finish in 10 s (yaml-cpp 0.7 loops on some malformed inputs)");
+      const double budget = 10.0 * deadline_scale();
+      if (!run_with_deadline([job] { job->second = YAML::LoadAll(job->first); }, budget, err))
+        in.fail("", "not valid YAML: the YAML parser did not finish in " + std::to_string(static_cast<int>(budget)) +
+                        " s (yaml-cpp 0.7 loops on some malformed inputs)");
       if (err) std::rethrow_exception(err);
       const std::vector<YAML::Node>& docs = job->second;
       if (docs.size() > 1)

@@ -37,5 +37,8 @@ class MNAV_CORE_API ThreadPool {
 /// shared_ptr). For third-party code that may never return (yaml-cpp 0.7
 /// loops on some malformed inputs): the caller reports the input as bad.
 MNAV_CORE_API bool run_with_deadline(std::function<void()> f, double seconds, std::exception_ptr& error);
+/// What deadlines against runaway input are multiplied by: 1, or in a
+/// sanitized build (MNAV_SANITIZE) its slowdown: 10 (thread), 3 (address).
+MNAV_CORE_API double deadline_scale();
 
 }  // namespace mnav
