@@ -112,8 +112,7 @@ int cmd_observe(const std::vector<std::string>& argv) {
   if (map_name != "global-map" && map_name != "local-map")
     throw Error("", "--map", "unknown map '" + map_name + "' (available: global-map, local-map)");
   const long long cells_opt = a.get_int("--cells", 0, 1, 4096);
-  const std::optional<double> extent_opt =
-      a.has("--extent") ? std::optional<double>(parse_extent(*a.get("--extent"))) : std::nullopt;
+  const double extent_opt = a.has("--extent") ? parse_extent(*a.get("--extent")) : 0.0;  // > 0 when given
   const long long steps = a.get_int("--steps", 0, 0, 100000000);
   const std::string extra = a.get("--extra").value_or("none");
   if (extra != "none" && extra != "motion")
@@ -141,8 +140,8 @@ int cmd_observe(const std::vector<std::string>& argv) {
   const maps::MapFrame frame = map_name == "local-map" ? maps::MapFrame::Local : maps::MapFrame::Global;
   maps::MapConfig mc = maps::map_preset(frame, "paper");
   if (cells_opt != 0) mc.cells = static_cast<std::uint32_t>(cells_opt);
-  if (extent_opt) {
-    mc.extent = *extent_opt;
+  if (extent_opt > 0.0) {
+    mc.extent = extent_opt;
   } else {
     const Vec2 c = frame == maps::MapFrame::Local ? scene.position(id) : Vec2{0.0, 0.0};
     double reach = 0.0;

@@ -25,12 +25,13 @@ void insert_hit(std::vector<Hit>& out, Hit h, std::size_t k, double& range2) {
 
 }  // namespace
 
-void AgentTree::build(std::span<const double> x, std::span<const double> y) {
+void AgentTree::build(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status) {
   x_.assign(x.begin(), x.end());
   y_.assign(y.begin(), y.end());
-  const auto n = static_cast<std::uint32_t>(x_.size());
-  ids_.resize(n);
-  for (std::uint32_t i = 0; i < n; ++i) ids_[i] = i;
+  ids_.clear();
+  for (std::uint32_t i = 0; i < x_.size(); ++i)
+    if (status.empty() || status[i] != AgentStatus::Removed) ids_.push_back(i);
+  const auto n = static_cast<std::uint32_t>(ids_.size());
   nodes_.clear();
   nodes_.reserve(2 * (n / kLeaf + 1));
   if (n > 0) build_node(0, n);

@@ -18,8 +18,9 @@ using Hit = std::pair<double, std::uint32_t>;
 
 class AgentTree {
  public:
-  /// Builds over points (x[i], y[i]), i = 0..n-1.
-  void build(std::span<const double> x, std::span<const double> y);
+  /// Builds over points (x[i], y[i]), i = 0..n-1, leaving out those whose
+  /// `status` (if given) is Removed.
+  void build(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status = {});
 
   /// The at most `k` nearest points with squared distance < range2, except
   /// `self`, nearest first, into `out` (cleared first).

@@ -231,6 +231,11 @@ void NhOrcaPolicy::reset(const Scene& scene, std::span<const AgentId> agents, st
   impl_->setup(scene, agents);
 }
 
+void NhOrcaPolicy::on_change(const Scene& scene, std::span<const AgentId> agents, const SceneChange&) {
+  impl_->engine.reset(scene, agents);  // no state between steps but these
+  impl_->setup(scene, agents);
+}
+
 void NhOrcaPolicy::act(const StepContext& ctx, std::span<const AgentId> agents, std::span<Action> actions) {
   const Scene& s = ctx.scene;
   Impl& im = *impl_;

@@ -72,6 +72,10 @@ void OrcaPolicy::reset(const Scene& scene, std::span<const AgentId> agents, std:
   impl_->engine.reset(scene, agents);
 }
 
+void OrcaPolicy::on_change(const Scene& scene, std::span<const AgentId> agents, const SceneChange&) {
+  impl_->engine.reset(scene, agents);  // the engine keeps nothing else between steps
+}
+
 void OrcaPolicy::act(const StepContext& ctx, std::span<const AgentId> agents, std::span<Action> actions) {
   const Scene& s = ctx.scene;
   detail::OrcaEngine& eng = impl_->engine;

@@ -43,7 +43,7 @@ void OrcaEngine::prepare(const Scene& s, std::span<const AgentId> group) {
     for (AgentId i : group) in_group_[i] = 1;
   }
   if (opt_.roadmap && (new_obstacles || field_.size() != s.num_agents())) build_roadmap(s, group);
-  tree_.build(s.px(), s.py());
+  tree_.build(s.px(), s.py(), s.status());
 }
 
 Vec2 OrcaEngine::preferred(const Scene& s, AgentId i, std::uint64_t seed, Scratch& w) const {

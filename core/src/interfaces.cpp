@@ -6,6 +6,7 @@ namespace mnav {
 
 Policy::~Policy() = default;
 void Policy::reset(const Scene&, std::span<const AgentId>, std::uint64_t) {}
+void Policy::on_change(const Scene&, std::span<const AgentId>, const SceneChange&) {}
 
 Sensor::~Sensor() = default;
 void Sensor::reset(const Scene&, std::span<const AgentId>) {}

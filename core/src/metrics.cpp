@@ -10,13 +10,13 @@ namespace mnav {
 
 Metrics compute_metrics(const Scene& scene) {
   Metrics m;
-  const std::size_t n = scene.num_agents();
-  m.agents = static_cast<std::uint32_t>(n);
+  const std::size_t all = scene.num_agents();
+  std::size_t counted = all;  // the agents in the rates: all but removed ones
   m.steps = scene.steps();
   m.sim_time = scene.time();
   std::size_t arrived = 0, collided = 0, stuck = 0;
   double travel = 0.0, lower = 0.0, speed = 0.0, makespan = 0.0;
-  for (AgentId i = 0; i < n; ++i) {
+  for (AgentId i = 0; i < all; ++i) {
     switch (scene.status(i)) {
       case AgentStatus::Arrived: {
         ++arrived;
@@ -28,10 +28,13 @@ Metrics compute_metrics(const Scene& scene) {
         break;
       }
       case AgentStatus::Collided: ++collided; break;
+      case AgentStatus::Removed: --counted; break;  // taken out by an embedder: not in the rates
       // Agents still active when the episode was cut short count as stuck.
       default: ++stuck; break;
     }
   }
+  const std::size_t n = counted;
+  m.agents = static_cast<std::uint32_t>(n);
   const double nn = n ? static_cast<double>(n) : 1.0;
   m.success_rate = static_cast<double>(arrived) / nn;
   m.collision_rate = static_cast<double>(collided) / nn;

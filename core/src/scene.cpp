@@ -17,6 +17,7 @@ const char* to_string(AgentStatus s) {
     case AgentStatus::Arrived: return "arrived";
     case AgentStatus::Collided: return "collided";
     case AgentStatus::Stuck: return "stuck";
+    case AgentStatus::Removed: return "removed";
   }
   return "?";
 }
@@ -30,8 +31,38 @@ Scene::~Scene() = default;
 Scene::Scene(Scene&&) noexcept = default;
 Scene& Scene::operator=(Scene&&) noexcept = default;
 
+namespace {
+std::string agent_field(std::size_t i, const char* what) { return "agents[" + std::to_string(i) + "]." + what; }
+bool finite(Vec2 p) { return std::isfinite(p.x) && std::isfinite(p.y); }
+void check_params(const AgentParams& p, const std::string& field) {
+  if (!(p.radius > 0.0) || !std::isfinite(p.radius)) throw Error("", field + ".radius", "must be a finite number > 0");
+  if (!(p.max_speed > 0.0) || !std::isfinite(p.max_speed))
+    throw Error("", field + ".max_speed", "must be a finite number > 0");
+  if (!(p.max_angular > 0.0) || !std::isfinite(p.max_angular))
+    throw Error("", field + ".max_angular", "must be a finite number > 0");
+}
+}  // namespace
+
+void Scene::check_placement(std::size_t i, Vec2 p, double radius, const std::string& field) const {
+  if (!finite(p)) throw Error("", field, "must be finite");
+  const double tol = config_.collision_tolerance;
+  for (std::size_t k = 0; k < obstacles_.size(); ++k)
+    if (disc_meets_polygon(p, std::max(radius - tol, 0.0), obstacles_[k]))
+      throw Error("", field, "the disc meets obstacles[" + std::to_string(k) + "]");
+  for (std::size_t j = 0; j < num_agents(); ++j) {
+    if (j == i || status_[j] == AgentStatus::Removed) continue;
+    const double r = radius + params_[j].radius - tol, dx = p.x - px_[j], dy = p.y - py_[j];
+    if (r > 0.0 && dx * dx + dy * dy < r * r)
+      throw Error("", field, "the disc overlaps agent " + std::to_string(j) + "'s");
+  }
+}
+
 AgentId Scene::add_agent(const AgentParams& p, Vec2 start, double theta, Vec2 goal) {
-  if (steps_ != 0) throw Error("", "agents", "agents cannot be added after the first step");
+  if (steps_ != 0) {
+    check_params(p, agent_field(px_.size(), "params"));
+    check_placement(px_.size(), start, p.radius, agent_field(px_.size(), "start"));
+    if (!finite(goal) || !std::isfinite(theta)) throw Error("", agent_field(px_.size(), "goal"), "must be finite");
+  }
   const auto id = static_cast<AgentId>(px_.size());
   px_.push_back(start.x);
   py_.push_back(start.y);
@@ -53,6 +84,60 @@ AgentId Scene::add_agent(const AgentParams& p, Vec2 start, double theta, Vec2 go
   return id;
 }
 
+void Scene::set_goal(AgentId i, Vec2 goal) {
+  if (i >= num_agents()) throw Error("", "agent", "index " + std::to_string(i) + " out of range");
+  if (!finite(goal)) throw Error("", agent_field(i, "goal"), "must be finite");
+  gx_[i] = goal.x;
+  gy_[i] = goal.y;
+  if (status_[i] == AgentStatus::Arrived) {
+    status_[i] = AgentStatus::Active;
+    end_time_[i] = -1.0;
+    ++active_count_;
+  }
+}
+
+void Scene::set_pose(AgentId i, Vec2 position, double theta) {
+  if (i >= num_agents()) throw Error("", "agent", "index " + std::to_string(i) + " out of range");
+  if (!std::isfinite(theta)) throw Error("", agent_field(i, "theta"), "must be finite");
+  check_placement(i, position, params_[i].radius, agent_field(i, "position"));
+  px_[i] = position.x;
+  py_[i] = position.y;
+  theta_[i] = wrap_angle(theta);
+  if (params_[i].kinematics == Kinematics::Differential) {
+    vx_[i] = v_[i] * std::cos(theta_[i]);
+    vy_[i] = v_[i] * std::sin(theta_[i]);
+  }
+}
+
+void Scene::set_velocity(AgentId i, double v, double w) {
+  if (i >= num_agents()) throw Error("", "agent", "index " + std::to_string(i) + " out of range");
+  const AgentParams& p = params_[i];
+  if (!(v >= 0.0 && v <= p.max_speed)) throw Error("", agent_field(i, "v"), "must be in [0, max_speed]");
+  if (!(std::abs(w) <= p.max_angular)) throw Error("", agent_field(i, "w"), "must be in [-max_angular, max_angular]");
+  v_[i] = v;
+  w_[i] = w;
+  vx_[i] = v * std::cos(theta_[i]);
+  vy_[i] = v * std::sin(theta_[i]);
+}
+
+void Scene::set_params(AgentId i, const AgentParams& p) {
+  if (i >= num_agents()) throw Error("", "agent", "index " + std::to_string(i) + " out of range");
+  check_params(p, agent_field(i, "params"));
+  check_placement(i, position(i), p.radius, agent_field(i, "params.radius"));
+  params_[i] = p;
+  collision_.reset();  // the discs' shapes live in the collision world
+}
+
+void Scene::remove_agent(AgentId i) {
+  if (i >= num_agents()) throw Error("", "agent", "index " + std::to_string(i) + " out of range");
+  if (status_[i] == AgentStatus::Removed) return;
+  if (status_[i] == AgentStatus::Active) --active_count_;
+  status_[i] = AgentStatus::Removed;
+  ++removed_;
+  end_time_[i] = time_;
+  v_[i] = w_[i] = vx_[i] = vy_[i] = 0.0;
+}
+
 void Scene::add_obstacle(Polygon polygon) {
   if (steps_ != 0) throw Error("", "obstacles", "obstacles cannot be added after the first step");
   obstacles_.push_back(std::move(polygon));
@@ -68,6 +153,10 @@ Scene::Contacts Scene::contacts() const {
   Contacts c;
   collision_->update(*this);
   collision_->find(c);
+  if (removed_ > 0) {
+    std::erase_if(c.agent_agent, [&](const auto& p) { return !present(p.first) || !present(p.second); });
+    std::erase_if(c.agent_obstacle, [&](const auto& p) { return !present(p.first); });
+  }
   return c;
 }
 

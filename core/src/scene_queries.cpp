@@ -34,7 +34,7 @@ std::vector<AgentId> Scene::agents_within(Vec2 p, double radius, std::optional<A
   std::vector<std::pair<double, AgentId>> found;
   const double r2 = radius * radius;
   for (AgentId j = 0; j < num_agents(); ++j) {
-    if (exclude && *exclude == j) continue;
+    if ((exclude && *exclude == j) || !present(j)) continue;
     const double dx = px_[j] - p.x, dy = py_[j] - p.y, d2 = dx * dx + dy * dy;
     if (d2 <= r2) found.emplace_back(d2, j);
   }
@@ -50,7 +50,7 @@ std::vector<AgentId> Scene::nearest_agents(Vec2 p, std::size_t k, std::optional<
   std::vector<std::pair<double, AgentId>> all;
   all.reserve(num_agents());
   for (AgentId j = 0; j < num_agents(); ++j) {
-    if (exclude && *exclude == j) continue;
+    if ((exclude && *exclude == j) || !present(j)) continue;
     const double dx = px_[j] - p.x, dy = py_[j] - p.y;
     all.emplace_back(dx * dx + dy * dy, j);
   }
@@ -77,7 +77,7 @@ Scene::RayHit Scene::ray_cast(Vec2 origin, Vec2 dir, double max_range, std::opti
       hit = {kind, index, t};
   };
   for (AgentId j = 0; j < num_agents(); ++j) {
-    if (exclude && *exclude == j) continue;
+    if ((exclude && *exclude == j) || !present(j)) continue;
     const Vec2 oc{px_[j] - origin.x, py_[j] - origin.y};
     const double r = params_[j].radius, c2 = dot(oc, oc);
     if (c2 <= r * r) {

@@ -55,6 +55,71 @@ struct Simulation::Impl {
   std::vector<Group> groups;
   std::vector<std::string> warnings;
   std::vector<Action> actions;  // (nagent)
+  // The live simulation (issue 13).
+  const Registries* registries = nullptr;
+  PolicySpec top;  // the run's policy, for agents added without their own
+  std::map<std::pair<std::string, std::map<std::string, std::string>>, std::size_t> index;  // spec -> group
+  std::vector<std::size_t> group_of;                                                       // (nagent)
+  std::vector<AgentStatus> before;  // statuses before the step, for events
+  std::vector<std::function<void(const AgentEvent&)>> handlers;
+  std::string source;  // the scenario's file (or name), for errors
+
+  // A new group for `spec` (its policy built, its seed drawn; not reset).
+  std::size_t make_group(const PolicySpec& spec, const std::string& field) {
+    Group g;
+    g.spec = spec;
+    try {
+      g.policy = registries->policies.create(spec.type, spec.params, field);
+    } catch (const Error& e) {
+      throw e.in_file(source);
+    } catch (const std::bad_alloc&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw Error(source, field, "policy '" + spec.type + "' could not be created: " + e.what());
+    } catch (...) {
+      throw Error(source, field,
+                  "policy '" + spec.type + "' could not be created: it threw an exception of a non-standard type");
+    }
+    // Each group's randomness is its own stream of the episode seed.
+    std::uint64_t st = seed ^ (0x5851F42D4C957F2Dull * (groups.size() + 1));
+    g.seed = splitmix64(st);
+    index.emplace(std::make_pair(spec.type, spec.params), groups.size());
+    groups.push_back(std::move(g));
+    return groups.size() - 1;
+  }
+  // The group running `spec` during the run: made and reset (with no agents
+  // yet) if none does.
+  std::size_t group_for(const PolicySpec& spec, const std::string& field) {
+    if (auto it = index.find(std::make_pair(spec.type, spec.params)); it != index.end()) return it->second;
+    const std::size_t gi = make_group(spec, field);
+    Group& g = groups[gi];
+    guarded(g.spec.type, [] { return std::string("reset() failed"); },
+            [&] { g.policy->reset(scene, g.agents, g.seed); });
+    return gi;
+  }
+
+  void tell(std::size_t gi, SceneChange::Kind kind, AgentId i) {
+    Group& g = groups[gi];
+    guarded(g.spec.type, [] { return std::string("on_change() failed"); },
+            [&] { g.policy->on_change(scene, g.agents, SceneChange{kind, i}); });
+  }
+  void join(std::size_t gi, AgentId i) {
+    groups[gi].agents.push_back(i);
+    groups[gi].actions.resize(groups[gi].agents.size());
+    group_of[i] = gi;
+    tell(gi, SceneChange::Kind::Joined, i);
+  }
+  void leave(AgentId i) {
+    Group& g = groups[group_of[i]];
+    std::erase(g.agents, i);
+    g.actions.resize(g.agents.size());
+    tell(group_of[i], SceneChange::Kind::Left, i);
+  }
+  // A live change needs an agent that is there.
+  void check(AgentId i) const {
+    if (i >= scene.num_agents()) throw Error("", "agent", "index " + std::to_string(i) + " out of range");
+    if (!scene.present(i)) throw Error("", "agents[" + std::to_string(i) + "]", "was removed");
+  }
 
   Impl(Scene s, std::size_t threads) : scene(std::move(s)), pool(threads) {}
 
@@ -99,36 +164,19 @@ Simulation::Simulation(const Scenario& sc, const Registries& reg, const RunOptio
   if (opt.policy && *opt.policy != top.type) top = PolicySpec{*opt.policy, {}};
   for (const auto& [k, v] : opt.params) top.params[k] = v;
 
-  std::map<std::pair<std::string, std::map<std::string, std::string>>, std::size_t> index;
+  impl_->registries = &reg;
+  impl_->top = top;
+  impl_->source = sc.source.empty() ? sc.name : sc.source;
+  impl_->group_of.resize(sc.agents.size());
   for (std::size_t i = 0; i < sc.agents.size(); ++i) {
     const bool own = sc.agents[i].policy && !opt.policy;
     const PolicySpec& spec = own ? *sc.agents[i].policy : top;
-    const std::string field = own ? "agents[" + std::to_string(i) + "].policy" : "policy";
-    auto key = std::make_pair(spec.type, spec.params);
-    auto it = index.find(key);
-    if (it == index.end()) {
-      Impl::Group g;
-      g.spec = spec;
-      try {
-        g.policy = reg.policies.create(spec.type, spec.params, field);
-      } catch (const Error& e) {
-        throw e.in_file(sc.source.empty() ? sc.name : sc.source);
-      } catch (const std::bad_alloc&) {
-        throw;
-      } catch (const std::exception& e) {
-        throw Error(sc.source.empty() ? sc.name : sc.source, field,
-                    "policy '" + spec.type + "' could not be created: " + e.what());
-      } catch (...) {
-        throw Error(sc.source.empty() ? sc.name : sc.source, field,
-                    "policy '" + spec.type + "' could not be created: it threw an exception of a non-standard type");
-      }
-      // Each group's randomness is its own stream of the episode seed.
-      std::uint64_t st = impl_->seed ^ (0x5851F42D4C957F2Dull * (impl_->groups.size() + 1));
-      g.seed = splitmix64(st);
-      it = index.emplace(key, impl_->groups.size()).first;
-      impl_->groups.push_back(std::move(g));
-    }
-    impl_->groups[it->second].agents.push_back(static_cast<AgentId>(i));
+    auto it = impl_->index.find(std::make_pair(spec.type, spec.params));
+    const std::size_t gi = it != impl_->index.end()
+                               ? it->second
+                               : impl_->make_group(spec, own ? "agents[" + std::to_string(i) + "].policy" : "policy");
+    impl_->groups[gi].agents.push_back(static_cast<AgentId>(i));
+    impl_->group_of[i] = gi;
   }
   for (auto& g : impl_->groups) {
     g.actions.resize(g.agents.size());
@@ -144,8 +192,10 @@ Simulation::~Simulation() = default;
 StepReport Simulation::step() {
   auto& s = *impl_;
   if (s.scene.done()) return {};
+  if (!s.handlers.empty()) s.before.assign(s.scene.status().begin(), s.scene.status().end());
   // Act: every group reads the same (current) state; outputs are disjoint.
   for (auto& g : s.groups) {
+    if (g.agents.empty()) continue;  // every agent left it (the live simulation)
     StepContext ctx{s.scene, s.pool, g.seed};
     guarded(g.spec.type, [&] { return "act() failed at step " + std::to_string(s.scene.steps() + 1); },
             [&] { g.policy->act(ctx, g.agents, g.actions); });
@@ -166,7 +216,75 @@ StepReport Simulation::step() {
   // Integrate, then collisions and termination.
   StepReport r = s.scene.step(s.actions);
   s.sample();
+  if (!s.handlers.empty()) {
+    // A copy: a handler may register another one (it hears the next step).
+    const auto handlers = s.handlers;
+    for (AgentId i = 0; i < s.before.size(); ++i)
+      if (s.before[i] == AgentStatus::Active && s.scene.status(i) != AgentStatus::Active)
+        for (const auto& h : handlers) h(AgentEvent{s.scene.status(i), i, s.scene.time()});
+  }
   return r;
+}
+
+void Simulation::set_goal(AgentId i, Vec2 goal) {
+  impl_->check(i);
+  impl_->scene.set_goal(i, goal);
+  impl_->tell(impl_->group_of[i], SceneChange::Kind::Goal, i);
+}
+
+void Simulation::set_pose(AgentId i, Vec2 position, double theta) {
+  impl_->check(i);
+  impl_->scene.set_pose(i, position, theta);
+  impl_->tell(impl_->group_of[i], SceneChange::Kind::Moved, i);
+}
+
+void Simulation::set_velocity(AgentId i, double v, double w) {
+  impl_->check(i);
+  impl_->scene.set_velocity(i, v, w);
+  impl_->tell(impl_->group_of[i], SceneChange::Kind::Params, i);
+}
+
+void Simulation::set_params(AgentId i, const AgentParams& params) {
+  impl_->check(i);
+  impl_->scene.set_params(i, params);
+  impl_->tell(impl_->group_of[i], SceneChange::Kind::Params, i);
+}
+
+AgentId Simulation::add_agent(const AgentSpec& a) {
+  auto& s = *impl_;
+  if (s.record)
+    throw Error("", "add_agent", "not while recording (the trajectory has a fixed set of agents); run without record");
+  const std::string field = "agents[" + std::to_string(s.scene.num_agents()) + "]";
+  // The policy first: a bad one leaves the scene as it was.
+  const std::size_t gi = s.group_for(a.policy ? *a.policy : s.top, field + ".policy");
+  // Checked like set_pose also before the first step (the scene checks a
+  // placement only after it: before, scenarios are validated as a whole).
+  s.scene.check_placement(s.scene.num_agents(), a.start, a.params.radius, field + ".start");
+  const AgentId id = s.scene.add_agent(a.params, a.start, a.theta, a.goal);
+  s.actions.resize(s.scene.num_agents());
+  s.group_of.resize(s.scene.num_agents());
+  s.join(gi, id);
+  return id;
+}
+
+void Simulation::remove_agent(AgentId i) {
+  if (i < impl_->scene.num_agents() && !impl_->scene.present(i)) return;  // removed already
+  impl_->check(i);
+  impl_->scene.remove_agent(i);
+  impl_->leave(i);
+}
+
+void Simulation::set_policy(AgentId i, const PolicySpec& policy) {
+  auto& s = *impl_;
+  s.check(i);
+  const std::size_t gi = s.group_for(policy, "agents[" + std::to_string(i) + "].policy");
+  if (gi == s.group_of[i]) return;
+  s.leave(i);
+  s.join(gi, i);
+}
+
+void Simulation::on_event(std::function<void(const AgentEvent&)> handler) {
+  impl_->handlers.push_back(std::move(handler));
 }
 
 void Simulation::run() {

@@ -156,7 +156,7 @@ void MotionMapEncoder::encode(const Scene& scene, std::span<const AgentId> agent
     agent_cells_.clear();
     agent_off_.assign(n + 1, 0);
     for (AgentId j = 0; j < n; ++j) {
-      detail::raster_disc(g, scene.px()[j], scene.py()[j], scene.radius(j), agent_cells_);
+      if (scene.present(j)) detail::raster_disc(g, scene.px()[j], scene.py()[j], scene.radius(j), agent_cells_);
       agent_off_[j + 1] = agent_cells_.size();
     }
     base_.clear();
@@ -189,9 +189,10 @@ void MotionMapEncoder::encode(const Scene& scene, std::span<const AgentId> agent
     double rmax = 0.0;
     for (AgentId j = 0; j < n; ++j) rmax = std::max(rmax, scene.radius(j));
     bin_cell_ = cfg_.extent * 0.7071067811865476 * (1.0 + 1e-9) + rmax;
-    agent_bins_.resize(n);
+    agent_bins_.clear();
     for (AgentId j = 0; j < n; ++j)
-      agent_bins_[j] = {key_of(cell_of(scene.px()[j], bin_cell_), cell_of(scene.py()[j], bin_cell_)), j};
+      if (scene.present(j))  // a removed agent is not drawn
+        agent_bins_.push_back({key_of(cell_of(scene.px()[j], bin_cell_), cell_of(scene.py()[j], bin_cell_)), j});
     std::sort(agent_bins_.begin(), agent_bins_.end());
     if (cfg_.extra == MapExtra::Motion) motion_vals_.resize(n);
     for (std::size_t k = 0; k < agents.size(); ++k) encode_local(scene, agents[k], out[k]);

@@ -99,6 +99,13 @@ class LearnedPolicy final : public Policy {
     rec_.assign(scene.num_agents(), {});
   }
 
+  void on_change(const Scene& scene, std::span<const AgentId> agents, const SceneChange& c) override {
+    if (!obs_) return;  // not reset yet
+    obs_->on_change(scene, agents, c);
+    if (rec_.size() < scene.num_agents()) rec_.resize(scene.num_agents());
+    if (c.kind != SceneChange::Kind::Left) rec_[c.agent] = {};  // a fresh start: no recovery under way
+  }
+
   void act(const StepContext& ctx, std::span<const AgentId> agents, std::span<Action> actions) override {
     const Scene& s = ctx.scene;
     active_.clear();

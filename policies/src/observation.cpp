@@ -40,6 +40,18 @@ void ObservationBuilder::reset(const Scene& scene, std::span<const AgentId> agen
   }
 }
 
+void ObservationBuilder::on_change(const Scene& scene, std::span<const AgentId> agents, const SceneChange& c) {
+  if (c.kind == SceneChange::Kind::Joined || c.kind == SceneChange::Kind::Moved) laser_.forget(c.agent);
+  if (spec_.guide && (c.kind == SceneChange::Kind::Joined || c.kind == SceneChange::Kind::Params)) {
+    double r = 0.0;
+    for (AgentId i : agents) r = std::max(r, scene.radius(i));
+    if (r > guide_radius_) {
+      guide_radius_ = r;
+      roadmap_.build(scene.obstacles(), guide_radius_ + spec_.guide_clearance);
+    }
+  }
+}
+
 void ObservationBuilder::build(const Scene& scene, std::span<const AgentId> agents, std::span<float> vec,
                                std::vector<SparseMap>* maps) {
   const std::size_t n = agents.size(), ss = spec_.scan_size(), vs = spec_.vec_size();

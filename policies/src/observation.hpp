@@ -63,6 +63,10 @@ class ObservationBuilder {
   const ObsSpec& spec() const { return spec_; }
 
   void reset(const Scene& scene, std::span<const AgentId> agents);
+  /// Brings per-agent state up to date after a live change (issue 13): a
+  /// moved or newly joined agent's frame history starts afresh, and the
+  /// guide's roadmap is rebuilt when the group's largest radius grew.
+  void on_change(const Scene& scene, std::span<const AgentId> agents, const SceneChange& change);
   /// vec: agents.size() x vec_size() raw (unnormalised) floats; maps: one
   /// sparse map per agent when the spec uses maps. Call once per step.
   void build(const Scene& scene, std::span<const AgentId> agents, std::span<float> vec,

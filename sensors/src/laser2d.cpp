@@ -148,9 +148,10 @@ void Laser2D::bin_agents(const Scene& scene) {
   // A disc within reach (centre distance <= range + r) has its centre in the
   // 3 x 3 block of cells around the scanning agent's cell.
   agent_cell_ = cfg_.range + rmax;
-  agent_bins_.resize(scene.num_agents());
+  agent_bins_.clear();
   for (AgentId j = 0; j < scene.num_agents(); ++j)
-    agent_bins_[j] = {key_of(cell_of(scene.px()[j], agent_cell_), cell_of(scene.py()[j], agent_cell_)), j};
+    if (scene.present(j))  // a removed agent is not there to be seen
+      agent_bins_.push_back({key_of(cell_of(scene.px()[j], agent_cell_), cell_of(scene.py()[j], agent_cell_)), j});
   std::sort(agent_bins_.begin(), agent_bins_.end());
 }
 
@@ -276,6 +277,10 @@ void Laser2D::reset(const Scene& scene, std::span<const AgentId>) {
   history_.assign(scene.num_agents() * size(), 0.0f);
   head_.assign(scene.num_agents(), 0);
   count_.assign(scene.num_agents(), 0);
+}
+
+void Laser2D::forget(AgentId i) {
+  if (i < count_.size()) count_[i] = 0;
 }
 
 void Laser2D::observe(const Scene& scene, std::span<const AgentId> agents, std::span<float> out) {

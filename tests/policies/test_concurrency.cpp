@@ -99,3 +99,37 @@ TEST(Concurrency, LearnedEpisodesOnTwoThreadsMatchSerialRuns) {
   }
   std::printf("concurrent rounds differing from the serial run: %d of %d\n", differing, repeats);
 }
+
+// The live simulation with the learned policies (issue 13): agents added,
+// moved, re-goaled and removed mid-run (a larger added disc makes the
+// guide rebuild its roadmap). Nothing collides (the guard), and the run is
+// deterministic at 1 and 2 threads.
+TEST(Live, LearnedPoliciesFollowScriptedChanges) {
+  ASSERT_FALSE(default_weights("deepmnavigate").empty()) << "no shipped deepmnavigate model";
+  Registries reg;
+  baselines::register_baselines(reg);
+  register_policies(reg);
+  for (const char* policy : {"local-drl", "deepmnavigate"}) {
+    std::uint64_t hashes[2];
+    for (int t = 0; t < 2; ++t) {
+      Scenario sc = generate_scenario("room", 5, 1);
+      RunOptions opt;
+      opt.policy = policy;
+      opt.threads = static_cast<std::size_t>(t + 1);
+      Simulation sim(sc, reg, opt);
+      AgentParams big = sc.robot;
+      big.radius = 0.2;  // a larger disc: the guide's roadmap is rebuilt for it
+      for (int k = 0; k < 400 && !sim.scene().done(); ++k) {
+        if (k == 20) sim.set_goal(0, sc.agents[1].start);
+        if (k == 30) sim.remove_agent(4);
+        if (k == 40) sim.add_agent({sc.agents[4].start, 0.0, sc.agents[0].start, big, {}});
+        if (k == 50) sim.set_pose(2, sc.agents[2].start, 1.0);
+        sim.step();
+      }
+      hashes[t] = sim.scene().state_hash();
+      for (AgentId i = 0; i < sim.scene().num_agents(); ++i)
+        EXPECT_NE(sim.scene().status(i), AgentStatus::Collided) << policy << " agent " << i;
+    }
+    EXPECT_EQ(hashes[0], hashes[1]) << policy;
+  }
+}

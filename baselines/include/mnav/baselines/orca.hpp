@@ -75,6 +75,8 @@ class MNAV_BASELINES_API OrcaPolicy final : public Policy {
 
   void reset(const Scene& scene, std::span<const AgentId> agents, std::uint64_t seed) override;
   void act(const StepContext& ctx, std::span<const AgentId> agents, std::span<Action> actions) override;
+  /// Group membership and the roadmap's goal fields are re-derived.
+  void on_change(const Scene& scene, std::span<const AgentId> agents, const SceneChange& change) override;
 
  private:
   struct Impl;
@@ -127,6 +129,8 @@ class MNAV_BASELINES_API NhOrcaPolicy final : public Policy {
 
   void reset(const Scene& scene, std::span<const AgentId> agents, std::uint64_t seed) override;
   void act(const StepContext& ctx, std::span<const AgentId> agents, std::span<Action> actions) override;
+  /// Group membership and the roadmap's goal fields are re-derived.
+  void on_change(const Scene& scene, std::span<const AgentId> agents, const SceneChange& change) override;
 
  private:
   struct Impl;

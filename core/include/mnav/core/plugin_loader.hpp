@@ -13,7 +13,7 @@ namespace mnav {
 /// Version of the C entry-point contract. A plugin reporting another value
 /// is refused. Bump when Registries, Policy, Sensor or MapEncoder change in
 /// a binary-incompatible way.
-inline constexpr unsigned kPluginAbiVersion = 1;
+inline constexpr unsigned kPluginAbiVersion = 2;  // 2: Policy::on_change (issue 13)
 
 /// Opens one plugin file, checks its ABI version and lets it register its
 /// entries into `registries`. Throws mnav::Error naming the file when it

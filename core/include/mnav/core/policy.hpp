@@ -26,6 +26,20 @@ struct StepContext {
   std::uint64_t seed;
 };
 
+/// What changed in the scene between two steps (the live simulation, issue
+/// 13), told to the policy of the agent concerned before its next act().
+struct SceneChange {
+  enum class Kind : std::uint8_t {
+    Joined,  ///< the agent joined this policy's group (added, or moved here from another policy)
+    Left,    ///< it left the group (removed, or moved to another policy)
+    Moved,   ///< set_pose: put somewhere else (history kept from the old place is stale)
+    Goal,    ///< set_goal (an arrived agent is active again)
+    Params,  ///< set_params or set_velocity
+  };
+  Kind kind;
+  AgentId agent;
+};
+
 /// A navigation policy drives a group of agents. All agents that share a
 /// policy type and parameters form one group and are handed to one instance
 /// in one batched call per step (a CNN runs one forward per step, never one
@@ -45,6 +59,14 @@ class MNAV_CORE_API Policy {
   /// actions are ignored.
   virtual void act(const StepContext& ctx, std::span<const AgentId> agents,
                    std::span<Action> actions) = 0;
+
+  /// The scene changed between steps (issue 13); `agents` is the group as
+  /// it is now (after a Joined, with the agent; after a Left, without it).
+  /// A policy that keeps per-agent state (frame history, caches keyed on
+  /// goals or group membership) brings it up to date here. The default
+  /// does nothing: right for policies that read everything from the scene
+  /// each step.
+  virtual void on_change(const Scene& scene, std::span<const AgentId> agents, const SceneChange& change);
 };
 
 /// A sensor turns the scene into a fixed-size float observation per agent.

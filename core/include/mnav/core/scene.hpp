@@ -60,7 +60,39 @@ class MNAV_CORE_API Scene {
   Scene& operator=(const Scene&) = delete;
 
   /// Adds an agent at `start` with heading `theta` (rad) and goal `goal`.
+  /// Allowed at any time (issue 13); before the first step nothing is
+  /// checked here (scenario validation does it), after it the placement is
+  /// checked as set_pose checks it.
   AgentId add_agent(const AgentParams& params, Vec2 start, double theta, Vec2 goal);
+
+  // ---- changes between steps (issue 13: the live simulation) ---------------
+  // Each throws mnav::Error naming the agent and the field for bad values,
+  // and changes nothing then. Policies are told through Simulation, which
+  // wraps these; call them on a Scene directly only when no policy runs.
+
+  /// A new goal; an agent that had arrived is active again (its arrival time
+  /// is forgotten). Collided, stuck and removed agents keep their status.
+  void set_goal(AgentId i, Vec2 goal);
+  /// Moves the agent (a teleport: its path length does not grow). The disc
+  /// may not meet an obstacle nor overlap another agent's (beyond
+  /// collision_tolerance); removed agents do not count.
+  void set_pose(AgentId i, Vec2 position, double theta);
+  /// The current forward speed and turn rate (differential; the world
+  /// velocity follows the heading) or speed along the heading (holonomic),
+  /// within the agent's limits.
+  void set_velocity(AgentId i, double v, double w);
+  /// New radius and limits, checked like the scenario's; a larger disc must
+  /// still fit where the agent is.
+  void set_params(AgentId i, const AgentParams& params);
+  /// Takes the agent out: its id stays (ids never move) with status Removed;
+  /// sensors, maps, baselines, collisions, queries and metrics skip it.
+  void remove_agent(AgentId i);
+  /// Throws mnav::Error (`field`) unless a disc of `radius` at `p` is clear
+  /// of every obstacle and of every present agent but `self` (overlaps up
+  /// to collision_tolerance allowed). `self` = num_agents() for a new agent.
+  void check_placement(std::size_t self, Vec2 p, double radius, const std::string& field) const;
+  /// Whether agent i is in the scene (not removed).
+  bool present(AgentId i) const { return status_[i] != AgentStatus::Removed; }
   /// Adds a static obstacle. The polygon must already be normalised
   /// (normalize_polygon); obstacles may not be added after the first step.
   void add_obstacle(Polygon polygon);
@@ -110,7 +142,7 @@ class MNAV_CORE_API Scene {
 
   /// Pairs (i, j), i < j, of agent discs that overlap or touch, and pairs
   /// (i, k) of agent i touching obstacle k, at the current state, through
-  /// FCL's broadphase and narrowphase. Sorted.
+  /// FCL's broadphase and narrowphase. Sorted. Removed agents touch nothing.
   struct Contacts {
     std::vector<std::pair<AgentId, AgentId>> agent_agent;
     std::vector<std::pair<AgentId, std::uint32_t>> agent_obstacle;
@@ -121,7 +153,8 @@ class MNAV_CORE_API Scene {
   // Exact, by direct evaluation over the agents and the obstacles' edges:
   // O(agents) per query (O(agents + edges) for a ray), no index to go stale
   // when the state changes. Distances are between centres for the
-  // neighbour queries; every agent counts, whatever its status.
+  // neighbour queries; every agent counts, whatever its status, except
+  // removed ones.
 
   /// Agents whose centre is within `radius` of `p` (distance <= radius),
   /// nearest first, ties by index; `exclude` (e.g. the asking agent) left out.
@@ -151,6 +184,7 @@ class MNAV_CORE_API Scene {
   double time_ = 0.0;
   std::uint64_t steps_ = 0;
   std::size_t active_count_ = 0;
+  std::size_t removed_ = 0;
 
   std::vector<double> px_, py_, theta_, v_, w_, vx_, vy_;  // (nagent)
   std::vector<double> sx_, sy_, gx_, gy_;                  // (nagent)

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -40,6 +41,13 @@ struct Trajectory {
   std::size_t samples() const { return t.size(); }
 };
 
+/// An agent stopped being active in a step (Simulation::on_event).
+struct AgentEvent {
+  AgentStatus status;  ///< Arrived, Collided or Stuck
+  AgentId agent;
+  double time;  ///< s, the scene's clock after the step
+};
+
 class MNAV_CORE_API Simulation {
  public:
   /// Builds the scene and one policy instance per group of agents sharing a
@@ -60,6 +68,35 @@ class MNAV_CORE_API Simulation {
   std::uint64_t seed() const;
   /// "orca" or "orca+straight" when groups differ.
   std::string policy_label() const;
+
+  // ---- the live simulation (issue 13): changes between steps -------------
+  // Each is checked first (mnav::Error naming the agent and field, nothing
+  // changed; a removed agent can no longer be changed), applied to the scene, then told to the policy of the agent
+  // (Policy::on_change) before the next step. A scripted sequence of
+  // changes gives bit-identical runs at any thread count, like the run
+  // itself. The Registries given to the constructor must outlive these
+  // calls (add_agent and set_policy build policies from them).
+
+  /// A new goal; an arrived agent is active again (waypoint chains).
+  void set_goal(AgentId i, Vec2 goal);
+  /// Teleports the agent; the disc may not meet an obstacle or another disc.
+  void set_pose(AgentId i, Vec2 position, double theta);
+  /// The agent's current (v, w), within its limits.
+  void set_velocity(AgentId i, double v, double w);
+  /// New radius and limits (the disc must fit where it is).
+  void set_params(AgentId i, const AgentParams& params);
+  /// Adds an agent (its own policy, or the run's); returns its id. Not
+  /// while recording (a recorded trajectory has a fixed set of agents).
+  AgentId add_agent(const AgentSpec& agent);
+  /// Takes the agent out (Scene::remove_agent): its id stays, with status Removed.
+  void remove_agent(AgentId i);
+  /// Moves the agent to another policy (a new group when no group runs it
+  /// with these parameters; the group is reset with its agents).
+  void set_policy(AgentId i, const PolicySpec& policy);
+  /// Calls `handler` after each step for every agent that stopped being
+  /// active in it (arrived, collided, stuck), in agent order. Handlers may
+  /// call the changes above (e.g. set_goal on arrival).
+  void on_event(std::function<void(const AgentEvent&)> handler);
 
   /// What the run absorbed without failing, one line each: a policy that
   /// gave an agent a non-finite command (NaN or infinite; the agent then

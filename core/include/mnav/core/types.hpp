@@ -66,6 +66,7 @@ enum class AgentStatus : std::uint8_t {
   Arrived,   ///< within goal_tolerance of its goal; stopped, stays as an obstacle
   Collided,  ///< overlapped another disc or an obstacle; stopped, stays
   Stuck,     ///< time limit passed before it arrived or collided
+  Removed,   ///< taken out of the scene by an embedder: invisible, never collides, not in the metrics
 };
 
 MNAV_CORE_API const char* to_string(AgentStatus s);
