@@ -2,7 +2,8 @@
 # Installs mnav into a temporary prefix, then (1) builds the template plugin
 # out of tree with find_package(mnav) and runs a scenario with it through
 # MNAV_PLUGIN_PATH using the installed mnav, and (2) builds and runs a
-# consumer program linking mnav::core and mnav::baselines.
+# consumer program linking mnav::core and mnav::baselines, and (3) the
+# waypoint-planner example of examples/waypoints.
 # usage: installed_package.sh BUILD_DIR SOURCE_DIR
 set -eu
 BUILD=$1 SRC=$2
@@ -34,4 +35,10 @@ echo "installed models: found beside the installed library"
 cmake -S "$SRC/tests/cmake_export" -B "$T/consumer" -DCMAKE_PREFIX_PATH="$T/prefix" >"$T/ccfg.log"
 cmake --build "$T/consumer" -j2 >"$T/cbuild.log"
 "$T/consumer/consumer"
+# The embedding example (docs/embedding.md): a waypoint planner driving the
+# live simulation, robots joining and leaving; it fails unless every robot
+# finishes its tour without a collision.
+cmake -S "$SRC/examples/waypoints" -B "$T/waypoints" -DCMAKE_PREFIX_PATH="$T/prefix" -DCMAKE_BUILD_TYPE=Release >"$T/wcfg.log"
+cmake --build "$T/waypoints" -j2 >"$T/wbuild.log"
+"$T/waypoints/waypoints" 0
 echo "1 passed, 0 failed"
