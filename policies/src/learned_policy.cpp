@@ -15,6 +15,7 @@
 #include "mnav/core/policy.hpp"
 #include "mnav/core/rng.hpp"
 #include "mnav/maps/maps.hpp"
+#include "mnav/policies/observer.hpp"
 #include "mnav/policies/policies.hpp"
 #include "observation.hpp"
 #include "weights.hpp"
@@ -51,12 +52,41 @@ std::string default_weights(const std::string& network) {
   return "";
 }
 
-namespace {
-
 std::mutex& forward_mutex() {
   static std::mutex m;
   return m;
 }
+
+LoadedWeights load_plugin_weights(const std::string& network, const Params& p) {
+  std::string file = p.get_string("weights");
+  if (file.empty()) file = default_weights(network);
+  if (file.empty())
+    throw Error("", "params.weights",
+                "no weights given and no shipped " + network + " model found (set weights=FILE.pt or MNAV_MODELS_DIR)");
+  tune_allocator();
+  LoadedWeights w;
+  {
+    // Building and loading the network under the forward lock too: it is
+    // libtorch's shared state (its allocator and deserialiser), and with
+    // concurrent loads ThreadSanitizer reported races inside libtorch that
+    // it cannot see the synchronisation of (libtorch is not instrumented).
+    // A load is once per policy, so the lock costs nothing measurable.
+    std::lock_guard<std::mutex> lock(forward_mutex());
+    w = load_weights(file, network);
+  }
+  // The guide: as the network was trained (`model`: its sidecar's), on
+  // with this plugin's clearance and lane (`roadmap`), or off.
+  if (const std::string g = p.get_string("guide"); g != "model") {
+    w.meta.obs.guide = g == "roadmap";
+    w.meta.obs.guide_clearance = p.get_double("guide_clearance");
+    w.meta.obs.guide_lane = p.get_double("guide_lane");
+  }
+  return w;
+}
+
+namespace {
+
+
 
 class LearnedPolicy final : public Policy {
  public:
@@ -67,28 +97,7 @@ class LearnedPolicy final : public Policy {
         recovery_after_(p.get_double("recovery_after")),
         recovery_time_(p.get_double("recovery_time")),
         torch_threads_(static_cast<int>(p.get_int("torch_threads"))) {
-    std::string file = p.get_string("weights");
-    if (file.empty()) file = default_weights(network);
-    if (file.empty())
-      throw Error("", "params.weights",
-                  "no weights given and no shipped " + network + " model found (set weights=FILE.pt or MNAV_MODELS_DIR)");
-    tune_allocator();
-    {
-      // Building and loading the network under the forward lock too: it is
-      // libtorch's shared state (its allocator and deserialiser), and with
-      // concurrent loads ThreadSanitizer reported races inside libtorch that
-      // it cannot see the synchronisation of (libtorch is not instrumented).
-      // A load is once per policy, so the lock costs nothing measurable.
-      std::lock_guard<std::mutex> lock(forward_mutex());
-      w_ = load_weights(file, network);
-    }
-    // The guide: as the network was trained (`model`: its sidecar's), on
-    // with this plugin's clearance and lane (`roadmap`), or off.
-    if (const std::string g = p.get_string("guide"); g != "model") {
-      w_.meta.obs.guide = g == "roadmap";
-      w_.meta.obs.guide_clearance = p.get_double("guide_clearance");
-      w_.meta.obs.guide_lane = p.get_double("guide_lane");
-    }
+    w_ = load_plugin_weights(network, p);
     laser_guard_.emplace(w_.meta.obs.laser);
   }
 
@@ -223,6 +232,8 @@ class LearnedPolicy final : public Policy {
 // deepmnavigate runs with the guide by default (its global part: the path
 // the paper's global map implies, docs/learning.md "Guide"); local-drl, the
 // local-only policy of Long et al., as its weights were trained (none).
+}  // namespace
+
 std::vector<ParamSpec> learned_params(const std::string& guide) {
   return {ParamSpec::text("weights", "", {}, "weights file (model.pt with its model.json); default: the shipped model"),
           ParamSpec::boolean("stochastic", true,
@@ -251,8 +262,6 @@ std::vector<ParamSpec> learned_params(const std::string& guide) {
                              "libtorch intra-op threads (results are bit-identical only at a fixed value)")};
 }
 
-}  // namespace
-
 void register_policies(Registries& r) {
   r.policies.add({"local-drl", "Long et al. 2018: laser + goal + velocity, PPO-trained (libtorch)",
                   learned_params("model"),
@@ -263,6 +272,60 @@ void register_policies(Registries& r) {
                   learned_params("roadmap"), [](const Params& p) -> std::unique_ptr<Policy> {
                     return std::make_unique<LearnedPolicy>("deepmnavigate", p);
                   }});
+}
+
+// ---- Observer (mnav/policies/observer.hpp): here rather than in a file of
+// its own, to keep libtorch's headers in few translation units. ----------
+
+struct Observer::Impl {
+  ObsSpec spec;
+  RunningNorm norm;
+  std::unique_ptr<ObservationBuilder> builder;
+  std::vector<SparseMap> sparse;
+};
+
+Observer::Observer(const std::string& network, const std::map<std::string, std::string>& params)
+    : impl_(std::make_unique<Impl>()) {
+  if (network != "local-drl" && network != "deepmnavigate")
+    throw Error("", "network", "unknown learned network '" + network + "' (local-drl, deepmnavigate)");
+  // The plugin's parameters and defaults (deepmnavigate: the guide on).
+  const Params p = Params::resolve(learned_params(network == "deepmnavigate" ? "roadmap" : "model"), params, "params.");
+  LoadedWeights w = load_plugin_weights(network, p);
+  impl_->spec = w.meta.obs;
+  impl_->norm = w.meta.norm;
+  impl_->builder = std::make_unique<ObservationBuilder>(impl_->spec);
+}
+
+Observer::~Observer() = default;
+Observer::Observer(Observer&&) noexcept = default;
+Observer& Observer::operator=(Observer&&) noexcept = default;
+
+std::size_t Observer::vec_size() const { return impl_->spec.vec_size(); }
+std::size_t Observer::map_size() const { return impl_->spec.map_size(); }
+std::uint32_t Observer::map_cells() const { return impl_->spec.use_map ? impl_->spec.map.cells : 0; }
+std::uint32_t Observer::map_channels() const { return static_cast<std::uint32_t>(impl_->spec.map_channels()); }
+
+void Observer::reset(const Scene& scene, std::span<const AgentId> agents) {
+  impl_->builder = std::make_unique<ObservationBuilder>(impl_->spec);
+  impl_->builder->reset(scene, agents);
+}
+
+void Observer::on_change(const Scene& scene, std::span<const AgentId> agents, const SceneChange& change) {
+  impl_->builder->on_change(scene, agents, change);
+}
+
+void Observer::observe(const Scene& scene, std::span<const AgentId> agents, std::vector<float>& raw,
+                       std::vector<float>& input, std::vector<float>* maps) {
+  const std::size_t vs = vec_size();
+  raw.resize(agents.size() * vs);
+  const bool with_maps = maps && impl_->spec.use_map;
+  impl_->builder->build(scene, agents, raw, with_maps ? &impl_->sparse : nullptr);
+  input = raw;
+  impl_->norm.apply(input, vs);
+  if (with_maps) {
+    maps->assign(agents.size() * map_size(), 0.0f);
+    maps::materialize(impl_->sparse, *maps);
+  }
 }
 
 }  // namespace mnav::policies

@@ -6,6 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <mutex>
 #include <string>
 
 #include "network.hpp"
@@ -35,6 +36,16 @@ struct LoadedWeights {
 /// Throws mnav::Error naming the file for a missing, truncated, corrupt or
 /// mismatched file.
 LoadedWeights load_weights(const std::string& pt, const std::string& expect_network = "");
+
+/// The weights a learned plugin with parameters `p` runs (its `weights`, or
+/// the shipped model; its `guide`, `guide_clearance`, `guide_lane` applied
+/// to the observation), loaded under forward_mutex(). learned_policy.cpp.
+LoadedWeights load_plugin_weights(const std::string& network, const Params& p);
+/// One libtorch call at a time per process (Debian's OpenBLAS is not
+/// thread-safe; docs/design.md "Determinism"): forwards and loads hold it.
+std::mutex& forward_mutex();
+/// The learned plugins' parameters (`guide`: the default of that parameter).
+std::vector<ParamSpec> learned_params(const std::string& guide);
 
 std::uint64_t fnv1a_file(const std::string& path, std::uint64_t* size = nullptr);
 
