@@ -56,14 +56,7 @@ Scenario load_or_default(const Args& a) {
 void apply_policy_flags(const Args& a, const Scenario& sc, RunOptions& opt, const std::string& flag) {
   const auto common = a.params();
   if (const auto p = a.get(flag)) {
-    std::vector<std::string> items;
-    std::size_t pos = 0;
-    while (pos <= p->size()) {
-      const std::size_t end = std::min(p->find(',', pos), p->size());
-      if (end > pos) items.push_back(p->substr(pos, end - pos));
-      pos = end + 1;
-    }
-    auto vs = policy_variants(items, flag);
+    auto vs = policy_variants(a.list(flag), flag);
     if (vs.size() != 1) throw Error("", flag, "one policy, got '" + *p + "'");
     std::map<std::string, bool> declared;
     resolve_variant(vs[0], common, flag, &declared);

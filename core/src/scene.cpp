@@ -43,6 +43,10 @@ void check_params(const AgentParams& p, const std::string& field) {
 }
 }  // namespace
 
+void Scene::check_id(AgentId i) const {
+  if (i >= num_agents()) throw Error("", "agent", "index " + std::to_string(i) + " out of range");
+}
+
 void Scene::check_placement(std::size_t i, Vec2 p, double radius, const std::string& field) const {
   if (!finite(p)) throw Error("", field, "must be finite");
   const double tol = config_.collision_tolerance;
@@ -85,7 +89,7 @@ AgentId Scene::add_agent(const AgentParams& p, Vec2 start, double theta, Vec2 go
 }
 
 void Scene::set_goal(AgentId i, Vec2 goal) {
-  if (i >= num_agents()) throw Error("", "agent", "index " + std::to_string(i) + " out of range");
+  check_id(i);
   if (!finite(goal)) throw Error("", agent_field(i, "goal"), "must be finite");
   gx_[i] = goal.x;
   gy_[i] = goal.y;
@@ -97,7 +101,7 @@ void Scene::set_goal(AgentId i, Vec2 goal) {
 }
 
 void Scene::set_pose(AgentId i, Vec2 position, double theta) {
-  if (i >= num_agents()) throw Error("", "agent", "index " + std::to_string(i) + " out of range");
+  check_id(i);
   if (!std::isfinite(theta)) throw Error("", agent_field(i, "theta"), "must be finite");
   check_placement(i, position, params_[i].radius, agent_field(i, "position"));
   px_[i] = position.x;
@@ -110,7 +114,7 @@ void Scene::set_pose(AgentId i, Vec2 position, double theta) {
 }
 
 void Scene::set_velocity(AgentId i, double v, double w) {
-  if (i >= num_agents()) throw Error("", "agent", "index " + std::to_string(i) + " out of range");
+  check_id(i);
   const AgentParams& p = params_[i];
   if (!(v >= 0.0 && v <= p.max_speed)) throw Error("", agent_field(i, "v"), "must be in [0, max_speed]");
   if (!(std::abs(w) <= p.max_angular)) throw Error("", agent_field(i, "w"), "must be in [-max_angular, max_angular]");
@@ -121,7 +125,7 @@ void Scene::set_velocity(AgentId i, double v, double w) {
 }
 
 void Scene::set_params(AgentId i, const AgentParams& p) {
-  if (i >= num_agents()) throw Error("", "agent", "index " + std::to_string(i) + " out of range");
+  check_id(i);
   check_params(p, agent_field(i, "params"));
   check_placement(i, position(i), p.radius, agent_field(i, "params.radius"));
   params_[i] = p;
@@ -129,7 +133,7 @@ void Scene::set_params(AgentId i, const AgentParams& p) {
 }
 
 void Scene::remove_agent(AgentId i) {
-  if (i >= num_agents()) throw Error("", "agent", "index " + std::to_string(i) + " out of range");
+  check_id(i);
   if (status_[i] == AgentStatus::Removed) return;
   if (status_[i] == AgentStatus::Active) --active_count_;
   status_[i] = AgentStatus::Removed;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <deque>
 #include <exception>
 #include <map>
 
@@ -61,7 +62,9 @@ struct Simulation::Impl {
   std::map<std::pair<std::string, std::map<std::string, std::string>>, std::size_t> index;  // spec -> group
   std::vector<std::size_t> group_of;                                                       // (nagent)
   std::vector<AgentStatus> before;  // statuses before the step, for events
-  std::vector<std::function<void(const AgentEvent&)>> handlers;
+  // A deque: a handler may register another while it runs, and push_back
+  // on a deque moves no element (the running one stays where it is).
+  std::deque<std::function<void(const AgentEvent&)>> handlers;
   std::string source;  // the scenario's file (or name), for errors
 
   // A new group for `spec` (its policy built, its seed drawn; not reset).
@@ -217,11 +220,11 @@ StepReport Simulation::step() {
   StepReport r = s.scene.step(s.actions);
   s.sample();
   if (!s.handlers.empty()) {
-    // A copy: a handler may register another one (it hears the next step).
-    const auto handlers = s.handlers;
+    // Handlers registered during this dispatch hear the next step.
+    const std::size_t nh = s.handlers.size();
     for (AgentId i = 0; i < s.before.size(); ++i)
       if (s.before[i] == AgentStatus::Active && s.scene.status(i) != AgentStatus::Active)
-        for (const auto& h : handlers) h(AgentEvent{s.scene.status(i), i, s.scene.time()});
+        for (std::size_t h = 0; h < nh; ++h) s.handlers[h](AgentEvent{s.scene.status(i), i, s.scene.time()});
   }
   return r;
 }

@@ -217,3 +217,19 @@ TEST(Live, RemovedAgentsAreFinal) {
   sim.run();
   EXPECT_EQ(compute_metrics(sim.scene()).agents, 1u);
 }
+
+// A handler may register another while it runs; the new one hears the
+// events of later steps only.
+TEST(Live, HandlerRegisteringAHandler) {
+  Scenario sc = holonomic(2, "straight");
+  sc.agents[1].goal = {6.0, 2.0};  // arrives later than agent 0
+  Simulation sim(sc, reg());
+  std::vector<AgentId> first, second;
+  sim.on_event([&](const AgentEvent& e) {
+    if (first.empty()) sim.on_event([&](const AgentEvent& f) { second.push_back(f.agent); });
+    first.push_back(e.agent);
+  });
+  sim.run();
+  EXPECT_EQ(first, (std::vector<AgentId>{0, 1}));
+  EXPECT_EQ(second, std::vector<AgentId>{1});
+}

@@ -248,7 +248,9 @@ TEST(SceneQueries, NeighboursAreExactAndOrdered) {
     for (std::size_t q = 0; q < in.size(); ++q) {
       EXPECT_NE(in[q], ex);
       EXPECT_LE(d(in[q]), r);
-      if (q) EXPECT_TRUE(d(in[q - 1]) < d(in[q]) || (d(in[q - 1]) == d(in[q]) && in[q - 1] < in[q]));
+      if (q) {
+        EXPECT_TRUE(d(in[q - 1]) < d(in[q]) || (d(in[q - 1]) == d(in[q]) && in[q - 1] < in[q]));
+      }
     }
     const std::size_t k = seed % 7;
     const auto near = s.nearest_agents(p, k, ex);

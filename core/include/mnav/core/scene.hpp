@@ -178,6 +178,7 @@ class MNAV_CORE_API Scene {
 
  private:
   void ensure_collision_world() const;
+  void check_id(AgentId i) const;  // mnav::Error for an index out of range
   void filter_by_depth(Contacts& c) const;
 
   SceneConfig config_;
