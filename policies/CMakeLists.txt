@@ -10,6 +10,7 @@ add_library(mnav_policies_objects OBJECT
   src/learned_policy.cpp
   src/map_cnn.cpp
   src/network.cpp
+  src/environment.cpp
   src/observation.cpp
   src/ppo.cpp
   src/train_config.cpp

@@ -1,7 +1,9 @@
 // Trajectory pictures in the paper's style, drawn with cairo.
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 
 #include <cairo.h>
@@ -190,6 +192,88 @@ std::string trajectory_png(const Scene& scene, const Trajectory& tr, const std::
   cairo_show_text(cr, title.c_str());
   cairo_destroy(cr);
   return png_bytes(surf, "trajectory plot");
+}
+
+std::vector<std::uint8_t> render_frame(const Scene& scene, int width, int height) {
+  if (width < 16 || height < 16 || width > 8192 || height > 8192)
+    throw Error("", "render", "frame size " + std::to_string(width) + " x " + std::to_string(height) +
+                                  " outside 16..8192 pixels per side");
+  // World bounds: agents (present ones), goals and obstacle vertices.
+  double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+  auto grow = [&](double x, double y, double r) {
+    x0 = std::min(x0, x - r); x1 = std::max(x1, x + r);
+    y0 = std::min(y0, y - r); y1 = std::max(y1, y + r);
+  };
+  for (AgentId i = 0; i < scene.num_agents(); ++i) {
+    if (!scene.present(i)) continue;
+    grow(scene.px()[i], scene.py()[i], scene.radius(i));
+    grow(scene.goal(i).x, scene.goal(i).y, scene.radius(i));
+  }
+  for (const auto& o : scene.obstacles())
+    for (const auto& v : o) grow(v.x, v.y, 0.0);
+  if (!(x1 >= x0)) { x0 = y0 = -1; x1 = y1 = 1; }
+  const double margin = 0.04 * std::max({x1 - x0, y1 - y0, 1.0});
+  x0 -= margin; x1 += margin; y0 -= margin; y1 += margin;
+  const double scale = std::min(width / (x1 - x0), height / (y1 - y0));
+  const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
+  auto X = [&](double x) { return (x - cx) * scale + width / 2.0; };
+  auto Y = [&](double y) { return height / 2.0 - (y - cy) * scale; };
+
+  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
+  cairo_t* cr = cairo_create(surf);
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_paint(cr);
+  cairo_set_source_rgb(cr, 0.20, 0.40, 0.85);  // obstacles: blue, as in the trajectory plots
+  for (const auto& o : scene.obstacles()) {
+    cairo_move_to(cr, X(o[0].x), Y(o[0].y));
+    for (std::size_t k = 1; k < o.size(); ++k) cairo_line_to(cr, X(o[k].x), Y(o[k].y));
+    cairo_close_path(cr);
+    cairo_fill(cr);
+  }
+  cairo_set_line_width(cr, 1.0);
+  for (AgentId i = 0; i < scene.num_agents(); ++i) {  // goals: grey crosses
+    if (!scene.present(i)) continue;
+    const double gx = X(scene.goal(i).x), gy = Y(scene.goal(i).y);
+    const double r = std::max(2.0, 0.6 * scene.radius(i) * scale);
+    cairo_set_source_rgb(cr, 0.55, 0.55, 0.55);
+    cairo_move_to(cr, gx - r, gy - r); cairo_line_to(cr, gx + r, gy + r);
+    cairo_move_to(cr, gx - r, gy + r); cairo_line_to(cr, gx + r, gy - r);
+    cairo_stroke(cr);
+  }
+  for (AgentId i = 0; i < scene.num_agents(); ++i) {  // robots: discs by status, heading in black
+    if (!scene.present(i)) continue;
+    switch (scene.status(i)) {
+      case AgentStatus::Active: cairo_set_source_rgb(cr, 0.95, 0.55, 0.05); break;
+      case AgentStatus::Arrived: cairo_set_source_rgb(cr, 0.15, 0.65, 0.25); break;
+      case AgentStatus::Collided: cairo_set_source_rgb(cr, 0.85, 0.05, 0.05); break;
+      default: cairo_set_source_rgb(cr, 0.5, 0.5, 0.5); break;
+    }
+    const double px = X(scene.px()[i]), py = Y(scene.py()[i]);
+    const double r = std::max(1.5, scene.radius(i) * scale);
+    cairo_arc(cr, px, py, r, 0, 2 * M_PI);
+    cairo_fill(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_move_to(cr, px, py);
+    cairo_line_to(cr, px + r * std::cos(scene.theta()[i]), py - r * std::sin(scene.theta()[i]));
+    cairo_stroke(cr);
+  }
+  cairo_destroy(cr);
+  cairo_surface_flush(surf);
+  const unsigned char* data = cairo_image_surface_get_data(surf);
+  const int stride = cairo_image_surface_get_stride(surf);
+  std::vector<std::uint8_t> rgb(static_cast<std::size_t>(width) * height * 3);
+  for (int r = 0; r < height; ++r)
+    for (int c = 0; c < width; ++c) {
+      // RGB24: one native-endian 32-bit word per pixel, 0x00RRGGBB.
+      std::uint32_t px;
+      std::memcpy(&px, data + static_cast<std::size_t>(r) * stride + 4 * static_cast<std::size_t>(c), 4);
+      std::uint8_t* out = &rgb[(static_cast<std::size_t>(r) * width + c) * 3];
+      out[0] = static_cast<std::uint8_t>(px >> 16);
+      out[1] = static_cast<std::uint8_t>(px >> 8);
+      out[2] = static_cast<std::uint8_t>(px);
+    }
+  cairo_surface_destroy(surf);
+  return rgb;
 }
 
 }  // namespace mnav

@@ -304,6 +304,10 @@ std::size_t Observer::vec_size() const { return impl_->spec.vec_size(); }
 std::size_t Observer::map_size() const { return impl_->spec.map_size(); }
 std::uint32_t Observer::map_cells() const { return impl_->spec.use_map ? impl_->spec.map.cells : 0; }
 std::uint32_t Observer::map_channels() const { return static_cast<std::uint32_t>(impl_->spec.map_channels()); }
+std::uint32_t Observer::laser_frames() const { return static_cast<std::uint32_t>(impl_->spec.laser.frames); }
+std::uint32_t Observer::laser_beams() const { return static_cast<std::uint32_t>(impl_->spec.laser.beams); }
+double Observer::laser_fov() const { return impl_->spec.laser.fov; }
+double Observer::laser_range() const { return impl_->spec.laser.range; }
 
 void Observer::reset(const Scene& scene, std::span<const AgentId> agents) {
   impl_->builder = std::make_unique<ObservationBuilder>(impl_->spec);
@@ -316,12 +320,16 @@ void Observer::on_change(const Scene& scene, std::span<const AgentId> agents, co
 
 void Observer::observe(const Scene& scene, std::span<const AgentId> agents, std::vector<float>& raw,
                        std::vector<float>& input, std::vector<float>* maps) {
-  const std::size_t vs = vec_size();
-  raw.resize(agents.size() * vs);
+  observe(scene, agents, raw, maps);
+  input = raw;
+  impl_->norm.apply(input, vec_size());
+}
+
+void Observer::observe(const Scene& scene, std::span<const AgentId> agents, std::vector<float>& raw,
+                       std::vector<float>* maps) {
+  raw.resize(agents.size() * vec_size());
   const bool with_maps = maps && impl_->spec.use_map;
   impl_->builder->build(scene, agents, raw, with_maps ? &impl_->sparse : nullptr);
-  input = raw;
-  impl_->norm.apply(input, vs);
   if (with_maps) {
     maps->assign(agents.size() * map_size(), 0.0f);
     maps::materialize(impl_->sparse, *maps);

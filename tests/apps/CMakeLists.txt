@@ -19,3 +19,6 @@ set_tests_properties(cli_contract PROPERTIES LABELS "cli" TIMEOUT 1500)
 add_test(NAME installed_package
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/installed_package.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(installed_package PROPERTIES LABELS "plugin;export" TIMEOUT 900)
+if(MNAV_PYTHON)
+  set_tests_properties(installed_package PROPERTIES ENVIRONMENT "MNAV_PYTHON=${MNAV_PYTHON}")
+endif()

@@ -22,6 +22,25 @@ echo "template plugin: out-of-tree build and run OK"
 # The installed tool uses the installed models (found beside its library,
 # whatever the prefix): break the installed sidecar and it must say so.
 unset MNAV_MODELS_DIR
+# The Python package (docs/python.md), when the build made it: installed
+# into the prefix's site-packages, importable from there, finding the
+# installed models and MNAV_PLUGIN_PATH's plugins.
+if [ -d "$BUILD/python/mnav" ]; then
+  PYSITE=$(ls -d "$T/prefix"/lib/python3*/site-packages)
+  PYTHONPATH="$PYSITE" MNAV_PLUGIN_PATH="$T/plugin" "${MNAV_PYTHON:-/usr/bin/python3}" - "$T/c.yaml" "$T/prefix" <<'PY'
+import sys
+import mnav
+prefix = sys.argv[2]
+assert mnav.__file__.startswith(prefix), mnav.__file__
+assert mnav.default_weights("local-drl").startswith(prefix), mnav.default_weights("local-drl")
+sc = mnav.load_scenario(sys.argv[1])
+assert mnav.run_episode(sc, policy="template-seek").agents == 20
+env = mnav.parallel_env(scenario=sc)
+obs, _ = env.reset()
+assert len(obs) == 20 and obs["robot_0"]["scan"].shape == (3, 512)
+PY
+  echo "python package: installed, imported from the prefix, models and plugins found"
+fi
 "$T/prefix/bin/mnav" run "$T/c.yaml" --policy local-drl >"$T/ld.txt"
 grep -q "policy local-drl" "$T/ld.txt"
 echo "{" >"$T/prefix/share/mnav/models/local-drl/model.json"

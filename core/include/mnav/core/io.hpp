@@ -2,6 +2,7 @@
 // so a reader never sees a half-written file.
 #pragma once
 
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -53,6 +54,13 @@ MNAV_CORE_API void write_trajectory_png(const std::string& path, const Scene& sc
                                         const Trajectory& tr, const std::string& title);
 /// The same PNG's bytes.
 MNAV_CORE_API std::string trajectory_png(const Scene& scene, const Trajectory& tr, const std::string& title);
+
+/// The scene now as an RGB image (height x width x 3 bytes, row-major, top
+/// row first): obstacles blue, goals grey crosses, robots as discs by status
+/// (active orange, arrived green, collided red, stuck grey) with a heading
+/// line; the view fits every present agent, goal and obstacle. Throws
+/// mnav::Error for a size outside 16..8192 pixels per side.
+MNAV_CORE_API std::vector<std::uint8_t> render_frame(const Scene& scene, int width, int height);
 
 /// One line of a curve plot.
 struct CurveSeries {

@@ -37,6 +37,12 @@ class MNAV_POLICIES_API Observer {
   std::size_t map_size() const;
   std::uint32_t map_cells() const;
   std::uint32_t map_channels() const;
+  /// The laser the network was trained with: frames kept, beams per frame,
+  /// field of view (rad, centred on the heading) and range (m).
+  std::uint32_t laser_frames() const;
+  std::uint32_t laser_beams() const;
+  double laser_fov() const;
+  double laser_range() const;
 
   /// Starts an episode (clears the frame history) for these agents.
   void reset(const Scene& scene, std::span<const AgentId> agents);
@@ -48,6 +54,9 @@ class MNAV_POLICIES_API Observer {
   /// and the network has a map) agents x map_size() dense values.
   void observe(const Scene& scene, std::span<const AgentId> agents, std::vector<float>& raw,
                std::vector<float>& input, std::vector<float>* maps = nullptr);
+  /// The same without the normalised copy: `raw` and `maps` only.
+  void observe(const Scene& scene, std::span<const AgentId> agents, std::vector<float>& raw,
+               std::vector<float>* maps = nullptr);
 
  private:
   struct Impl;

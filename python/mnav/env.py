@@ -1,0 +1,408 @@
+"""Multi-agent environments on the C++ simulation (docs/python.md).
+
+``ParallelEnv`` follows the PettingZoo ParallelEnv API; ``BatchEnv`` runs many
+scenes side by side with one array per field for all their robots. Both
+run on ``mnav._mnav.Environment``: the scene, the observation exactly as the
+learned policies see it, and the paper's reward, all in C++.
+"""
+
+import math
+import os
+
+import numpy as np
+
+from . import _mnav
+from . import spaces as _spaces
+
+_STATUS_NAMES = {int(v): k.lower() for k, v in _mnav.AgentStatus.__members__.items()}
+_ACTIVE = int(_mnav.AgentStatus.ACTIVE)
+_ARRIVED = int(_mnav.AgentStatus.ARRIVED)
+_COLLIDED = int(_mnav.AgentStatus.COLLIDED)
+_STUCK = int(_mnav.AgentStatus.STUCK)
+
+
+def _scenario_source(family, agents, scenario):
+    """How episodes get their scenario: ('family', name, agents) or ('fixed', Scenario)."""
+    if (family is None) == (scenario is None):
+        raise ValueError("give exactly one of family= (a generated family) and scenario= (a file or a Scenario)")
+    if family is not None:
+        if not isinstance(family, str):
+            raise ValueError("family: expected a family name (mnav.scenario_families(), mnav.training_families())")
+        if agents is None:
+            counts = _mnav.paper_agent_counts(family)
+            agents = counts[0]
+        if isinstance(agents, bool) or not isinstance(agents, (int, np.integer)):
+            raise ValueError("agents: expected an integer")
+        return ("family", family, int(agents))
+    if agents is not None:
+        raise ValueError("agents: only with family= (a scenario file fixes its robots)")
+    if isinstance(scenario, (str, os.PathLike)):
+        scenario = _mnav.load_scenario(os.fspath(scenario))
+    if not isinstance(scenario, _mnav.Scenario):
+        raise ValueError("scenario: expected a path or an mnav.Scenario")
+    scenario.validate()
+    return ("fixed", scenario)
+
+
+def _make_scenario(source, seed):
+    if source[0] == "family":
+        return _mnav.generate_scenario(source[1], source[2], seed)
+    sc = source[1]
+    # A copy with this episode's seed (policies' and noise streams).
+    out = _mnav.parse_scenario(sc.to_yaml(), sc.source or "<scenario>")
+    out.seed = seed
+    return out
+
+
+def _check_seed(seed, what="seed"):
+    if isinstance(seed, bool) or not isinstance(seed, (int, np.integer)) or seed < 0 or seed >= 2 ** 64:
+        raise ValueError(f"{what}: expected an integer in [0, 2^64)")
+    return int(seed)
+
+
+def _agent_spaces(env, params):
+    """(observation space, action space) of one robot with these AgentParams."""
+    f, b = env.frames, env.beams
+    obs = {
+        "scan": _spaces.Box(0.0, 1.0, (f, b), np.float32),
+        "goal": _spaces.Box(np.array([0.0, -math.pi], np.float32), np.array([np.inf, math.pi], np.float32),
+                            (2,), np.float32),
+    }
+    if params.kinematics == _mnav.Kinematics.DIFFERENTIAL:
+        lo = np.array([0.0, -params.max_angular], np.float32)
+        hi = np.array([params.max_speed, params.max_angular], np.float32)
+        act = _spaces.Box(lo, hi, (2,), np.float32)
+    else:
+        lo = np.array([-params.max_speed, -params.max_speed], np.float32)
+        hi = -lo
+        act = _spaces.Box(lo, hi, (2,), np.float32)
+    obs["velocity"] = _spaces.Box(lo, hi, (2,), np.float32)
+    if env.map_cells:
+        c, n = env.map_channels, env.map_cells
+        obs["map"] = _spaces.Box(-1.0, 4.0, (c, n, n), np.float32)
+    return _spaces.Dict(obs), act
+
+
+class _Buffers:
+    """Fresh per-step observation arrays for n robots (one copy from C++)."""
+
+    def __init__(self, env, n):
+        self.scan = np.empty((n, env.frames, env.beams), np.float32)
+        self.goal = np.empty((n, 2), np.float32)
+        self.velocity = np.empty((n, 2), np.float32)
+        self.map = (np.empty((n, env.map_channels, env.map_cells, env.map_cells), np.float32)
+                    if env.map_cells else None)
+
+    def fields(self):
+        d = {"scan": self.scan, "goal": self.goal, "velocity": self.velocity}
+        if self.map is not None:
+            d["map"] = self.map
+        return d
+
+
+class ParallelEnv:
+    """PettingZoo-style parallel environment over one mnav scene.
+
+    Robots are named ``robot_0`` .. ``robot_{n-1}`` (``possible_agents``);
+    a robot leaves ``agents`` in the step it arrives or collides
+    (``terminations``) or when the scene's time limit passes
+    (``truncations``). Observations are dicts ``scan`` (frames x beams,
+    range / max range, oldest frame first), ``goal`` (distance m, bearing
+    rad), ``velocity`` (v m/s, w rad/s) and, with
+    ``observation="deepmnavigate"``, ``map`` (channels x cells x cells).
+    Actions are (v, w) in the robot's limits (commands outside are clipped
+    by the integrator; a non-finite one is a ValueError). The reward is the
+    paper's (``reward={"arrival": 15, "collision": -15, "approaching":
+    2.5, "smooth": -0.1, "smooth_threshold": 0.7}`` are the defaults).
+    Episode k after ``reset(seed=s)`` uses scenario seed s + k.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "name": "mnav_v0", "is_parallelizable": True}
+
+    def __init__(self, family=None, agents=None, scenario=None, seed=0, observation="local-drl", params=None,
+                 reward=None, render_mode=None, render_size=(600, 600)):
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode: {render_mode!r} is not one of None, 'rgb_array'")
+        self.render_mode = render_mode
+        self._render_size = tuple(int(x) for x in render_size)
+        self._source = _scenario_source(family, agents, scenario)
+        self._env = _mnav.Environment(observation, params, reward)
+        self._seed = _check_seed(seed)
+        self._episode = 0
+        first = _make_scenario(self._source, self._seed)
+        self._set_agents(first)
+        self.agents = []
+        self._started = False
+
+    def _set_agents(self, scenario):
+        n = len(scenario.agents)
+        self.possible_agents = [f"robot_{i}" for i in range(n)]
+        self._index = {a: i for i, a in enumerate(self.possible_agents)}
+        self._obs_spaces, self._act_spaces = {}, {}
+        for a, spec in zip(self.possible_agents, scenario.agents):
+            self._obs_spaces[a], self._act_spaces[a] = _agent_spaces(self._env, spec.params)
+
+    @property
+    def num_agents(self):
+        return len(self.agents)
+
+    @property
+    def max_num_agents(self):
+        return len(self.possible_agents)
+
+    def observation_space(self, agent):
+        try:
+            return self._obs_spaces[agent]
+        except KeyError:
+            raise ValueError(f"observation_space: unknown agent {agent!r}") from None
+
+    def action_space(self, agent):
+        try:
+            return self._act_spaces[agent]
+        except KeyError:
+            raise ValueError(f"action_space: unknown agent {agent!r}") from None
+
+    @property
+    def scene(self):
+        """The C++ scene (mnav.Scene): positions, statuses, queries."""
+        return self._env.scene
+
+    @property
+    def environment(self):
+        """The underlying mnav._mnav.Environment (expert_actions, raw observation, state views)."""
+        return self._env
+
+    def reset(self, seed=None, options=None):
+        if seed is not None:
+            self._seed = _check_seed(seed)
+            self._episode = 0
+        options = options or {}
+        unknown = set(options) - {"scenario"}
+        if unknown:
+            raise ValueError(f"options: unknown keys {sorted(unknown)} (known: scenario)")
+        if "scenario" in options:
+            self._source = _scenario_source(None, None, options["scenario"])
+        sc = _make_scenario(self._source, self._seed + self._episode)
+        self._episode += 1
+        if len(sc.agents) != len(self.possible_agents) or self._source[0] == "fixed":
+            self._set_agents(sc)
+        self._env.reset(sc)
+        self._started = True
+        self.agents = list(self.possible_agents)
+        self._live = np.ones(len(self.agents), bool)
+        self._live_idx = np.arange(len(self.agents))
+        obs = self._observations(self._live_idx, self.agents)
+        infos = {a: {"status": "active"} for a in self.agents}
+        return obs, infos
+
+    def _observations(self, live_idx, live):
+        buf = _Buffers(self._env, len(live))
+        self._env.observe(buf.scan, buf.goal, buf.velocity, buf.map, live_idx)
+        # Iterating an array yields its rows as views (C loops, no copies).
+        if buf.map is None:
+            return {a: {"scan": x, "goal": y, "velocity": z}
+                    for a, x, y, z in zip(live, buf.scan, buf.goal, buf.velocity)}
+        return {a: {"scan": x, "goal": y, "velocity": z, "map": m}
+                for a, x, y, z, m in zip(live, buf.scan, buf.goal, buf.velocity, buf.map)}
+
+    def _commands(self, actions):
+        """(n, 2) float64 commands from {agent: (v, w)}; finished robots' commands dropped."""
+        if not isinstance(actions, dict):
+            raise ValueError("actions: expected a dict {agent: (v, w)}")
+        cmd = np.zeros((len(self.possible_agents), 2), np.float64)
+        if not actions:
+            return cmd
+        try:
+            vals = np.array(list(actions.values()), dtype=np.float64)
+        except (TypeError, ValueError):
+            vals = None
+        if vals is None or vals.ndim != 2 or vals.shape[1] != 2:
+            self._malformed(actions)
+        if list(actions) == self.agents:  # the usual call: every live robot, in order
+            idx = self._live_idx
+        else:
+            try:
+                idx = np.fromiter((self._index[a] for a in actions), np.int64, len(actions))
+            except KeyError as e:
+                raise ValueError(f"actions: unknown agent {e.args[0]!r}") from None
+            live = self._live[idx]  # a finished robot's command is not used
+            idx, vals = idx[live], vals[live]
+        bad = ~np.isfinite(vals).all(axis=1)
+        if bad.any():
+            k = int(np.argmax(bad))
+            raise ValueError(f"actions[{self.possible_agents[idx[k]]!r}]: not a finite command "
+                             f"({vals[k, 0]}, {vals[k, 1]})")
+        cmd[idx] = vals
+        return cmd
+
+    def _malformed(self, actions):
+        """Raises ValueError naming the robot whose command is not (v, w)."""
+        for a, act in actions.items():
+            if a not in self._index:
+                raise ValueError(f"actions: unknown agent {a!r}")
+            try:
+                arr = np.asarray(act, dtype=np.float64).reshape(-1)
+            except (TypeError, ValueError):
+                raise ValueError(f"actions[{a!r}]: expected (v, w) numbers") from None
+            if arr.shape != (2,):
+                raise ValueError(f"actions[{a!r}]: expected 2 values (v, w), got {arr.size}")
+        raise ValueError("actions: expected one (v, w) per robot")
+
+    def step(self, actions):
+        if not self._started:
+            raise ValueError("step: call reset() first")
+        if not self.agents:
+            raise ValueError("step: every robot has finished; call reset()")
+        n = len(self.possible_agents)
+        cmd = self._commands(actions)
+        rewards = np.zeros(n, np.float32)
+        self._env.step(cmd, rewards)
+        status = self._env.status()
+        before = self.agents
+        idx = self._live_idx
+        obs = self._observations(idx, before)
+        st = status[idx]
+        term = (st == _ARRIVED) | (st == _COLLIDED)
+        trunc = st == _STUCK
+        rew = dict(zip(before, rewards[idx].tolist()))
+        terminations = dict(zip(before, term.tolist()))
+        truncations = dict(zip(before, trunc.tolist()))
+        infos = {a: {"status": _STATUS_NAMES[s]} for a, s in zip(before, st.tolist())}
+        still = st == _ACTIVE
+        if not still.all():
+            self._live[idx[~still]] = False
+            self._live_idx = idx[still]
+            self.agents = [a for a, keep in zip(before, still.tolist()) if keep]
+        return obs, rew, terminations, truncations, infos
+
+    def expert_actions(self, policy, **params):
+        """{agent: (v, w)} a registered policy (e.g. "nh-orca") gives the live robots now.
+
+        float64, so that stepping with them reproduces the policy's own run
+        (``mnav.run_episode``) exactly. Policies with a history (the learned
+        ones) must be asked every step.
+        """
+        acts = self._env.expert_actions(policy, params or None)
+        return {a: acts[self._index[a]] for a in self.agents}
+
+    def state(self):
+        """Global state: (n, 5) float32 of x, y, theta, v, w for every possible robot."""
+        st = self._env.state()
+        out = np.stack([st[k] for k in ("x", "y", "theta", "v", "w")], axis=1).astype(np.float32)
+        del st
+        return out
+
+    def render(self):
+        if self.render_mode is None:
+            return None
+        w, h = self._render_size
+        return self._env.scene.render(w, h)
+
+    def close(self):
+        pass
+
+
+def parallel_env(family=None, agents=None, scenario=None, seed=0, **kwargs):
+    """mnav.parallel_env(family="circle", agents=30, seed=0) or mnav.parallel_env(scenario="file.yaml").
+
+    Keyword arguments as ParallelEnv: observation ("local-drl" or
+    "deepmnavigate"), params (the plugin's observation parameters, e.g.
+    weights), reward (dict), render_mode (None or "rgb_array").
+    """
+    return ParallelEnv(family=family, agents=agents, scenario=scenario, seed=seed, **kwargs)
+
+
+class BatchEnv:
+    """Many scenes side by side, one array per field for all their robots.
+
+    Rows are the robots of scene 0, then scene 1, ... (``scene_of``,
+    ``offsets``). ``reset()`` and ``step(actions)`` (actions: float array
+    (N, 2)) return ``obs`` = {"scan": (N, frames, beams), "goal": (N, 2),
+    "velocity": (N, 2)[, "map": (N, C, h, w)]}, written by C++ straight
+    into fresh arrays (one copy). ``step`` also returns rewards (N,),
+    terminated (N,) (arrived or collided in this step), truncated (N,)
+    (time limit in this step) and info: ``active`` (N,) robots that act
+    next, ``reset`` (scenes,) scenes that finished in this step and, with
+    ``autoreset`` (the default), were started again (their rows in ``obs``
+    are the new episode's first observation). Scene e's k-th episode uses
+    scenario seed ``seed + k * num_envs + e``.
+    """
+
+    def __init__(self, num_envs=4, family=None, agents=None, scenario=None, seed=0, observation="local-drl",
+                 params=None, reward=None, autoreset=True):
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or not 1 <= num_envs <= 4096:
+            raise ValueError("num_envs: expected an integer in 1..4096")
+        self.num_envs = int(num_envs)
+        self.autoreset = bool(autoreset)
+        self._source = _scenario_source(family, agents, scenario)
+        self._seed = _check_seed(seed)
+        self._envs = [_mnav.Environment(observation, params, reward) for _ in range(self.num_envs)]
+        self._episode = [0] * self.num_envs
+        counts = [len(_make_scenario(self._source, self._seed + e).agents) for e in range(self.num_envs)]
+        self.offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
+        self.num_robots = int(self.offsets[-1])
+        self.scene_of = np.repeat(np.arange(self.num_envs), counts)
+        self._started = False
+
+    @property
+    def environments(self):
+        return self._envs
+
+    def _reset_scene(self, e):
+        sc = _make_scenario(self._source, self._seed + self._episode[e] * self.num_envs + e)
+        if len(sc.agents) != self.offsets[e + 1] - self.offsets[e]:
+            raise ValueError("scenario: the number of robots changed between episodes")
+        self._episode[e] += 1
+        self._envs[e].reset(sc)
+
+    def reset(self, seed=None):
+        if seed is not None:
+            self._seed = _check_seed(seed)
+        self._episode = [0] * self.num_envs
+        for e in range(self.num_envs):
+            self._reset_scene(e)
+        self._started = True
+        return self._observe(), {"active": self._active()}
+
+    def _active(self):
+        return np.concatenate([env.status() == _ACTIVE for env in self._envs])
+
+    def _observe(self):
+        buf = _Buffers(self._envs[0], self.num_robots)
+        for e, env in enumerate(self._envs):
+            a, b = self.offsets[e], self.offsets[e + 1]
+            env.observe(buf.scan[a:b], buf.goal[a:b], buf.velocity[a:b], None if buf.map is None else buf.map[a:b])
+        return buf.fields()
+
+    def step(self, actions):
+        if not self._started:
+            raise ValueError("step: call reset() first")
+        actions = np.asarray(actions, dtype=np.float64)
+        if actions.shape != (self.num_robots, 2):
+            raise ValueError(f"actions: expected shape ({self.num_robots}, 2), got {actions.shape}")
+        rewards = np.zeros(self.num_robots, np.float32)
+        terminated = np.zeros(self.num_robots, bool)
+        truncated = np.zeros(self.num_robots, bool)
+        was = self._active()
+        bad = was & ~np.all(np.isfinite(actions), axis=1)
+        if bad.any():
+            i = int(np.argmax(bad))
+            raise ValueError(f"actions[{i}]: not a finite command ({actions[i, 0]}, {actions[i, 1]})")
+        finished = np.zeros(self.num_envs, bool)
+        for e, env in enumerate(self._envs):
+            a, b = self.offsets[e], self.offsets[e + 1]
+            if not was[a:b].any():
+                continue  # a finished scene without autoreset
+            env.step(np.ascontiguousarray(actions[a:b]), rewards[a:b])
+            st = env.status()
+            terminated[a:b] = was[a:b] & ((st == _ARRIVED) | (st == _COLLIDED))
+            truncated[a:b] = was[a:b] & (st == _STUCK)
+            finished[e] = not (st == _ACTIVE).any()
+        if self.autoreset:
+            for e in np.flatnonzero(finished):
+                self._reset_scene(e)
+        return self._observe(), rewards, terminated, truncated, {"active": self._active(), "reset": finished}
+
+    def expert_actions(self, policy, **params):
+        """(N, 2) commands of a registered policy for every robot of every scene."""
+        return np.concatenate([env.expert_actions(policy, params or None) for env in self._envs])

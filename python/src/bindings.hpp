@@ -1,0 +1,50 @@
+// Shared between the translation units of the _mnav extension.
+#pragma once
+
+#include <map>
+#include <string>
+
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include "mnav/core/registry.hpp"
+#include "mnav/core/scenario.hpp"
+#include "mnav/core/scene.hpp"
+
+namespace mnav::python {
+
+namespace py = pybind11;
+
+/// The process's registries: every built-in, plus the plugins of
+/// MNAV_PLUGIN_PATH (loaded on first use) and those given to load_plugin.
+Registries& registries();
+
+/// A Python value given for a parameter as the text the registries parse
+/// (bool -> true/false, int, float with 17 significant digits, str).
+std::string param_text(const py::handle& v, const std::string& field);
+std::map<std::string, std::string> param_texts(const py::object& dict, const std::string& field);
+/// "orca", "orca:time_horizon=5:neighbor_dist=10" (the CLI's variant
+/// syntax) or a PolicySpec; `params` merged in (the variant's values win).
+PolicySpec policy_spec(const py::object& policy, const py::object& params, const std::string& field);
+
+/// Read-only numpy views of a scene's per-agent arrays, valid while the
+/// agent set does not grow. The views share one token (their numpy base),
+/// which keeps `owner` alive; the owner keeps a weak reference to it, so it
+/// can tell whether any view is still alive (`views_alive`) and refuse a
+/// change that would reallocate the arrays under them.
+struct ViewToken {
+  py::object owner;
+};
+struct ViewGuard {
+  py::object token_ref;  // weakref or None
+  py::object token(const py::object& owner);
+  bool views_alive() const;
+  /// Throws ValueError naming `what` when views are alive.
+  void check_no_views(const std::string& what) const;
+};
+py::dict state_views(const Scene& scene, const py::object& token);
+
+void bind_env(py::module_& m);
+void bind_scene(py::module_& m);
+
+}  // namespace mnav::python

@@ -1,0 +1,8 @@
+# The Python package's tests (pytest, Debian's python3-pytest), one ctest
+# entry per file, run against the build tree's package.
+foreach(t library env examples)
+  add_test(NAME python_${t}
+    COMMAND ${MNAV_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py)
+  set_tests_properties(python_${t} PROPERTIES LABELS "python" TIMEOUT 900
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;MNAV_BIN=$<TARGET_FILE:mnav>;MNAV_TEST_PLUGIN_DIR=${PROJECT_BINARY_DIR}/tests/apps/good;MNAV_SOURCE_DIR=${PROJECT_SOURCE_DIR};OMP_NUM_THREADS=1")
+endforeach()
