@@ -362,7 +362,8 @@ class BatchEnv:
         for e in range(self.num_envs):
             self._reset_scene(e)
         self._started = True
-        return self._observe(), {"active": self._active()}
+        self._mask = self._active()
+        return self._observe(), {"active": self._mask.copy()}
 
     def _active(self):
         return np.concatenate([env.status() == _ACTIVE for env in self._envs])
@@ -377,31 +378,37 @@ class BatchEnv:
     def step(self, actions):
         if not self._started:
             raise ValueError("step: call reset() first")
-        actions = np.asarray(actions, dtype=np.float64)
+        actions = np.ascontiguousarray(actions, dtype=np.float64)
         if actions.shape != (self.num_robots, 2):
             raise ValueError(f"actions: expected shape ({self.num_robots}, 2), got {actions.shape}")
         rewards = np.zeros(self.num_robots, np.float32)
         terminated = np.zeros(self.num_robots, bool)
         truncated = np.zeros(self.num_robots, bool)
-        was = self._active()
-        bad = was & ~np.all(np.isfinite(actions), axis=1)
+        was = self._mask
+        bad = was & ~np.isfinite(actions).all(axis=1)
         if bad.any():
             i = int(np.argmax(bad))
             raise ValueError(f"actions[{i}]: not a finite command ({actions[i, 0]}, {actions[i, 1]})")
         finished = np.zeros(self.num_envs, bool)
+        mask = np.empty(self.num_robots, bool)
         for e, env in enumerate(self._envs):
             a, b = self.offsets[e], self.offsets[e + 1]
             if not was[a:b].any():
+                mask[a:b] = False
                 continue  # a finished scene without autoreset
-            env.step(np.ascontiguousarray(actions[a:b]), rewards[a:b])
+            env.step(actions[a:b], rewards[a:b])
             st = env.status()
             terminated[a:b] = was[a:b] & ((st == _ARRIVED) | (st == _COLLIDED))
             truncated[a:b] = was[a:b] & (st == _STUCK)
-            finished[e] = not (st == _ACTIVE).any()
+            mask[a:b] = st == _ACTIVE
+            finished[e] = not mask[a:b].any()
         if self.autoreset:
             for e in np.flatnonzero(finished):
                 self._reset_scene(e)
-        return self._observe(), rewards, terminated, truncated, {"active": self._active(), "reset": finished}
+                a, b = self.offsets[e], self.offsets[e + 1]
+                mask[a:b] = self._envs[e].status() == _ACTIVE
+        self._mask = mask
+        return self._observe(), rewards, terminated, truncated, {"active": mask.copy(), "reset": finished}
 
     def expert_actions(self, policy, **params):
         """(N, 2) commands of a registered policy for every robot of every scene."""
