@@ -21,7 +21,8 @@ struct Environment::Impl {
   std::uint64_t seed = 0;
   std::vector<AgentId> ids;
   std::vector<double> prev_dist;  // (agents) distance to the goal before the step
-  std::vector<float> raw, maps;
+  std::vector<float> own_raw, own_maps;  // the observation when the caller gives no memory
+  std::span<float> raw, maps;             // where the last one was sensed
   ThreadPool pool{1};
   struct Expert {
     PolicySpec spec;
@@ -32,8 +33,29 @@ struct Environment::Impl {
 
   explicit Impl(const EnvironmentOptions& o) : options(o), observer(o.observation, o.params) {}
 
-  void sense() {
-    observer.observe(scene, ids, raw, observer.map_size() ? &maps : nullptr);
+  // Refuses caller memory of the wrong size before anything changes.
+  void check_outputs(std::size_t n, std::span<float> out_raw, std::span<float> out_maps) const {
+    if (out_raw.empty()) return;
+    if (out_raw.size() != n * observer.vec_size())
+      throw Error("", "raw", "expected room for " + std::to_string(n) + " x " + std::to_string(observer.vec_size()) +
+                                 " floats, got " + std::to_string(out_raw.size()));
+    if (out_maps.size() != n * observer.map_size())
+      throw Error("", "maps", "expected room for " + std::to_string(n) + " x " + std::to_string(observer.map_size()) +
+                                  " floats, got " + std::to_string(out_maps.size()));
+  }
+
+  // Senses into the caller's memory when given (out_raw non-empty), else into our own.
+  void sense(std::span<float> out_raw, std::span<float> out_maps) {
+    const std::size_t n = ids.size();
+    if (out_raw.empty()) {
+      own_raw.resize(n * observer.vec_size());
+      own_maps.resize(n * observer.map_size());
+      out_raw = own_raw;
+      out_maps = own_maps;
+    }
+    observer.observe_into(scene, ids, out_raw, observer.map_size() ? out_maps : std::span<float>());
+    raw = out_raw;
+    maps = observer.map_size() ? out_maps : std::span<float>();
   }
 };
 
@@ -50,8 +72,11 @@ Environment::~Environment() = default;
 Environment::Environment(Environment&&) noexcept = default;
 Environment& Environment::operator=(Environment&&) noexcept = default;
 
-void Environment::reset(const Scenario& scenario) {
+void Environment::reset(const Scenario& scenario) { reset(scenario, {}, {}); }
+
+void Environment::reset(const Scenario& scenario, std::span<float> out_raw, std::span<float> out_maps) {
   validate_scenario(scenario);
+  impl_->check_outputs(scenario.agents.size(), out_raw, out_maps);
   Impl& m = *impl_;
   m.scene = make_scene(scenario);
   m.seed = scenario.seed;
@@ -61,10 +86,15 @@ void Environment::reset(const Scenario& scenario) {
   for (AgentId i : m.ids) m.prev_dist[i] = norm(m.scene.goal(i) - m.scene.position(i));
   m.experts.clear();
   m.observer.reset(m.scene, m.ids);
-  m.sense();
+  m.sense(out_raw, out_maps);
 }
 
 StepReport Environment::step(std::span<const Action> actions, std::span<float> rewards) {
+  return step(actions, rewards, {}, {});
+}
+
+StepReport Environment::step(std::span<const Action> actions, std::span<float> rewards, std::span<float> out_raw,
+                             std::span<float> out_maps) {
   Impl& m = *impl_;
   const std::size_t n = m.scene.num_agents();
   if (actions.size() != n)
@@ -73,6 +103,7 @@ StepReport Environment::step(std::span<const Action> actions, std::span<float> r
   if (rewards.size() != n)
     throw Error("", "rewards", "expected room for " + std::to_string(n) + " rewards, got " +
                                    std::to_string(rewards.size()));
+  m.check_outputs(n, out_raw, out_maps);
   std::vector<char> was_active(n);
   for (AgentId i = 0; i < n; ++i) {
     was_active[i] = m.scene.status(i) == AgentStatus::Active;
@@ -99,7 +130,7 @@ StepReport Environment::step(std::span<const Action> actions, std::span<float> r
     m.prev_dist[i] = d;
     rewards[i] = static_cast<float>(r);
   }
-  m.sense();
+  m.sense(out_raw, out_maps);
   return rep;
 }
 

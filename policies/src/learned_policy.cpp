@@ -329,10 +329,23 @@ void Observer::observe(const Scene& scene, std::span<const AgentId> agents, std:
                        std::vector<float>* maps) {
   raw.resize(agents.size() * vec_size());
   const bool with_maps = maps && impl_->spec.use_map;
+  if (with_maps) maps->resize(agents.size() * map_size());
+  observe_into(scene, agents, raw, with_maps ? std::span<float>(*maps) : std::span<float>());
+}
+
+void Observer::observe_into(const Scene& scene, std::span<const AgentId> agents, std::span<float> raw,
+                            std::span<float> maps) {
+  if (raw.size() != agents.size() * vec_size())
+    throw Error("", "raw", "expected room for " + std::to_string(agents.size()) + " x " +
+                               std::to_string(vec_size()) + " floats, got " + std::to_string(raw.size()));
+  const bool with_maps = !maps.empty() && impl_->spec.use_map;
+  if (with_maps && maps.size() != agents.size() * map_size())
+    throw Error("", "maps", "expected room for " + std::to_string(agents.size()) + " x " +
+                                std::to_string(map_size()) + " floats, got " + std::to_string(maps.size()));
   impl_->builder->build(scene, agents, raw, with_maps ? &impl_->sparse : nullptr);
   if (with_maps) {
-    maps->assign(agents.size() * map_size(), 0.0f);
-    maps::materialize(impl_->sparse, *maps);
+    std::fill(maps.begin(), maps.end(), 0.0f);
+    maps::materialize(impl_->sparse, maps);
   }
 }
 

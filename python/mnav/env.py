@@ -186,57 +186,40 @@ class ParallelEnv:
         self._episode += 1
         if len(sc.agents) != len(self.possible_agents) or self._source[0] == "fixed":
             self._set_agents(sc)
-        self._env.reset(sc)
+        raw, maps = self._fresh(len(sc.agents))
+        self._env.reset(sc, raw, maps)
         self._started = True
         self.agents = list(self.possible_agents)
         self._live = np.ones(len(self.agents), bool)
         self._live_idx = np.arange(len(self.agents))
-        obs = self._observations(self._live_idx, self.agents)
+        obs = self._observations(self._live_idx, self.agents, raw, maps)
         infos = {a: {"status": "active"} for a in self.agents}
         return obs, infos
 
-    def _observations(self, live_idx, live):
-        buf = _Buffers(self._env, len(live))
-        self._env.observe(buf.scan, buf.goal, buf.velocity, buf.map, live_idx)
-        # Iterating an array yields its rows as views (C loops, no copies).
-        if buf.map is None:
-            return {a: {"scan": x, "goal": y, "velocity": z}
-                    for a, x, y, z in zip(live, buf.scan, buf.goal, buf.velocity)}
-        return {a: {"scan": x, "goal": y, "velocity": z, "map": m}
-                for a, x, y, z, m in zip(live, buf.scan, buf.goal, buf.velocity, buf.map)}
+    def _fresh(self, n):
+        """New arrays the C++ side senses the next observation into (no copy)."""
+        e = self._env
+        raw = np.empty((n, e.vec_size), np.float32)
+        maps = np.empty((n, e.map_size), np.float32) if e.map_size else None
+        return raw, maps
+
+    def _observations(self, live_idx, live, raw, maps):
+        # Per robot a dict of views of the arrays sensed into (built in C++).
+        e = self._env
+        return _mnav._raw_observation_dicts(live, live_idx, raw, maps, e.frames, e.beams, e.map_channels,
+                                            e.map_cells)
 
     def _commands(self, actions):
         """(n, 2) float64 commands from {agent: (v, w)}; finished robots' commands dropped."""
         if not isinstance(actions, dict):
             raise ValueError("actions: expected a dict {agent: (v, w)}")
-        cmd = np.zeros((len(self.possible_agents), 2), np.float64)
-        if not actions:
-            return cmd
-        try:
-            vals = np.array(list(actions.values()), dtype=np.float64)
-        except (TypeError, ValueError):
-            vals = None
-        if vals is None or vals.ndim != 2 or vals.shape[1] != 2:
-            self._malformed(actions)
-        if list(actions) == self.agents:  # the usual call: every live robot, in order
-            idx = self._live_idx
-        else:
-            try:
-                idx = np.fromiter((self._index[a] for a in actions), np.int64, len(actions))
-            except KeyError as e:
-                raise ValueError(f"actions: unknown agent {e.args[0]!r}") from None
-            live = self._live[idx]  # a finished robot's command is not used
-            idx, vals = idx[live], vals[live]
-        bad = ~np.isfinite(vals).all(axis=1)
-        if bad.any():
-            k = int(np.argmax(bad))
-            raise ValueError(f"actions[{self.possible_agents[idx[k]]!r}]: not a finite command "
-                             f"({vals[k, 0]}, {vals[k, 1]})")
-        cmd[idx] = vals
+        cmd = _mnav._parse_commands(actions, self._index, self._live)
+        if cmd is None:  # some command is not a float32/float64 pair: the general path
+            cmd = self._commands_general(actions)
         return cmd
 
-    def _malformed(self, actions):
-        """Raises ValueError naming the robot whose command is not (v, w)."""
+    def _commands_general(self, actions):
+        cmd = np.zeros((len(self.possible_agents), 2), np.float64)
         for a, act in actions.items():
             if a not in self._index:
                 raise ValueError(f"actions: unknown agent {a!r}")
@@ -246,7 +229,13 @@ class ParallelEnv:
                 raise ValueError(f"actions[{a!r}]: expected (v, w) numbers") from None
             if arr.shape != (2,):
                 raise ValueError(f"actions[{a!r}]: expected 2 values (v, w), got {arr.size}")
-        raise ValueError("actions: expected one (v, w) per robot")
+            i = self._index[a]
+            if not self._live[i]:
+                continue  # a finished robot's command is not used
+            if not np.all(np.isfinite(arr)):
+                raise ValueError(f"actions[{a!r}]: not a finite command ({arr[0]}, {arr[1]})")
+            cmd[i] = arr
+        return cmd
 
     def step(self, actions):
         if not self._started:
@@ -255,20 +244,12 @@ class ParallelEnv:
             raise ValueError("step: every robot has finished; call reset()")
         n = len(self.possible_agents)
         cmd = self._commands(actions)
-        rewards = np.zeros(n, np.float32)
-        self._env.step(cmd, rewards)
-        status = self._env.status()
-        before = self.agents
-        idx = self._live_idx
-        obs = self._observations(idx, before)
-        st = status[idx]
-        term = (st == _ARRIVED) | (st == _COLLIDED)
-        trunc = st == _STUCK
-        rew = dict(zip(before, rewards[idx].tolist()))
-        terminations = dict(zip(before, term.tolist()))
-        truncations = dict(zip(before, trunc.tolist()))
-        infos = {a: {"status": _STATUS_NAMES[s]} for a, s in zip(before, st.tolist())}
-        still = st == _ACTIVE
+        rewards = np.empty(n, np.float32)
+        raw, maps = self._fresh(n)
+        self._env.step(cmd, rewards, raw, maps)
+        before, idx = self.agents, self._live_idx
+        obs = self._observations(idx, before, raw, maps)
+        rew, terminations, truncations, infos, still = _mnav._step_dicts(before, idx, rewards, self._env.status())
         if not still.all():
             self._live[idx[~still]] = False
             self._live_idx = idx[still]

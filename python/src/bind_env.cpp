@@ -1,6 +1,10 @@
 // _mnav.Environment and _mnav.Observer: the C++ side of mnav.parallel_env
 // and mnav.BatchEnv (mnav/env.py).
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -21,6 +25,7 @@ struct PyEnvironment {
   policies::Environment env;
   ViewGuard views;
   bool started = false;
+  py::object out_raw, out_maps;  // caller memory the last observation was sensed into, kept alive
   explicit PyEnvironment(const policies::EnvironmentOptions& o) : env(o) {}
   void check_started(const char* what) const {
     if (!started) throw Error("", what, "call reset(scenario) first");
@@ -63,9 +68,183 @@ policies::RewardConfig reward_config(const py::object& reward) {
   return r;
 }
 
+
+// ---- the dict side of parallel_env, in C: per robot, a dict of views --------
+
+// A float32 view of `data` (shape `dims`, C order) whose base is `base`.
+PyObject* float_view(PyObject* base, int nd, const Py_intptr_t* dims, void* data) {
+  auto& api = py::detail::npy_api::get();
+  Py_intptr_t strides[4];
+  Py_intptr_t st = sizeof(float);
+  for (int d = nd - 1; d >= 0; --d) {
+    strides[d] = st;
+    st *= dims[d];
+  }
+  static PyObject* descr = api.PyArray_DescrFromType_(py::detail::npy_api::NPY_FLOAT_);  // kept for the process
+  Py_INCREF(descr);
+  PyObject* a = api.PyArray_NewFromDescr_(api.PyArray_Type_, descr, nd, dims, strides, data,
+                                          py::detail::npy_api::NPY_ARRAY_WRITEABLE_, nullptr);
+  if (!a) throw py::error_already_set();
+  Py_INCREF(base);
+  if (api.PyArray_SetBaseObject_(a, base) < 0) {
+    Py_DECREF(a);
+    throw py::error_already_set();
+  }
+  return a;
+}
+
+// (n, 2) float64 commands from {name: (v, w)}; names not live (live[i] == 0)
+// are skipped. Returns None when some command is not two numbers (the
+// caller then names the robot); raises ValueError for an unknown name or a
+// non-finite command of a live robot.
+py::object parse_commands(const py::dict& actions, const py::dict& index, py::array_t<bool> live) {
+  const py::ssize_t n = live.shape(0);
+  py::array_t<double> cmd({n, py::ssize_t{2}});
+  double* c = cmd.mutable_data();
+  std::fill(c, c + 2 * n, 0.0);
+  const bool* alive = live.data();
+  PyObject *key, *val;
+  Py_ssize_t pos = 0;
+  while (PyDict_Next(actions.ptr(), &pos, &key, &val)) {
+    PyObject* ix = PyDict_GetItemWithError(index.ptr(), key);
+    if (!ix) {
+      if (PyErr_Occurred()) throw py::error_already_set();
+      throw Error("", "actions", "unknown agent " + py::repr(key).cast<std::string>());
+    }
+    const Py_ssize_t i = PyLong_AsSsize_t(ix);
+    double v, w;
+    py::handle h(val);
+    if (py::isinstance<py::array>(h)) {
+      auto a = py::reinterpret_borrow<py::array>(h);
+      if (a.size() != 2) return py::none();
+      const char kind = a.dtype().kind();
+      const auto item = a.itemsize();
+      const bool contiguous = a.ndim() == 1 ? a.strides(0) == item : (a.flags() & py::array::c_style) != 0;
+      if (kind == 'f' && item == 4 && contiguous) {
+        v = static_cast<const float*>(a.data())[0];
+        w = static_cast<const float*>(a.data())[1];
+      } else if (kind == 'f' && item == 8 && contiguous) {
+        v = static_cast<const double*>(a.data())[0];
+        w = static_cast<const double*>(a.data())[1];
+      } else {
+        return py::none();
+      }
+    } else if ((PyTuple_Check(val) || PyList_Check(val)) && PySequence_Fast_GET_SIZE(val) == 2) {
+      PyObject* a = PySequence_Fast_GET_ITEM(val, 0);
+      PyObject* b = PySequence_Fast_GET_ITEM(val, 1);
+      if (!PyNumber_Check(a) || !PyNumber_Check(b)) return py::none();
+      v = PyFloat_AsDouble(a);
+      w = PyFloat_AsDouble(b);
+      if (PyErr_Occurred()) {
+        PyErr_Clear();
+        return py::none();
+      }
+    } else {
+      return py::none();
+    }
+    if (!alive[i]) continue;  // a finished robot's command is not used
+    if (!std::isfinite(v) || !std::isfinite(w)) {
+      char buf[96];
+      std::snprintf(buf, sizeof buf, "not a finite command (%g, %g)", v, w);
+      throw Error("", "actions[" + py::repr(key).cast<std::string>() + "]", buf);
+    }
+    c[2 * i] = v;
+    c[2 * i + 1] = w;
+  }
+  return cmd;
+}
+
+
+// {names[j]: {"scan": (frames, beams), "goal": (2,), "velocity": (2,)[, "map": (C, h, w)]}}, views of row
+// rows[j] of `raw` (robots x vec_size: scan, goal, velocity) and `maps`.
+py::dict raw_observation_dicts(const py::list& names, py::array_t<std::int64_t> rows, py::array raw,
+                               std::optional<py::array> maps, int frames, int beams, int channels, int cells) {
+  static PyObject* k_scan = PyUnicode_InternFromString("scan");
+  static PyObject* k_goal = PyUnicode_InternFromString("goal");
+  static PyObject* k_velocity = PyUnicode_InternFromString("velocity");
+  static PyObject* k_map = PyUnicode_InternFromString("map");
+  const std::size_t ss = static_cast<std::size_t>(frames) * beams, vs = ss + 4;
+  const std::size_t ms = maps ? static_cast<std::size_t>(channels) * cells * cells : 0;
+  const py::ssize_t k = static_cast<py::ssize_t>(names.size());
+  if (rows.ndim() != 1 || rows.shape(0) != k) throw Error("", "rows", "expected one robot index per name");
+  if (!raw.dtype().is(py::dtype::of<float>()) || !(raw.flags() & py::array::c_style) ||
+      static_cast<std::size_t>(raw.size()) % vs != 0)
+    throw Error("", "raw", "expected a C-contiguous float32 array of robots x " + std::to_string(vs));
+  const std::size_t n = static_cast<std::size_t>(raw.size()) / vs;
+  if (maps && (!maps->dtype().is(py::dtype::of<float>()) || !(maps->flags() & py::array::c_style) ||
+               static_cast<std::size_t>(maps->size()) != n * ms))
+    throw Error("", "maps", "expected a C-contiguous float32 array of robots x " + std::to_string(ms));
+  float* base = static_cast<float*>(raw.mutable_data());
+  float* mbase = maps ? static_cast<float*>(maps->mutable_data()) : nullptr;
+  const Py_intptr_t scan_dims[2] = {frames, beams}, two[1] = {2}, map_dims[3] = {channels, cells, cells};
+  const std::int64_t* r = rows.data();
+  py::dict out;
+  for (py::ssize_t j = 0; j < k; ++j) {
+    if (r[j] < 0 || static_cast<std::size_t>(r[j]) >= n) throw Error("", "rows", "no robot " + std::to_string(r[j]));
+    float* row = base + static_cast<std::size_t>(r[j]) * vs;
+    PyObject* d = PyDict_New();
+    if (!d) throw py::error_already_set();
+    auto put = [&](PyObject* key, PyObject* v) {
+      PyDict_SetItem(d, key, v);
+      Py_DECREF(v);
+    };
+    put(k_scan, float_view(raw.ptr(), 2, scan_dims, row));
+    put(k_goal, float_view(raw.ptr(), 1, two, row + ss));
+    put(k_velocity, float_view(raw.ptr(), 1, two, row + ss + 2));
+    if (mbase) put(k_map, float_view(maps->ptr(), 3, map_dims, mbase + static_cast<std::size_t>(r[j]) * ms));
+    const int rc = PyDict_SetItem(out.ptr(), PyList_GET_ITEM(names.ptr(), j), d);
+    Py_DECREF(d);
+    if (rc < 0) throw py::error_already_set();
+  }
+  return out;
+}
+
+// The per-robot dicts of a parallel_env step for the robots rows[j] named
+// names[j]: rewards (float), terminations (arrived or collided), truncations
+// (stuck), infos ({"status": name}); and which of them are still active.
+py::tuple step_dicts(const py::list& names, py::array_t<std::int64_t> rows, py::array_t<float> rewards,
+                     py::array_t<std::uint8_t> status) {
+  static PyObject* k_status = PyUnicode_InternFromString("status");
+  static PyObject* status_names[5] = {
+      PyUnicode_InternFromString("active"), PyUnicode_InternFromString("arrived"),
+      PyUnicode_InternFromString("collided"), PyUnicode_InternFromString("stuck"),
+      PyUnicode_InternFromString("removed")};
+  const py::ssize_t k = static_cast<py::ssize_t>(names.size());
+  if (rows.ndim() != 1 || rows.shape(0) != k) throw Error("", "rows", "expected one robot index per name");
+  const std::int64_t* r = rows.data();
+  const float* rw = rewards.data();
+  const std::uint8_t* st = status.data();
+  const py::ssize_t n = status.shape(0);
+  py::dict rew, term, trunc, infos;
+  py::array_t<bool> still(k);
+  bool* sv = still.mutable_data();
+  for (py::ssize_t j = 0; j < k; ++j) {
+    if (r[j] < 0 || r[j] >= n || rewards.shape(0) != n) throw Error("", "rows", "no robot " + std::to_string(r[j]));
+    PyObject* name = PyList_GET_ITEM(names.ptr(), j);
+    const std::uint8_t s = st[r[j]] < 5 ? st[r[j]] : 4;
+    PyObject* f = PyFloat_FromDouble(static_cast<double>(rw[r[j]]));
+    PyDict_SetItem(rew.ptr(), name, f);
+    Py_DECREF(f);
+    const bool done = s == static_cast<std::uint8_t>(AgentStatus::Arrived) ||
+                      s == static_cast<std::uint8_t>(AgentStatus::Collided);
+    PyDict_SetItem(term.ptr(), name, done ? Py_True : Py_False);
+    PyDict_SetItem(trunc.ptr(), name, s == static_cast<std::uint8_t>(AgentStatus::Stuck) ? Py_True : Py_False);
+    PyObject* info = PyDict_New();
+    PyDict_SetItem(info, k_status, status_names[s]);
+    PyDict_SetItem(infos.ptr(), name, info);
+    Py_DECREF(info);
+    sv[j] = s == static_cast<std::uint8_t>(AgentStatus::Active);
+  }
+  return py::make_tuple(rew, term, trunc, infos, still);
+}
+
 }  // namespace
 
 void bind_env(py::module_& m) {
+  m.def("_raw_observation_dicts", &raw_observation_dicts, py::arg("names"), py::arg("rows"), py::arg("raw"),
+        py::arg("maps"), py::arg("frames"), py::arg("beams"), py::arg("channels"), py::arg("cells"));
+  m.def("_step_dicts", &step_dicts, py::arg("names"), py::arg("rows"), py::arg("rewards"), py::arg("status"));
+  m.def("_parse_commands", &parse_commands, py::arg("actions"), py::arg("index"), py::arg("live"));
   py::class_<PyEnvironment>(m, "Environment",
                             "One scene as a multi-agent environment: observations as the learned policies see "
                             "them, the paper's reward, privileged experts (mnav/policies/environment.hpp)")
@@ -77,29 +256,54 @@ void bind_env(py::module_& m) {
              return std::make_unique<PyEnvironment>(o);
            }),
            py::arg("observation") = "local-drl", py::arg("params") = py::none(), py::arg("reward") = py::none())
-      .def("reset", [](PyEnvironment& e, const Scenario& sc) {
+      .def("reset", [](PyEnvironment& e, const Scenario& sc, std::optional<FloatOut> raw, std::optional<FloatOut> maps) {
         e.views.check_no_views("reset");
-        e.env.reset(sc);
+        if (raw) {
+          const std::size_t n = sc.agents.size(), ms = e.env.observer().map_size();
+          float* r = out_rows(*raw, n, e.env.observer().vec_size(), "raw");
+          float* mp = ms ? out_rows(*maps, n, ms, "maps") : nullptr;
+          if (ms && !maps) throw Error("", "maps", "needed with raw for an observation with a map");
+          e.env.reset(sc, {r, n * e.env.observer().vec_size()}, {mp, mp ? n * ms : 0});
+          e.out_raw = *raw;
+          e.out_maps = maps ? py::object(*maps) : py::object(py::none());
+        } else {
+          e.env.reset(sc);
+          e.out_raw = e.out_maps = py::none();
+        }
         e.started = true;
-      }, py::arg("scenario"))
+      }, py::arg("scenario"), py::arg("raw").noconvert() = py::none(), py::arg("maps").noconvert() = py::none(),
+         "starts an episode; with `raw` (and `maps`), senses into those float32 arrays (robots x vec_size)")
       .def("step", [](PyEnvironment& e, py::array_t<double, py::array::c_style | py::array::forcecast> actions,
-                      FloatOut rewards) {
+                      FloatOut rewards, std::optional<FloatOut> raw, std::optional<FloatOut> maps) {
         e.check_started("step");
-        const std::size_t n = e.env.num_agents();
+        const std::size_t n = e.env.num_agents(), vs = e.env.observer().vec_size(), ms = e.env.observer().map_size();
         if (actions.ndim() != 2 || static_cast<std::size_t>(actions.shape(0)) != n || actions.shape(1) != 2)
           throw Error("", "actions", "expected shape (" + std::to_string(n) + ", 2), one (v, w) per robot");
         float* r = out_rows(rewards, n, 1, "rewards");
+        float* ro = raw ? out_rows(*raw, n, vs, "raw") : nullptr;
+        if (raw && ms && !maps) throw Error("", "maps", "needed with raw for an observation with a map");
+        float* mo = raw && ms ? out_rows(*maps, n, ms, "maps") : nullptr;
         std::vector<Action> a(n);
         const double* p = actions.data();
         for (std::size_t i = 0; i < n; ++i) a[i] = {p[2 * i], p[2 * i + 1]};
         StepReport rep;
         {
           py::gil_scoped_release nogil;
-          rep = e.env.step(a, {r, n});
+          rep = ro ? e.env.step(a, {r, n}, {ro, n * vs}, {mo, mo ? n * ms : 0}) : e.env.step(a, {r, n});
+        }
+        if (ro) {
+          e.out_raw = *raw;
+          e.out_maps = maps ? py::object(*maps) : py::object(py::none());
+        } else {
+          e.out_raw = e.out_maps = py::none();
         }
         return py::make_tuple(rep.arrived, rep.collided, rep.stuck, rep.active);
-      }, py::arg("actions"), py::arg("rewards").noconvert(),
-         "one step; writes the rewards into `rewards` (float32, one per robot); (arrived, collided, stuck, active)")
+      }, py::arg("actions"), py::arg("rewards").noconvert(), py::arg("raw").noconvert() = py::none(),
+         py::arg("maps").noconvert() = py::none(),
+         "one step; writes the rewards into `rewards` (float32, one per robot) and, with `raw` (and `maps`), "
+         "senses the next observation into those arrays; (arrived, collided, stuck, active)")
+      .def_property_readonly("vec_size", [](PyEnvironment& e) { return e.env.observer().vec_size(); })
+      .def_property_readonly("map_size", [](PyEnvironment& e) { return e.env.observer().map_size(); })
       .def("observe", [](PyEnvironment& e, FloatOut scan, FloatOut goal, FloatOut velocity, std::optional<FloatOut> map,
                          std::optional<py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>> rows) {
         e.check_started("observe");

@@ -299,3 +299,21 @@ def test_spaces_stand_in_matches_gymnasium_api():
         warnings.simplefilter("error")
         unbounded = mnav.spaces.Box(np.array([0.0], np.float32), np.array([np.inf], np.float32), (1,), np.float32)
         assert unbounded.contains(unbounded.sample())
+
+
+def test_every_kind_of_command_is_read_the_same():
+    """float32/float64 arrays, tuples, lists, ints, numpy scalars, 2x1 arrays: one command each."""
+    forms = [np.array([0.5, 0.25], np.float32), np.array([0.5, 0.25]), (0.5, 0.25), [0.5, 0.25],
+             np.array([[0.5], [0.25]]), (np.float32(0.5), np.float64(0.25)), np.array([0.5, 0.25], np.float16)]
+    hashes = set()
+    for f in forms:
+        env = mnav.parallel_env(family="circle", agents=4, seed=0)
+        env.reset()
+        env.step({a: f for a in env.agents})
+        hashes.add(env.scene.state_hash())
+    assert len(hashes) == 1
+    env = mnav.parallel_env(family="circle", agents=4, seed=0)
+    env.reset()
+    env.step({"robot_0": (1, 0), "robot_1": np.array([1, 0])})  # integers
+    with pytest.raises(ValueError, match=r"robot_2.*numbers"):
+        env.step({"robot_2": ("a", "b")})

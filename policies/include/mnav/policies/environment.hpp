@@ -53,11 +53,20 @@ class MNAV_POLICIES_API Environment {
   /// Starts an episode on `scenario` (validated as files are): a new scene,
   /// fresh laser histories, no experts; senses the first observation.
   void reset(const Scenario& scenario);
+  /// The same, sensing the first observation into caller-owned memory
+  /// (`raw`: num_agents() x observer().vec_size() floats; `maps`:
+  /// num_agents() x observer().map_size(), or empty), which must stay valid
+  /// until the next reset() or step(): raw() and maps() then refer to it.
+  void reset(const Scenario& scenario, std::span<float> raw, std::span<float> maps);
   /// Integrates one step with one command per robot (num_agents()),
   /// writes each robot's reward (0 for robots not active before the step)
   /// and senses the next observation. A non-finite command for an active
   /// robot throws mnav::Error (field `actions[i]`) before anything moves.
   StepReport step(std::span<const Action> actions, std::span<float> rewards);
+  /// The same, sensing into caller-owned memory (as reset's): what the
+  /// Python environments use to hand out observations without a copy.
+  StepReport step(std::span<const Action> actions, std::span<float> rewards, std::span<float> raw,
+                  std::span<float> maps);
 
   const Scene& scene() const;
   std::size_t num_agents() const;

@@ -54,6 +54,11 @@ class MNAV_POLICIES_API Observer {
   /// and the network has a map) agents x map_size() dense values.
   void observe(const Scene& scene, std::span<const AgentId> agents, std::vector<float>& raw,
                std::vector<float>& input, std::vector<float>* maps = nullptr);
+  /// The same into caller-owned memory: `raw` agents x vec_size() floats,
+  /// `maps` agents x map_size() (or empty to skip the map). Throws
+  /// mnav::Error when a span has the wrong size.
+  void observe_into(const Scene& scene, std::span<const AgentId> agents, std::span<float> raw,
+                    std::span<float> maps = {});
   /// The same without the normalised copy: `raw` and `maps` only.
   void observe(const Scene& scene, std::span<const AgentId> agents, std::vector<float>& raw,
                std::vector<float>* maps = nullptr);
