@@ -64,6 +64,14 @@ pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_package(Threads REQUIRED)
 
 include(cmake/MnavPlugin.cmake)
+# The plugin ABI version, read from its one definition (plugin_loader.hpp),
+# for the package configuration (mnav_PLUGIN_ABI_VERSION).
+file(STRINGS ${PROJECT_SOURCE_DIR}/core/include/mnav/core/plugin_loader.hpp MNAV_ABI_LINE
+     REGEX "kPluginAbiVersion = [0-9]+")
+string(REGEX REPLACE ".*kPluginAbiVersion = ([0-9]+).*" "\\1" MNAV_PLUGIN_ABI_VERSION "${MNAV_ABI_LINE}")
+if(NOT MNAV_PLUGIN_ABI_VERSION MATCHES "^[0-9]+$")
+  message(FATAL_ERROR "cannot read kPluginAbiVersion from core/include/mnav/core/plugin_loader.hpp")
+endif()
 
 # mnav_module(<name>): the install and export boilerplate every module shares.
 # Headers live in <module>/include/mnav/<module>/, the generated export header

@@ -12,6 +12,9 @@ function(mnav_add_plugin target)
   else()
     target_link_libraries(${target} PRIVATE mnav_core ${ARG_LINKS})
   endif()
+  # Same seed, same binary -> same bits: no a*b+c contracted into FMA in
+  # the plugin either (mnav's own targets use the same flag).
+  target_compile_options(${target} PRIVATE -ffp-contract=off)
   set_target_properties(${target} PROPERTIES
     PREFIX ""
     CXX_VISIBILITY_PRESET hidden

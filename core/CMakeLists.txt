@@ -30,7 +30,8 @@ elseif(MNAV_SANITIZE)
 endif()
 # The plugin SDK header travels with the core.
 target_include_directories(mnav_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/plugins/include>)
-target_compile_options(mnav_core PUBLIC -ffp-contract=off)
+# -ffp-contract=off (MNAV_FP_FLAGS) is private to mnav's own targets and to
+# plugins built with mnav_add_plugin: an embedder's flags are its own.
 target_link_libraries(mnav_core
   PUBLIC Threads::Threads
   PRIVATE fcl CGAL::CGAL yaml-cpp nlohmann_json::nlohmann_json PkgConfig::CAIRO ${CMAKE_DL_LIBS})

@@ -54,6 +54,13 @@ echo "installed models: found beside the installed library"
 cmake -S "$SRC/tests/cmake_export" -B "$T/consumer" -DCMAKE_PREFIX_PATH="$T/prefix" >"$T/ccfg.log"
 cmake --build "$T/consumer" -j2 >"$T/cbuild.log"
 "$T/consumer/consumer"
+# A component that is not installed is refused at configure time.
+mkdir -p "$T/nocomp"
+printf 'cmake_minimum_required(VERSION 3.21)\nproject(x LANGUAGES CXX)\nfind_package(mnav REQUIRED COMPONENTS core bogus)\n' >"$T/nocomp/CMakeLists.txt"
+if cmake -S "$T/nocomp" -B "$T/nocomp/b" -DCMAKE_PREFIX_PATH="$T/prefix" >"$T/nocomp.log" 2>&1; then
+  echo "find_package(mnav COMPONENTS bogus) succeeded"; exit 1
+fi
+echo "package config: components, ABI version, no forced flags OK"
 # The embedding example (docs/embedding.md): a waypoint planner driving the
 # live simulation, robots joining and leaving; it fails unless every robot
 # finishes its tour without a collision.

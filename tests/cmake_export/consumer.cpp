@@ -3,7 +3,10 @@
 
 #include <mnav/baselines/baselines.hpp>
 #include <mnav/core/metrics.hpp>
+#include <mnav/core/plugin_loader.hpp>
 #include <mnav/core/simulation.hpp>
+
+static_assert(mnav::kPluginAbiVersion == MNAV_CONFIG_ABI, "mnav_PLUGIN_ABI_VERSION differs from the header's");
 
 int main() {
   mnav::Registries reg;
