@@ -4,9 +4,7 @@
 
 #include <algorithm>
 #include <filesystem>
-#include <map>
 #include <mutex>
-#include <set>
 
 #include "mnav/core/error.hpp"
 
@@ -31,6 +29,22 @@ struct Origin {
   }
 };
 
+bool same_file(const std::string& origin, const std::string& canon) {
+  std::error_code ec;
+  return origin == canon || std::filesystem::canonical(origin, ec).string() == canon;
+}
+
+template <class T>
+bool from(const Registry<T>& r, const std::string& canon) {
+  for (const auto* e : r.entries())
+    if (e->origin != "built-in" && same_file(e->origin, canon)) return true;
+  return false;
+}
+
+bool registered_from(const Registries& r, const std::string& canon) {
+  return from(r.policies, canon) || from(r.maps, canon) || from(r.sensors, canon);
+}
+
 }  // namespace
 
 void load_plugin(const std::string& path, Registries& registries) {
@@ -38,12 +52,14 @@ void load_plugin(const std::string& path, Registries& registries) {
   std::error_code ec;
   if (!fs::is_regular_file(path, ec)) throw Error(path, "", "plugin file not found");
   const std::string canon = fs::canonical(path, ec).string();
-  // Per-registries record of files already loaded, so a file named twice
-  // (path and --plugin) registers once.
+  // A file named twice (on the path and by --plugin) registers once: these
+  // registries already hold entries whose origin is this file. (Asked of the
+  // registries themselves, so a new Registries at a reused address starts
+  // empty; re-registering would be harmless anyway, as the same factories
+  // may register twice.)
   static std::mutex m;
-  static std::map<const Registries*, std::set<std::string>> loaded;
   std::lock_guard<std::mutex> lk(m);
-  if (loaded[&registries].count(canon)) return;
+  if (registered_from(registries, canon)) return;
 
   dlerror();
   void* h = nullptr;
@@ -86,7 +102,6 @@ void load_plugin(const std::string& path, Registries& registries) {
     // Entries it already added point into the library: keep it loaded.
     throw Error(path, "", std::string("plugin registration failed: ") + (err[0] ? err : "no reason given"));
   }
-  loaded[&registries].insert(canon);
   // The library stays loaded for the life of the process: entries point into it.
 }
 

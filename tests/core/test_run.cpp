@@ -4,6 +4,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <filesystem>
 #include <thread>
 
 #include <cmath>
@@ -12,6 +13,7 @@
 #include "mnav/core/error.hpp"
 #include "mnav/core/metrics.hpp"
 #include "mnav/core/parallel.hpp"
+#include "mnav/core/plugin_loader.hpp"
 #include "mnav/core/policy.hpp"
 #include "mnav/core/simulation.hpp"
 
@@ -184,4 +186,24 @@ TEST(Parallel, RunWithDeadline) {
       },
       0.05, err));
   flag->store(true);  // let the detached thread end
+}
+
+// The loader asks the registries whether a file registered into them, not a
+// record keyed by their address: a new Registries where an old one lived
+// gets the plugin's entries (issue 11).
+TEST(PluginLoader, NewRegistriesAtAReusedAddressGetEntries) {
+  const std::string plugin = std::string(MNAV_BINARY_DIR) + "/tests/apps/good/mnav_template_seek.so";
+  if (!std::filesystem::exists(plugin)) GTEST_SKIP() << plugin << " not built (apps tests off)";
+  alignas(mnav::Registries) unsigned char storage[sizeof(mnav::Registries)];
+  auto* a = new (storage) mnav::Registries;
+  mnav::load_plugin(plugin, *a);
+  ASSERT_TRUE(a->policies.contains("template-seek"));
+  mnav::load_plugin(plugin, *a);  // twice: still one entry, no error
+  EXPECT_EQ(a->policies.entries().size(), 1u);
+  a->~Registries();
+  auto* b = new (storage) mnav::Registries;
+  ASSERT_EQ(static_cast<void*>(a), static_cast<void*>(b));
+  mnav::load_plugin(plugin, *b);
+  EXPECT_TRUE(b->policies.contains("template-seek"));
+  b->~Registries();
 }
