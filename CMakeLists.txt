@@ -111,8 +111,12 @@ foreach(module core sensors maps baselines policies)
   endif()
 endforeach()
 
-if(MNAV_BUILD_APPS)
+# The tool needs the sensors, maps and baselines (observe, the defaults);
+# the learned policies are optional in it.
+if(MNAV_BUILD_APPS AND TARGET mnav_sensors AND TARGET mnav_maps AND TARGET mnav_baselines)
   add_subdirectory(apps)
+elseif(MNAV_BUILD_APPS)
+  message(STATUS "mnav: the mnav tool is not built (MNAV_SKIP_MODULES leaves out a module it needs)")
 endif()
 if(MNAV_BUILD_PYTHON AND TARGET mnav_policies AND TARGET mnav_baselines)
   add_subdirectory(python)

@@ -20,5 +20,10 @@ foreach(lib mnav_sensors mnav_maps mnav_policies)
     target_link_libraries(mnav PRIVATE ${lib})
   endif()
 endforeach()
+# Without the policies module (MNAV_SKIP_MODULES=policies) the tool has no
+# learned policies and `mnav train` says so.
+if(TARGET mnav_policies)
+  target_compile_definitions(mnav PRIVATE MNAV_HAVE_POLICIES=1)
+endif()
 set_target_properties(mnav PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 install(TARGETS mnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -18,7 +18,7 @@ endfunction()
 
 foreach(module core sensors maps baselines policies apps)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt
-     AND (module STREQUAL "apps" OR TARGET mnav_${module}))
+     AND ((module STREQUAL "apps" AND TARGET mnav) OR TARGET mnav_${module}))
     add_subdirectory(${module})
   endif()
 endforeach()

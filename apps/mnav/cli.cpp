@@ -11,7 +11,9 @@
 #include "mnav/core/params.hpp"
 #include "mnav/core/plugin_loader.hpp"
 #include "mnav/maps/maps.hpp"
+#if MNAV_HAVE_POLICIES
 #include "mnav/policies/policies.hpp"
+#endif
 #include "mnav/sensors/sensors.hpp"
 
 namespace mnav::app {
@@ -203,7 +205,9 @@ Registries& registries() {
     baselines::register_baselines(reg);
     sensors::register_sensors(reg);
     maps::register_maps(reg);
+#if MNAV_HAVE_POLICIES
     policies::register_policies(reg);
+#endif
     return reg;
   }();
   return r;
