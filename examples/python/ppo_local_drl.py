@@ -161,5 +161,6 @@ if args.out:
         w = csv.DictWriter(f, fieldnames=list(log[0]))
         w.writeheader()
         w.writerows(log)
-    torch.save({"state_dict": net.state_dict(), "obs_mean": stats.mean, "obs_var": stats.var},
+    # The normalisation the last update was trained on (not the statistics updated after it).
+    torch.save({"state_dict": net.state_dict(), "obs_mean": normalize.mean, "obs_inv_std": normalize.inv_std},
                os.path.join(args.out, "model.pth"))

@@ -14,6 +14,10 @@
 
 namespace mnav::policies {
 
+namespace {
+constexpr std::size_t kMaxExperts = 16;
+}  // namespace
+
 struct Environment::Impl {
   EnvironmentOptions options;
   Observer observer;
@@ -148,6 +152,11 @@ void Environment::expert_actions(const PolicySpec& spec, const Registries& regis
   for (auto& x : m.experts)
     if (x.spec == spec) e = &x;
   if (!e) {
+    // Each kept expert holds its own state; a loop asking with ever new
+    // parameters is a bug, not a use.
+    if (m.experts.size() == kMaxExperts)
+      throw Error("", "expert", "more than " + std::to_string(kMaxExperts) +
+                                    " different experts asked in one episode (each keeps its own state)");
     auto p = registries.policies.create(spec.type, spec.params, "expert");
     // Each expert's randomness is its own stream of the episode seed, as a
     // Simulation gives its groups.

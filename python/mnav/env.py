@@ -31,8 +31,8 @@ def _scenario_source(family, agents, scenario):
         if agents is None:
             counts = _mnav.paper_agent_counts(family)
             agents = counts[0]
-        if isinstance(agents, bool) or not isinstance(agents, (int, np.integer)):
-            raise ValueError("agents: expected an integer")
+        if isinstance(agents, bool) or not isinstance(agents, (int, np.integer)) or not 1 <= agents <= 100000:
+            raise ValueError("agents: expected an integer in 1..100000")
         return ("family", family, int(agents))
     if agents is not None:
         raise ValueError("agents: only with family= (a scenario file fixes its robots)")
@@ -45,6 +45,7 @@ def _scenario_source(family, agents, scenario):
 
 
 def _make_scenario(source, seed):
+    seed %= 2 ** 64  # episode seeds continue past 2^64 - 1 by wrapping
     if source[0] == "family":
         return _mnav.generate_scenario(source[1], source[2], seed)
     sc = source[1]
@@ -72,11 +73,14 @@ def _agent_spaces(env, params):
         lo = np.array([0.0, -params.max_angular], np.float32)
         hi = np.array([params.max_speed, params.max_angular], np.float32)
         act = _spaces.Box(lo, hi, (2,), np.float32)
+        obs["velocity"] = _spaces.Box(lo, hi, (2,), np.float32)
     else:
+        # Holonomic: commands (vx, vy); the observation still reads (v, w),
+        # the speed along the heading and the heading's turn rate (unbounded).
         lo = np.array([-params.max_speed, -params.max_speed], np.float32)
-        hi = -lo
-        act = _spaces.Box(lo, hi, (2,), np.float32)
-    obs["velocity"] = _spaces.Box(lo, hi, (2,), np.float32)
+        act = _spaces.Box(lo, -lo, (2,), np.float32)
+        obs["velocity"] = _spaces.Box(np.array([-params.max_speed, -np.inf], np.float32),
+                                      np.array([params.max_speed, np.inf], np.float32), (2,), np.float32)
     if env.map_cells:
         c, n = env.map_channels, env.map_cells
         obs["map"] = _spaces.Box(-1.0, 4.0, (c, n, n), np.float32)
@@ -124,7 +128,12 @@ class ParallelEnv:
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode: {render_mode!r} is not one of None, 'rgb_array'")
         self.render_mode = render_mode
-        self._render_size = tuple(int(x) for x in render_size)
+        try:
+            self._render_size = tuple(int(x) for x in render_size)
+        except (TypeError, ValueError):
+            self._render_size = ()
+        if len(self._render_size) != 2 or not all(16 <= x <= 8192 for x in self._render_size):
+            raise ValueError(f"render_size: expected (width, height) in 16..8192 pixels, got {render_size!r}")
         self._source = _scenario_source(family, agents, scenario)
         self._env = _mnav.Environment(observation, params, reward)
         self._seed = _check_seed(seed)
@@ -134,13 +143,28 @@ class ParallelEnv:
         self.agents = []
         self._started = False
 
+    @staticmethod
+    def _key(params):
+        return (params.radius, params.max_speed, params.max_angular, int(params.kinematics))
+
+    def _agents_of(self, scenario):
+        """(possible_agents, index, observation spaces, action spaces) of a scenario; a robot
+        whose parameters did not change keeps its space objects."""
+        names = [f"robot_{i}" for i in range(len(scenario.agents))]
+        obs_sp, act_sp, keys = {}, {}, {}
+        old = getattr(self, "_space_keys", {})
+        for a, spec in zip(names, scenario.agents):
+            k = self._key(spec.params)
+            if old.get(a) == k:
+                obs_sp[a], act_sp[a] = self._obs_spaces[a], self._act_spaces[a]
+            else:
+                obs_sp[a], act_sp[a] = _agent_spaces(self._env, spec.params)
+            keys[a] = k
+        return names, {a: i for i, a in enumerate(names)}, obs_sp, act_sp, keys
+
     def _set_agents(self, scenario):
-        n = len(scenario.agents)
-        self.possible_agents = [f"robot_{i}" for i in range(n)]
-        self._index = {a: i for i, a in enumerate(self.possible_agents)}
-        self._obs_spaces, self._act_spaces = {}, {}
-        for a, spec in zip(self.possible_agents, scenario.agents):
-            self._obs_spaces[a], self._act_spaces[a] = _agent_spaces(self._env, spec.params)
+        (self.possible_agents, self._index, self._obs_spaces, self._act_spaces,
+         self._space_keys) = self._agents_of(scenario)
 
     @property
     def num_agents(self):
@@ -173,21 +197,23 @@ class ParallelEnv:
         return self._env
 
     def reset(self, seed=None, options=None):
-        if seed is not None:
-            self._seed = _check_seed(seed)
-            self._episode = 0
+        # Everything is worked out first and committed only once the scene
+        # has been reset: a refused reset changes nothing.
+        base = self._seed if seed is None else _check_seed(seed)
+        episode = self._episode if seed is None else 0
         options = options or {}
+        if not isinstance(options, dict):
+            raise ValueError("options: expected a dict")
         unknown = set(options) - {"scenario"}
         if unknown:
             raise ValueError(f"options: unknown keys {sorted(unknown)} (known: scenario)")
-        if "scenario" in options:
-            self._source = _scenario_source(None, None, options["scenario"])
-        sc = _make_scenario(self._source, self._seed + self._episode)
-        self._episode += 1
-        if len(sc.agents) != len(self.possible_agents) or self._source[0] == "fixed":
-            self._set_agents(sc)
+        source = _scenario_source(None, None, options["scenario"]) if "scenario" in options else self._source
+        sc = _make_scenario(source, base + episode)
+        agents = self._agents_of(sc)
         raw, maps = self._fresh(len(sc.agents))
         self._env.reset(sc, raw, maps)
+        self._seed, self._episode, self._source = base, episode + 1, source
+        (self.possible_agents, self._index, self._obs_spaces, self._act_spaces, self._space_keys) = agents
         self._started = True
         self.agents = list(self.possible_agents)
         self._live = np.ones(len(self.agents), bool)
@@ -195,6 +221,11 @@ class ParallelEnv:
         obs = self._observations(self._live_idx, self.agents, raw, maps)
         infos = {a: {"status": "active"} for a in self.agents}
         return obs, infos
+
+    @property
+    def state_space(self):
+        """The space of state(): every possible robot's x, y, theta, v, w."""
+        return _spaces.Box(-np.inf, np.inf, (len(self.possible_agents), 5), np.float32)
 
     def _fresh(self, n):
         """New arrays the C++ side senses the next observation into (no copy)."""
@@ -223,15 +254,18 @@ class ParallelEnv:
         for a, act in actions.items():
             if a not in self._index:
                 raise ValueError(f"actions: unknown agent {a!r}")
+            i = self._index[a]
+            if not self._live[i]:
+                continue  # a finished robot's command is not used (nor read)
             try:
-                arr = np.asarray(act, dtype=np.float64).reshape(-1)
-            except (TypeError, ValueError):
+                arr = np.asarray(act)
+                if arr.dtype.kind not in "biuf":
+                    raise TypeError
+                arr = arr.astype(np.float64).reshape(-1)
+            except (TypeError, ValueError, OverflowError):
                 raise ValueError(f"actions[{a!r}]: expected (v, w) numbers") from None
             if arr.shape != (2,):
                 raise ValueError(f"actions[{a!r}]: expected 2 values (v, w), got {arr.size}")
-            i = self._index[a]
-            if not self._live[i]:
-                continue  # a finished robot's command is not used
             if not np.all(np.isfinite(arr)):
                 raise ValueError(f"actions[{a!r}]: not a finite command ({arr[0]}, {arr[1]})")
             cmd[i] = arr
@@ -305,8 +339,10 @@ class BatchEnv:
     (time limit in this step) and info: ``active`` (N,) robots that act
     next, ``reset`` (scenes,) scenes that finished in this step and, with
     ``autoreset`` (the default), were started again (their rows in ``obs``
-    are the new episode's first observation). Scene e's k-th episode uses
-    scenario seed ``seed + k * num_envs + e``.
+    are the new episode's first observation; their last one is in
+    ``info["final_observation"]``, rows ``info["final_rows"]``). Scene e's
+    k-th episode uses scenario seed ``seed + k * num_envs + e``; ``reset()``
+    without a seed starts every scene's next episode.
     """
 
     def __init__(self, num_envs=4, family=None, agents=None, scenario=None, seed=0, observation="local-drl",
@@ -333,13 +369,14 @@ class BatchEnv:
         sc = _make_scenario(self._source, self._seed + self._episode[e] * self.num_envs + e)
         if len(sc.agents) != self.offsets[e + 1] - self.offsets[e]:
             raise ValueError("scenario: the number of robots changed between episodes")
-        self._episode[e] += 1
         self._envs[e].reset(sc)
+        self._episode[e] += 1
 
     def reset(self, seed=None):
+        """Starts every scene's next episode (with seed: the first episodes of that seed)."""
         if seed is not None:
             self._seed = _check_seed(seed)
-        self._episode = [0] * self.num_envs
+            self._episode = [0] * self.num_envs
         for e in range(self.num_envs):
             self._reset_scene(e)
         self._started = True
@@ -383,13 +420,27 @@ class BatchEnv:
             truncated[a:b] = was[a:b] & (st == _STUCK)
             mask[a:b] = st == _ACTIVE
             finished[e] = not mask[a:b].any()
-        if self.autoreset:
-            for e in np.flatnonzero(finished):
+        info = {"reset": finished}
+        if self.autoreset and finished.any():
+            # The last observation of the robots whose scene starts again,
+            # for bootstrapping truncated ones: rows info["final_rows"].
+            done = np.flatnonzero(finished)
+            rows = np.concatenate([np.arange(self.offsets[e], self.offsets[e + 1]) for e in done])
+            final = _Buffers(self._envs[0], len(rows))
+            k = 0
+            for e in done:
+                m = int(self.offsets[e + 1] - self.offsets[e])
+                self._envs[e].observe(final.scan[k:k + m], final.goal[k:k + m], final.velocity[k:k + m],
+                                      None if final.map is None else final.map[k:k + m])
+                k += m
+            info["final_rows"], info["final_observation"] = rows, final.fields()
+            for e in done:
                 self._reset_scene(e)
                 a, b = self.offsets[e], self.offsets[e + 1]
                 mask[a:b] = self._envs[e].status() == _ACTIVE
         self._mask = mask
-        return self._observe(), rewards, terminated, truncated, {"active": mask.copy(), "reset": finished}
+        info["active"] = mask.copy()
+        return self._observe(), rewards, terminated, truncated, info
 
     def expert_actions(self, policy, **params):
         """(N, 2) commands of a registered policy for every robot of every scene."""

@@ -57,7 +57,7 @@ class _StandInBox:
         x = np.asarray(x)
         if x.shape != self.shape:
             return False
-        if not np.can_cast(x.dtype, self.dtype, casting="same_kind"):
+        if not np.can_cast(x.dtype, self.dtype):  # as gymnasium: a safe cast only
             return False
         return bool(np.all(x >= self.low) and np.all(x <= self.high))
 

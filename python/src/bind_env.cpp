@@ -26,8 +26,13 @@ struct PyEnvironment {
   ViewGuard views;
   bool started = false;
   py::object out_raw, out_maps;  // caller memory the last observation was sensed into, kept alive
+  bool busy = false;             // a call is running with the GIL released
+  void check_idle() const {
+    if (busy) throw Error("", "Environment", "in use by another thread (one call at a time per environment)");
+  }
   explicit PyEnvironment(const policies::EnvironmentOptions& o) : env(o) {}
   void check_started(const char* what) const {
+    check_idle();
     if (!started) throw Error("", what, "call reset(scenario) first");
   }
 };
@@ -97,7 +102,8 @@ PyObject* float_view(PyObject* base, int nd, const Py_intptr_t* dims, void* data
 // are skipped. Returns None when some command is not two numbers (the
 // caller then names the robot); raises ValueError for an unknown name or a
 // non-finite command of a live robot.
-py::object parse_commands(const py::dict& actions, const py::dict& index, py::array_t<bool> live) {
+py::object parse_commands(const py::dict& actions, const py::dict& index,
+                          py::array_t<bool, py::array::c_style | py::array::forcecast> live) {
   const py::ssize_t n = live.shape(0);
   py::array_t<double> cmd({n, py::ssize_t{2}});
   double* c = cmd.mutable_data();
@@ -111,19 +117,23 @@ py::object parse_commands(const py::dict& actions, const py::dict& index, py::ar
       if (PyErr_Occurred()) throw py::error_already_set();
       throw Error("", "actions", "unknown agent " + py::repr(key).cast<std::string>());
     }
-    const Py_ssize_t i = PyLong_AsSsize_t(ix);
+    const Py_ssize_t i = PyLong_Check(ix) ? PyLong_AsSsize_t(ix) : -1;
+    if (i < 0 || i >= n) {
+      PyErr_Clear();
+      throw Error("", "actions", "agent " + py::repr(key).cast<std::string>() + " has no robot index");
+    }
     double v, w;
     py::handle h(val);
     if (py::isinstance<py::array>(h)) {
       auto a = py::reinterpret_borrow<py::array>(h);
       if (a.size() != 2) return py::none();
-      const char kind = a.dtype().kind();
       const auto item = a.itemsize();
       const bool contiguous = a.ndim() == 1 ? a.strides(0) == item : (a.flags() & py::array::c_style) != 0;
-      if (kind == 'f' && item == 4 && contiguous) {
+      // Native float32 / float64 only (a byte-swapped one goes the general way).
+      if (a.dtype().is(py::dtype::of<float>()) && contiguous) {
         v = static_cast<const float*>(a.data())[0];
         w = static_cast<const float*>(a.data())[1];
-      } else if (kind == 'f' && item == 8 && contiguous) {
+      } else if (a.dtype().is(py::dtype::of<double>()) && contiguous) {
         v = static_cast<const double*>(a.data())[0];
         w = static_cast<const double*>(a.data())[1];
       } else {
@@ -132,7 +142,10 @@ py::object parse_commands(const py::dict& actions, const py::dict& index, py::ar
     } else if ((PyTuple_Check(val) || PyList_Check(val)) && PySequence_Fast_GET_SIZE(val) == 2) {
       PyObject* a = PySequence_Fast_GET_ITEM(val, 0);
       PyObject* b = PySequence_Fast_GET_ITEM(val, 1);
-      if (!PyNumber_Check(a) || !PyNumber_Check(b)) return py::none();
+      // Python floats and ints only here; anything else the general way.
+      if (!(PyFloat_Check(a) || PyLong_Check(a)) || !(PyFloat_Check(b) || PyLong_Check(b)) || PyBool_Check(a) ||
+          PyBool_Check(b))
+        return py::none();
       v = PyFloat_AsDouble(a);
       w = PyFloat_AsDouble(b);
       if (PyErr_Occurred()) {
@@ -157,7 +170,8 @@ py::object parse_commands(const py::dict& actions, const py::dict& index, py::ar
 
 // {names[j]: {"scan": (frames, beams), "goal": (2,), "velocity": (2,)[, "map": (C, h, w)]}}, views of row
 // rows[j] of `raw` (robots x vec_size: scan, goal, velocity) and `maps`.
-py::dict raw_observation_dicts(const py::list& names, py::array_t<std::int64_t> rows, py::array raw,
+py::dict raw_observation_dicts(const py::list& names,
+                               py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> rows, py::array raw,
                                std::optional<py::array> maps, int frames, int beams, int channels, int cells) {
   static PyObject* k_scan = PyUnicode_InternFromString("scan");
   static PyObject* k_goal = PyUnicode_InternFromString("goal");
@@ -167,11 +181,11 @@ py::dict raw_observation_dicts(const py::list& names, py::array_t<std::int64_t> 
   const std::size_t ms = maps ? static_cast<std::size_t>(channels) * cells * cells : 0;
   const py::ssize_t k = static_cast<py::ssize_t>(names.size());
   if (rows.ndim() != 1 || rows.shape(0) != k) throw Error("", "rows", "expected one robot index per name");
-  if (!raw.dtype().is(py::dtype::of<float>()) || !(raw.flags() & py::array::c_style) ||
+  if (!raw.dtype().is(py::dtype::of<float>()) || !(raw.flags() & py::array::c_style) || !raw.writeable() ||
       static_cast<std::size_t>(raw.size()) % vs != 0)
     throw Error("", "raw", "expected a C-contiguous float32 array of robots x " + std::to_string(vs));
   const std::size_t n = static_cast<std::size_t>(raw.size()) / vs;
-  if (maps && (!maps->dtype().is(py::dtype::of<float>()) || !(maps->flags() & py::array::c_style) ||
+  if (maps && (!maps->dtype().is(py::dtype::of<float>()) || !(maps->flags() & py::array::c_style) || !maps->writeable() ||
                static_cast<std::size_t>(maps->size()) != n * ms))
     throw Error("", "maps", "expected a C-contiguous float32 array of robots x " + std::to_string(ms));
   float* base = static_cast<float*>(raw.mutable_data());
@@ -182,19 +196,18 @@ py::dict raw_observation_dicts(const py::list& names, py::array_t<std::int64_t> 
   for (py::ssize_t j = 0; j < k; ++j) {
     if (r[j] < 0 || static_cast<std::size_t>(r[j]) >= n) throw Error("", "rows", "no robot " + std::to_string(r[j]));
     float* row = base + static_cast<std::size_t>(r[j]) * vs;
-    PyObject* d = PyDict_New();
+    py::object d = py::reinterpret_steal<py::object>(PyDict_New());  // released on every path
     if (!d) throw py::error_already_set();
     auto put = [&](PyObject* key, PyObject* v) {
-      PyDict_SetItem(d, key, v);
+      const int rc = PyDict_SetItem(d.ptr(), key, v);
       Py_DECREF(v);
+      if (rc < 0) throw py::error_already_set();
     };
     put(k_scan, float_view(raw.ptr(), 2, scan_dims, row));
     put(k_goal, float_view(raw.ptr(), 1, two, row + ss));
     put(k_velocity, float_view(raw.ptr(), 1, two, row + ss + 2));
     if (mbase) put(k_map, float_view(maps->ptr(), 3, map_dims, mbase + static_cast<std::size_t>(r[j]) * ms));
-    const int rc = PyDict_SetItem(out.ptr(), PyList_GET_ITEM(names.ptr(), j), d);
-    Py_DECREF(d);
-    if (rc < 0) throw py::error_already_set();
+    if (PyDict_SetItem(out.ptr(), PyList_GET_ITEM(names.ptr(), j), d.ptr()) < 0) throw py::error_already_set();
   }
   return out;
 }
@@ -202,8 +215,9 @@ py::dict raw_observation_dicts(const py::list& names, py::array_t<std::int64_t> 
 // The per-robot dicts of a parallel_env step for the robots rows[j] named
 // names[j]: rewards (float), terminations (arrived or collided), truncations
 // (stuck), infos ({"status": name}); and which of them are still active.
-py::tuple step_dicts(const py::list& names, py::array_t<std::int64_t> rows, py::array_t<float> rewards,
-                     py::array_t<std::uint8_t> status) {
+py::tuple step_dicts(const py::list& names, py::array_t<std::int64_t, py::array::c_style | py::array::forcecast> rows,
+                     py::array_t<float, py::array::c_style | py::array::forcecast> rewards,
+                     py::array_t<std::uint8_t, py::array::c_style | py::array::forcecast> status) {
   static PyObject* k_status = PyUnicode_InternFromString("status");
   static PyObject* status_names[5] = {
       PyUnicode_InternFromString("active"), PyUnicode_InternFromString("arrived"),
@@ -222,17 +236,20 @@ py::tuple step_dicts(const py::list& names, py::array_t<std::int64_t> rows, py::
     if (r[j] < 0 || r[j] >= n || rewards.shape(0) != n) throw Error("", "rows", "no robot " + std::to_string(r[j]));
     PyObject* name = PyList_GET_ITEM(names.ptr(), j);
     const std::uint8_t s = st[r[j]] < 5 ? st[r[j]] : 4;
-    PyObject* f = PyFloat_FromDouble(static_cast<double>(rw[r[j]]));
-    PyDict_SetItem(rew.ptr(), name, f);
-    Py_DECREF(f);
+    auto set = [](PyObject* dict, PyObject* key, PyObject* v) {
+      if (PyDict_SetItem(dict, key, v) < 0) throw py::error_already_set();
+    };
+    py::object f = py::reinterpret_steal<py::object>(PyFloat_FromDouble(static_cast<double>(rw[r[j]])));
+    if (!f) throw py::error_already_set();
+    set(rew.ptr(), name, f.ptr());
     const bool done = s == static_cast<std::uint8_t>(AgentStatus::Arrived) ||
                       s == static_cast<std::uint8_t>(AgentStatus::Collided);
-    PyDict_SetItem(term.ptr(), name, done ? Py_True : Py_False);
-    PyDict_SetItem(trunc.ptr(), name, s == static_cast<std::uint8_t>(AgentStatus::Stuck) ? Py_True : Py_False);
-    PyObject* info = PyDict_New();
-    PyDict_SetItem(info, k_status, status_names[s]);
-    PyDict_SetItem(infos.ptr(), name, info);
-    Py_DECREF(info);
+    set(term.ptr(), name, done ? Py_True : Py_False);
+    set(trunc.ptr(), name, s == static_cast<std::uint8_t>(AgentStatus::Stuck) ? Py_True : Py_False);
+    py::object info = py::reinterpret_steal<py::object>(PyDict_New());
+    if (!info) throw py::error_already_set();
+    set(info.ptr(), k_status, status_names[s]);
+    set(infos.ptr(), name, info.ptr());
     sv[j] = s == static_cast<std::uint8_t>(AgentStatus::Active);
   }
   return py::make_tuple(rew, term, trunc, infos, still);
@@ -257,12 +274,13 @@ void bind_env(py::module_& m) {
            }),
            py::arg("observation") = "local-drl", py::arg("params") = py::none(), py::arg("reward") = py::none())
       .def("reset", [](PyEnvironment& e, const Scenario& sc, std::optional<FloatOut> raw, std::optional<FloatOut> maps) {
-        e.views.check_no_views("reset");
+        e.check_idle();
+        e.views.check_no_views("reset", "starting an episode replaces the scene");
         if (raw) {
           const std::size_t n = sc.agents.size(), ms = e.env.observer().map_size();
           float* r = out_rows(*raw, n, e.env.observer().vec_size(), "raw");
-          float* mp = ms ? out_rows(*maps, n, ms, "maps") : nullptr;
           if (ms && !maps) throw Error("", "maps", "needed with raw for an observation with a map");
+          float* mp = ms ? out_rows(*maps, n, ms, "maps") : nullptr;
           e.env.reset(sc, {r, n * e.env.observer().vec_size()}, {mp, mp ? n * ms : 0});
           e.out_raw = *raw;
           e.out_maps = maps ? py::object(*maps) : py::object(py::none());
@@ -287,10 +305,15 @@ void bind_env(py::module_& m) {
         const double* p = actions.data();
         for (std::size_t i = 0; i < n; ++i) a[i] = {p[2 * i], p[2 * i + 1]};
         StepReport rep;
-        {
+        e.busy = true;
+        try {
           py::gil_scoped_release nogil;
           rep = ro ? e.env.step(a, {r, n}, {ro, n * vs}, {mo, mo ? n * ms : 0}) : e.env.step(a, {r, n});
+        } catch (...) {
+          e.busy = false;
+          throw;
         }
+        e.busy = false;
         if (ro) {
           e.out_raw = *raw;
           e.out_maps = maps ? py::object(*maps) : py::object(py::none());
@@ -331,7 +354,8 @@ void bind_env(py::module_& m) {
         if (map && ms) mp = out_rows(*map, k, ms, "map");
         const float* raw = e.env.raw().data();
         const float* maps = e.env.maps().data();
-        py::gil_scoped_release nogil;
+        // Plain copies: no need to release the GIL (and no other thread may
+        // reset the environment under them).
         for (std::size_t j = 0; j < k; ++j) {
           const float* row = raw + which[j] * vs;
           std::memcpy(s + j * ss, row, ss * sizeof(float));
@@ -362,10 +386,16 @@ void bind_env(py::module_& m) {
         const PolicySpec spec = policy_spec(policy, params, "policy");
         const std::size_t n = e.env.num_agents();
         std::vector<Action> a(n);
-        {
+        const Registries& reg = registries();  // first use may load plugins: with the GIL
+        e.busy = true;
+        try {
           py::gil_scoped_release nogil;
-          e.env.expert_actions(spec, registries(), a);
+          e.env.expert_actions(spec, reg, a);
+        } catch (...) {
+          e.busy = false;
+          throw;
         }
+        e.busy = false;
         py::array_t<double> out({static_cast<py::ssize_t>(n), py::ssize_t{2}});
         double* p = out.mutable_data();
         for (std::size_t i = 0; i < n; ++i) { p[2 * i] = a[i].a; p[2 * i + 1] = a[i].b; }

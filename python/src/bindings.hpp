@@ -39,8 +39,9 @@ struct ViewGuard {
   py::object token_ref;  // weakref or None
   py::object token(const py::object& owner);
   bool views_alive() const;
-  /// Throws ValueError naming `what` when views are alive.
-  void check_no_views(const std::string& what) const;
+  /// Throws ValueError naming `what` (and why it reallocates) when views are alive.
+  void check_no_views(const std::string& what,
+                      const std::string& why = "adding an agent reallocates the arrays under them") const;
 };
 py::dict state_views(const Scene& scene, const py::object& token);
 

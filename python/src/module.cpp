@@ -107,10 +107,10 @@ py::object ViewGuard::token(const py::object& owner) {
 
 bool ViewGuard::views_alive() const { return token_ref && !token_ref.is_none() && !token_ref().is_none(); }
 
-void ViewGuard::check_no_views(const std::string& what) const {
+void ViewGuard::check_no_views(const std::string& what, const std::string& why) const {
   if (views_alive())
-    throw py::value_error(what + ": numpy views of the scene state (state()) are still alive, and adding an agent "
-                                 "reallocates the arrays under them; delete them or keep copies (numpy.array(view))");
+    throw py::value_error(what + ": numpy views of the scene state (state()) are still alive, and " + why +
+                          "; delete them or keep copies (numpy.array(view))");
 }
 
 py::dict state_views(const Scene& s, const py::object& token) {
@@ -151,6 +151,12 @@ Vec2 to_vec2(const py::handle& h, const std::string& field) {
 
 py::tuple from_vec2(Vec2 v) { return py::make_tuple(v.x, v.y); }
 
+AgentId checked(const Scene& s, AgentId i) {
+  if (i >= s.num_agents())
+    throw Error("", "agent", "no agent " + std::to_string(i) + " (the scene has " + std::to_string(s.num_agents()) + ")");
+  return i;
+}
+
 std::vector<Vec2> to_points(const py::handle& h, const std::string& field) {
   std::vector<Vec2> pts;
   std::size_t k = 0;
@@ -184,7 +190,12 @@ RunOptions run_options(const py::object& policy, const py::object& params, const
     o.params = spec.params;
   }
   for (const auto& [k, v] : param_texts(params, "params")) o.params[k] = v;
-  if (!seed.is_none()) o.seed = seed.cast<std::uint64_t>();
+  if (!seed.is_none()) {
+    if (!py::isinstance<py::int_>(seed) || py::isinstance<py::bool_>(seed) || seed < py::int_(0) ||
+        seed >= py::int_(py::reinterpret_steal<py::object>(PyLong_FromUnsignedLongLong(~0ull))) + py::int_(1))
+      throw Error("", "seed", "expected an integer in [0, 2^64)");
+    o.seed = seed.cast<std::uint64_t>();
+  }
   return o;
 }
 
@@ -194,6 +205,29 @@ struct PySimulation {
   std::unique_ptr<Simulation> sim;
   ViewGuard views;
   bool has_handlers = false;
+  bool busy = false;  // step() or run() is running with the GIL released
+  Simulation& use() {
+    if (busy) throw Error("", "Simulation", "in use by another thread (one call at a time per simulation)");
+    return *sim;
+  }
+  // Runs f with the GIL released (when no Python handler needs it), marked busy.
+  template <class F>
+  void without_gil(F&& f) {
+    use();
+    if (has_handlers) {
+      f();
+      return;
+    }
+    busy = true;
+    try {
+      py::gil_scoped_release nogil;
+      f();
+    } catch (...) {
+      busy = false;
+      throw;
+    }
+    busy = false;
+  }
 };
 
 py::array_t<std::uint8_t> frame_array(const Scene& scene, int width, int height) {
@@ -263,14 +297,12 @@ void bind_scene(py::module_& m) {
         for (AgentId i = 0; i < s.num_agents(); ++i) { r(i, 0) = s.px()[i]; r(i, 1) = s.py()[i]; }
         return a;
       }, "(n, 2) positions, m (a copy: x and y are stored apart)")
-      .def("radius", &Scene::radius, py::arg("agent"))
-      .def("params", &Scene::params, py::arg("agent"))
-      .def("status_name", [](const Scene& s, AgentId i) {
-        if (i >= s.num_agents()) throw Error("", "agent", "no agent " + std::to_string(i));
-        return std::string(to_string(s.status(i)));
-      }, py::arg("agent"))
-      .def("path_length", &Scene::path_length, py::arg("agent"))
-      .def("end_time", &Scene::end_time, py::arg("agent"))
+      .def("radius", [](const Scene& s, AgentId i) { return s.radius(checked(s, i)); }, py::arg("agent"))
+      .def("params", [](const Scene& s, AgentId i) { return s.params(checked(s, i)); }, py::arg("agent"))
+      .def("status_name", [](const Scene& s, AgentId i) { return std::string(to_string(s.status(checked(s, i)))); },
+           py::arg("agent"))
+      .def("path_length", [](const Scene& s, AgentId i) { return s.path_length(checked(s, i)); }, py::arg("agent"))
+      .def("end_time", [](const Scene& s, AgentId i) { return s.end_time(checked(s, i)); }, py::arg("agent"))
       .def("state_hash", &Scene::state_hash)
       .def("contacts", [](const Scene& s) {
         const auto c = s.contacts();
@@ -496,6 +528,7 @@ PYBIND11_MODULE(_mnav, m) {
   py::class_<PySimulation>(m, "Simulation", "The episode runner with its live changes (docs/embedding.md)")
       .def(py::init([](const Scenario& sc, py::object policy, py::object params, py::object seed, std::size_t threads,
                        bool record) {
+             validate_scenario(sc);  // files are checked when read; scenarios built in code here
              auto s = std::make_unique<PySimulation>();
              s->scenario = sc;
              s->sim = std::make_unique<Simulation>(s->scenario, registries(),
@@ -506,12 +539,7 @@ PYBIND11_MODULE(_mnav, m) {
            py::arg("seed") = py::none(), py::arg("threads") = 1, py::arg("record") = false)
       .def("step", [](PySimulation& s) {
         StepReport r;
-        if (s.has_handlers) {
-          r = s.sim->step();  // handlers are Python: keep the GIL
-        } else {
-          py::gil_scoped_release nogil;
-          r = s.sim->step();
-        }
+        s.without_gil([&] { r = s.sim->step(); });  // handlers are Python: then with the GIL
         py::dict d;
         d["arrived"] = r.arrived;
         d["collided"] = r.collided;
@@ -519,14 +547,7 @@ PYBIND11_MODULE(_mnav, m) {
         d["active"] = r.active;
         return d;
       }, "one step (sense, act, integrate); what changed")
-      .def("run", [](PySimulation& s) {
-        if (s.has_handlers) {
-          s.sim->run();
-        } else {
-          py::gil_scoped_release nogil;
-          s.sim->run();
-        }
-      }, "steps until every agent has arrived, collided or got stuck")
+      .def("run", [](PySimulation& s) { s.without_gil([&] { s.sim->run(); }); }, "steps until every agent has arrived, collided or got stuck")
       .def_property_readonly("scene", [](PySimulation& s) -> const Scene& { return s.sim->scene(); },
                              py::return_value_policy::reference_internal)
       .def("state", [](py::object self) {
@@ -552,14 +573,14 @@ PYBIND11_MODULE(_mnav, m) {
         d["status"] = py::array_t<std::uint8_t>({ns, n}, reinterpret_cast<const std::uint8_t*>(tr.status.data()));
         return d;
       }, "the recorded run (record=True): t (samples), x, y, theta, v, w, status (samples x agents), copies")
-      .def("set_goal", [](PySimulation& s, AgentId i, py::object g) { s.sim->set_goal(i, to_vec2(g, "goal")); },
+      .def("set_goal", [](PySimulation& s, AgentId i, py::object g) { s.use().set_goal(i, to_vec2(g, "goal")); },
            py::arg("agent"), py::arg("goal"))
       .def("set_pose", [](PySimulation& s, AgentId i, py::object p, double th) {
-        s.sim->set_pose(i, to_vec2(p, "position"), th);
+        s.use().set_pose(i, to_vec2(p, "position"), th);
       }, py::arg("agent"), py::arg("position"), py::arg("theta"))
-      .def("set_velocity", [](PySimulation& s, AgentId i, double v, double w) { s.sim->set_velocity(i, v, w); },
+      .def("set_velocity", [](PySimulation& s, AgentId i, double v, double w) { s.use().set_velocity(i, v, w); },
            py::arg("agent"), py::arg("v"), py::arg("w"))
-      .def("set_params", [](PySimulation& s, AgentId i, const AgentParams& p) { s.sim->set_params(i, p); },
+      .def("set_params", [](PySimulation& s, AgentId i, const AgentParams& p) { s.use().set_params(i, p); },
            py::arg("agent"), py::arg("params"))
       .def("add_agent", [](PySimulation& s, py::object start, py::object goal, double theta,
                            std::optional<AgentParams> params, py::object policy) {
@@ -570,20 +591,21 @@ PYBIND11_MODULE(_mnav, m) {
         a.theta = theta;
         a.params = params ? *params : s.scenario.robot;
         if (!policy.is_none()) a.policy = policy_spec(policy, py::none(), "policy");
-        return s.sim->add_agent(a);
+        return s.use().add_agent(a);
       }, py::arg("start"), py::arg("goal"), py::arg("theta") = 0.0, py::arg("params") = py::none(),
          py::arg("policy") = py::none(), "a new agent (the scenario's robot parameters by default); its id")
-      .def("remove_agent", [](PySimulation& s, AgentId i) { s.sim->remove_agent(i); }, py::arg("agent"))
+      .def("remove_agent", [](PySimulation& s, AgentId i) { s.use().remove_agent(i); }, py::arg("agent"))
       .def("set_policy", [](PySimulation& s, AgentId i, py::object policy, py::object params) {
-        s.sim->set_policy(i, policy_spec(policy, params, "policy"));
+        s.use().set_policy(i, policy_spec(policy, params, "policy"));
       }, py::arg("agent"), py::arg("policy"), py::arg("params") = py::none())
       .def("on_event", [](PySimulation& s, py::function f) {
         s.has_handlers = true;
-        s.sim->on_event([f](const AgentEvent& e) { f(e); });
+        s.use().on_event([f](const AgentEvent& e) { f(e); });
       }, py::arg("handler"), "handler(event) after each step for each agent that stopped being active");
 
   m.def("run_episode", [](const Scenario& sc, py::object policy, py::object params, py::object seed,
                           std::size_t threads) {
+    validate_scenario(sc);
     Simulation sim(sc, registries(), run_options(policy, params, seed, threads, false));
     {
       py::gil_scoped_release nogil;

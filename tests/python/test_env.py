@@ -317,3 +317,111 @@ def test_every_kind_of_command_is_read_the_same():
     env.step({"robot_0": (1, 0), "robot_1": np.array([1, 0])})  # integers
     with pytest.raises(ValueError, match=r"robot_2.*numbers"):
         env.step({"robot_2": ("a", "b")})
+
+
+def test_raw_memory_with_a_map_needs_the_maps_array():
+    e = mnav.Environment("deepmnavigate")
+    sc = mnav.generate_scenario("circle", 4, 0)
+    with pytest.raises(ValueError, match="maps"):
+        e.reset(sc, np.empty((4, e.vec_size), np.float32))
+    e.reset(sc, np.empty((4, e.vec_size), np.float32), np.empty((4, e.map_size), np.float32))
+
+
+def test_spaces_follow_each_episodes_robots_and_stay_the_same_objects():
+    env = mnav.parallel_env(family="hallway", agents=6, seed=0)
+    for seed in (0, 1, 2):
+        env.reset(seed=seed)
+        for i, a in enumerate(env.possible_agents):
+            p = env.scene.params(i)
+            assert env.action_space(a).high[0] == pytest.approx(p.max_speed)
+            assert env.action_space(a).high[1] == pytest.approx(p.max_angular)
+    fixed = mnav.parallel_env(scenario=mnav.generate_scenario("room", 5, 0))
+    before = fixed.action_space("robot_0"), fixed.observation_space("robot_0")
+    fixed.reset()
+    fixed.reset()
+    assert (fixed.action_space("robot_0"), fixed.observation_space("robot_0")) == before
+    assert fixed.action_space("robot_0") is before[0]
+
+
+def test_holonomic_robots_observations_lie_in_their_space():
+    sc = mnav.Scenario("holo")
+    p = mnav.AgentParams(kinematics=mnav.Kinematics.HOLONOMIC)
+    sc.add_agent((0.0, 0.0), (3.0, 0.0), params=p)
+    sc.add_agent((0.0, 2.0), (3.0, 2.0), params=p)
+    env = mnav.parallel_env(scenario=sc)
+    obs, _ = env.reset()
+    for _ in range(5):
+        obs, *_ = env.step({"robot_0": (0.0, 1.0), "robot_1": (1.0, 0.0)})
+        for a in obs:
+            assert env.observation_space(a).contains(obs[a]), (a, obs[a]["velocity"])
+
+
+def test_a_refused_reset_changes_nothing():
+    env = mnav.parallel_env(family="circle", agents=4, seed=0)
+    env.reset()
+    views = env.environment.state()
+    with pytest.raises(ValueError, match="views"):
+        env.reset(options={"scenario": mnav.generate_scenario("room", 8, 0)})
+    assert env.possible_agents == [f"robot_{i}" for i in range(4)] and len(env.agents) == 4
+    del views
+    env.step({a: (0.5, 0.0) for a in env.agents})  # still the 4-robot episode
+
+
+def test_byte_order_and_strings_in_actions():
+    def hash_after(cmd):
+        env = mnav.parallel_env(family="circle", agents=4, seed=0)
+        env.reset()
+        env.step({"robot_0": cmd})
+        return env.scene.state_hash()
+    native = hash_after(np.array([0.5, 0.1]))
+    assert hash_after(np.array([0.5, 0.1], dtype=">f8")) == native
+    assert hash_after(np.array([0.5, 0.1], dtype=">f4")) == hash_after(np.array([0.5, 0.1], np.float32))
+    env = mnav.parallel_env(family="circle", agents=4, seed=0)
+    env.reset()
+    for bad in (np.array(["1", "2"]), ("1", "2"), (10 ** 400, 0), object()):
+        with pytest.raises(ValueError, match="robot_0"):
+            env.step({"robot_0": bad})
+
+
+def test_seeds_wrap_and_render_size_is_checked():
+    env = mnav.parallel_env(family="circle", agents=4, seed=2 ** 64 - 1)
+    a = env.reset()[0]["robot_0"]["goal"].copy()
+    b = env.reset()[0]["robot_0"]["goal"].copy()  # episode seed 2^64 wraps to 0
+    assert np.array_equal(b, mnav.parallel_env(family="circle", agents=4, seed=0).reset()[0]["robot_0"]["goal"])
+    del a
+    with pytest.raises(ValueError, match="render_size"):
+        mnav.parallel_env(family="circle", agents=4, render_size=(5, 5))
+    with pytest.raises(ValueError, match="agents"):
+        mnav.parallel_env(family="circle", agents=10 ** 12)
+
+
+def test_batch_env_reset_continues_and_gives_final_observations():
+    b = mnav.BatchEnv(num_envs=2, family="random", agents=4, seed=0)
+    g0 = b.reset()[0]["goal"].copy()
+    g1 = b.reset()[0]["goal"].copy()
+    assert not np.array_equal(g0, g1)
+    assert np.array_equal(b.reset(seed=0)[0]["goal"], g0)
+    sc = mnav.Scenario("short", config=mnav.SceneConfig(time_limit=0.5))
+    sc.add_agent((0.0, 0.0), (5.0, 0.0))
+    b = mnav.BatchEnv(num_envs=1, scenario=sc)
+    b.reset()
+    last = None
+    for _ in range(5):
+        obs, rew, term, trunc, info = b.step(np.array([[1.0, 0.0]]))
+        if info["reset"].any():
+            break
+        last = obs
+    assert trunc[0] and list(info["final_rows"]) == [0]
+    # The final observation is one step on from the last one returned; the new episode starts afresh.
+    assert info["final_observation"]["goal"][0, 0] == pytest.approx(last["goal"][0, 0] - 0.1, abs=1e-5)
+    assert obs["goal"][0, 0] == pytest.approx(5.0)
+
+
+def test_experts_are_limited_per_episode():
+    env = mnav.Environment()
+    env.reset(mnav.generate_scenario("circle", 4, 0))
+    for k in range(16):
+        env.expert_actions("orca", {"time_horizon": 1 + k})
+    with pytest.raises(ValueError, match="16 different experts"):
+        env.expert_actions("orca", {"time_horizon": 100})
+    env.expert_actions("orca", {"time_horizon": 1})  # one already kept is fine

@@ -82,7 +82,7 @@ def test_errors_read_as_the_command_line_reads_them(tmp_path):
     mnav.generate_scenario("circle", 4, 0).save(str(sc))
     assert _py_message(lambda: mnav.make_policy("nope")) == _cli_message(["run", str(sc), "--policy", "nope"])
     assert (_py_message(lambda: mnav.make_policy("orca", bogus=1))
-            == _cli_message(["run", str(sc), "--policy", "orca:bogus=1"]).replace("orca:bogus=1", "orca:bogus=1"))
+            == _cli_message(["run", str(sc), "--policy", "orca:bogus=1"]))
     assert (_py_message(lambda: mnav.make_policy("orca", time_horizon=-1))
             == _cli_message(["run", str(sc), "--policy", "orca:time_horizon=-1"]))
     assert (_py_message(lambda: mnav.generate_scenario("nope", 4))
@@ -220,16 +220,76 @@ def test_plugins_load_and_run():
         mnav.load_plugin("/nonexistent/nope.so")
 
 
-def test_bench_matches_run_episode():
-    rows = mnav.bench(policies=["orca", "straight"], families=["circle"], agents=[6], seeds=2, threads=2)
-    assert len(rows) == 4
+@pytest.mark.skipif(not MNAV_BIN, reason="MNAV_BIN (the mnav tool) not given")
+def test_bench_equals_the_command_lines(tmp_path):
+    """mnav.bench against `mnav bench`'s episodes.csv: the same episodes, the same numbers."""
+    import csv
+    rows = mnav.bench(policies=["orca", "straight"], families=["circle", "room"], agents=[6], seeds=2, threads=2)
+    assert len(rows) == 8
+    subprocess.run([MNAV_BIN, "bench", "--policies", "orca,straight", "--families", "circle,room", "--agents", "6",
+                    "--seeds", "2", "--no-progress", "--out", str(tmp_path)], check=True, capture_output=True)
+    cli = {(r["policy"], r["family"], int(r["seed"])): r for r in csv.DictReader(open(tmp_path / "episodes.csv"))}
+    assert len(cli) == 8
     for r in rows:
-        m = mnav.run_episode(mnav.generate_scenario("circle", 6, r["seed"]), policy=r["policy"], seed=r["seed"])
-        assert r["success_rate"] == m.success_rate and r["steps"] == m.steps
+        c = cli[(r["policy"], r["family"], r["seed"])]
+        assert int(c["steps"]) == r["steps"]
+        for k in ("success_rate", "collision_rate", "stuck_rate"):
+            assert float(c[k]) == pytest.approx(r[k], abs=1e-6), k
+        if c["extra_time"] not in ("", "-", "nan", "null"):
+            assert float(c["extra_time"]) == pytest.approx(r["extra_time"], abs=1e-5)
     summary = mnav.summarize(rows)
-    assert {(s["policy"], s["episodes"]) for s in summary} == {("orca", 2), ("straight", 2)}
+    assert {(s["policy"], s["family"], s["episodes"]) for s in summary} == {
+        (p, f, 2) for p in ("orca", "straight") for f in ("circle", "room")}
     with pytest.raises(ValueError, match="no parameter"):
         mnav.bench(policies=["orca:bogus=1"], families=["circle"], agents=[6])
+
+
+def test_invalid_scenarios_built_in_code_are_refused_not_run():
+    sc = mnav.generate_scenario("circle", 4, 0)
+    sc.config.dt = float("nan")
+    with pytest.raises(ValueError, match="dt"):
+        mnav.run_episode(sc)
+    with pytest.raises(ValueError, match="dt"):
+        mnav.Simulation(sc)
+    sc = mnav.generate_scenario("circle", 4, 0)
+    agents = sc.agents
+    agents[1].start = agents[0].start  # overlapping starts
+    sc.agents = agents
+    with pytest.raises(ValueError, match=r"agents\[1\]"):
+        mnav.run_episode(sc)
+
+
+def test_bad_indices_and_seeds_raise_value_error():
+    s = mnav.Simulation(mnav.generate_scenario("circle", 4, 0)).scene
+    for f in (s.radius, s.params, s.path_length, s.end_time, s.status_name):
+        with pytest.raises(ValueError, match="no agent 10"):
+            f(10)
+    sc = mnav.generate_scenario("circle", 4, 0)
+    for bad in (-1, 2 ** 64, 1.5, True):
+        with pytest.raises(ValueError, match="seed"):
+            mnav.run_episode(sc, seed=bad)
+    assert mnav.run_episode(sc, seed=2 ** 64 - 1).agents == 4
+
+
+def test_one_call_at_a_time_per_object():
+    """A second thread using a simulation or environment while a call runs
+    without the GIL gets ValueError, not a crash."""
+    import threading
+    sc = mnav.generate_scenario("circle", 60, 0)
+    sim = mnav.Simulation(sc, policy="orca")
+    errors = []
+    t = threading.Thread(target=sim.run)
+    t.start()
+    while t.is_alive():
+        try:
+            sim.add_agent((100.0, 100.0), (101.0, 100.0))
+        except ValueError as e:
+            errors.append(str(e))
+            if "in use" in str(e):
+                break
+    t.join()
+    assert sim.scene.done
+    assert any("in use" in e for e in errors)
 
 
 @pytest.mark.skipif(not PLUGIN_DIR, reason="MNAV_TEST_PLUGIN_DIR (built plugins) not given")

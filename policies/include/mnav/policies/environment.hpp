@@ -81,7 +81,8 @@ class MNAV_POLICIES_API Environment {
   /// The commands a registered policy (`spec`, from `registries`) gives
   /// every robot now: a privileged expert (imitation, DAgger). The policy is
   /// built and reset on first use in an episode and kept; policies with a
-  /// history (the learned ones) must then be asked every step.
+  /// history (the learned ones) must then be asked every step. At most 16
+  /// different experts per episode.
   void expert_actions(const PolicySpec& spec, const Registries& registries, std::span<Action> out);
 
  private:
