@@ -8,6 +8,7 @@
 
 #include "mnav/core/metrics.hpp"
 #include "mnav/core/registry.hpp"
+#include "mnav/core/simulation.hpp"
 
 namespace mnav::app {
 
@@ -74,6 +75,14 @@ std::string metrics_table(const Metrics& m, const std::string& scenario, const s
 Registries& registries();
 void load_plugins(const std::vector<std::string>& files);
 
+/// The recorded run as a video (.mp4 or .webm, `size` x `size` pixels,
+/// one frame per recorded step at `fps`), encoded by ffmpeg; written to a
+/// temporary file and renamed. mnav::Error naming --video, --fps or
+/// --video-size for bad values, a missing ffmpeg or a failed encode.
+void write_video(const std::string& path, const Scene& scene, const Trajectory& trajectory, double fps, int size);
+/// The checks write_video makes before encoding, for a command to make
+/// before its run.
+void check_video_args(const std::string& path, double fps, int size);
 int cmd_run(const std::vector<std::string>& argv);
 int cmd_compare(const std::vector<std::string>& argv);
 int cmd_bench(const std::vector<std::string>& argv);

@@ -76,7 +76,7 @@ void apply_policy_flags(const Args& a, const Scenario& sc, RunOptions& opt, cons
 }  // namespace
 
 int cmd_run(const std::vector<std::string>& argv) {
-  Args a(argv, {}, {"--policy", "--seed", "--out", "--threads"}, {"--param"});
+  Args a(argv, {}, {"--policy", "--seed", "--out", "--threads", "--video", "--fps", "--video-size"}, {"--param"});
   if (a.positional().empty()) throw Error("", "SCENARIO", "mnav run needs a scenario file");
   Scenario sc = load_or_default(a);
   RunOptions opt;
@@ -84,7 +84,15 @@ int cmd_run(const std::vector<std::string>& argv) {
   if (a.has("--seed")) opt.seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, (1LL << 62)));
   opt.threads = static_cast<std::size_t>(a.get_int("--threads", 1, 1, 256));
   const auto out = a.get("--out");
-  opt.record = out.has_value();
+  const auto video = a.get("--video");
+  if (!video && (a.has("--fps") || a.has("--video-size")))
+    throw Error("", a.has("--fps") ? "--fps" : "--video-size", "only with --video FILE");
+  // Default playback: real time (one frame per recorded step).
+  const double fps = a.has("--fps") ? static_cast<double>(a.get_int("--fps", 10, 1, 240))
+                                    : std::clamp(std::round(1.0 / sc.config.dt), 1.0, 240.0);
+  const int vsize = static_cast<int>(a.get_int("--video-size", 720, 64, 4096));
+  if (video) check_video_args(*video, fps, vsize);  // before the run: a bad name costs no episode
+  opt.record = out.has_value() || video.has_value();
   Simulation sim(sc, registries(), opt);
   sim.run();
   for (const auto& w : sim.warnings()) std::fprintf(stderr, "mnav: warning: %s\n", one_line(w).c_str());
@@ -95,6 +103,7 @@ int cmd_run(const std::vector<std::string>& argv) {
     stage_outputs(files, *out, sim, sc, m);
     files.commit();
   }
+  if (video) write_video(*video, sim.scene(), sim.trajectory(), fps, vsize);
   return 0;
 }
 

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <span>
 
 #include <cairo.h>
 
@@ -194,21 +195,30 @@ std::string trajectory_png(const Scene& scene, const Trajectory& tr, const std::
   return png_bytes(surf, "trajectory plot");
 }
 
-std::vector<std::uint8_t> render_frame(const Scene& scene, int width, int height) {
+namespace {
+
+// One frame: agent i at (x[i], y[i]) heading theta[i] with status st[i];
+// `clock` (s) written in the corner when >= 0. The view fits every present
+// agent's whole path (`fit_x`, `fit_y`: every sample), goal and obstacle.
+std::vector<std::uint8_t> draw_frame(const Scene& scene, std::span<const float> x, std::span<const float> y,
+                                     std::span<const float> theta, std::span<const AgentStatus> st,
+                                     std::span<const float> fit_x, std::span<const float> fit_y, double clock,
+                                     int width, int height) {
   if (width < 16 || height < 16 || width > 8192 || height > 8192)
     throw Error("", "render", "frame size " + std::to_string(width) + " x " + std::to_string(height) +
                                   " outside 16..8192 pixels per side");
-  // World bounds: agents (present ones), goals and obstacle vertices.
+  const std::size_t n = scene.num_agents();
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
-  auto grow = [&](double x, double y, double r) {
-    x0 = std::min(x0, x - r); x1 = std::max(x1, x + r);
-    y0 = std::min(y0, y - r); y1 = std::max(y1, y + r);
+  auto grow = [&](double px, double py, double r) {
+    x0 = std::min(x0, px - r); x1 = std::max(x1, px + r);
+    y0 = std::min(y0, py - r); y1 = std::max(y1, py + r);
   };
-  for (AgentId i = 0; i < scene.num_agents(); ++i) {
-    if (!scene.present(i)) continue;
-    grow(scene.px()[i], scene.py()[i], scene.radius(i));
-    grow(scene.goal(i).x, scene.goal(i).y, scene.radius(i));
+  for (std::size_t k = 0; k < fit_x.size(); ++k) {
+    const AgentId i = static_cast<AgentId>(k % n);
+    if (scene.present(i)) grow(fit_x[k], fit_y[k], scene.radius(i));
   }
+  for (AgentId i = 0; i < n; ++i)
+    if (scene.present(i)) grow(scene.goal(i).x, scene.goal(i).y, scene.radius(i));
   for (const auto& o : scene.obstacles())
     for (const auto& v : o) grow(v.x, v.y, 0.0);
   if (!(x1 >= x0)) { x0 = y0 = -1; x1 = y1 = 1; }
@@ -216,8 +226,8 @@ std::vector<std::uint8_t> render_frame(const Scene& scene, int width, int height
   x0 -= margin; x1 += margin; y0 -= margin; y1 += margin;
   const double scale = std::min(width / (x1 - x0), height / (y1 - y0));
   const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
-  auto X = [&](double x) { return (x - cx) * scale + width / 2.0; };
-  auto Y = [&](double y) { return height / 2.0 - (y - cy) * scale; };
+  auto X = [&](double v) { return (v - cx) * scale + width / 2.0; };
+  auto Y = [&](double v) { return height / 2.0 - (v - cy) * scale; };
 
   cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
   cairo_t* cr = cairo_create(surf);
@@ -231,7 +241,7 @@ std::vector<std::uint8_t> render_frame(const Scene& scene, int width, int height
     cairo_fill(cr);
   }
   cairo_set_line_width(cr, 1.0);
-  for (AgentId i = 0; i < scene.num_agents(); ++i) {  // goals: grey crosses
+  for (AgentId i = 0; i < n; ++i) {  // goals: grey crosses
     if (!scene.present(i)) continue;
     const double gx = X(scene.goal(i).x), gy = Y(scene.goal(i).y);
     const double r = std::max(2.0, 0.6 * scene.radius(i) * scale);
@@ -240,22 +250,31 @@ std::vector<std::uint8_t> render_frame(const Scene& scene, int width, int height
     cairo_move_to(cr, gx - r, gy + r); cairo_line_to(cr, gx + r, gy - r);
     cairo_stroke(cr);
   }
-  for (AgentId i = 0; i < scene.num_agents(); ++i) {  // robots: discs by status, heading in black
-    if (!scene.present(i)) continue;
-    switch (scene.status(i)) {
+  for (AgentId i = 0; i < n; ++i) {  // robots: discs by status, heading in black
+    if (st[i] == AgentStatus::Removed) continue;
+    switch (st[i]) {
       case AgentStatus::Active: cairo_set_source_rgb(cr, 0.95, 0.55, 0.05); break;
       case AgentStatus::Arrived: cairo_set_source_rgb(cr, 0.15, 0.65, 0.25); break;
       case AgentStatus::Collided: cairo_set_source_rgb(cr, 0.85, 0.05, 0.05); break;
       default: cairo_set_source_rgb(cr, 0.5, 0.5, 0.5); break;
     }
-    const double px = X(scene.px()[i]), py = Y(scene.py()[i]);
+    const double px = X(x[i]), py = Y(y[i]);
     const double r = std::max(1.5, scene.radius(i) * scale);
     cairo_arc(cr, px, py, r, 0, 2 * M_PI);
     cairo_fill(cr);
     cairo_set_source_rgb(cr, 0, 0, 0);
     cairo_move_to(cr, px, py);
-    cairo_line_to(cr, px + r * std::cos(scene.theta()[i]), py - r * std::sin(scene.theta()[i]));
+    cairo_line_to(cr, px + r * std::cos(theta[i]), py - r * std::sin(theta[i]));
     cairo_stroke(cr);
+  }
+  if (clock >= 0.0) {
+    char buf[64];
+    std::snprintf(buf, sizeof buf, "t = %.1f s", clock);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr, std::max(10.0, height / 30.0));
+    cairo_move_to(cr, 8, 8 + std::max(10.0, height / 30.0));
+    cairo_show_text(cr, buf);
   }
   cairo_destroy(cr);
   cairo_surface_flush(surf);
@@ -274,6 +293,31 @@ std::vector<std::uint8_t> render_frame(const Scene& scene, int width, int height
     }
   cairo_surface_destroy(surf);
   return rgb;
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> render_frame(const Scene& scene, int width, int height) {
+  const std::size_t n = scene.num_agents();
+  std::vector<float> x(n), y(n), th(n);
+  for (AgentId i = 0; i < n; ++i) {
+    x[i] = static_cast<float>(scene.px()[i]);
+    y[i] = static_cast<float>(scene.py()[i]);
+    th[i] = static_cast<float>(scene.theta()[i]);
+  }
+  return draw_frame(scene, x, y, th, scene.status(), x, y, -1.0, width, height);
+}
+
+std::vector<std::uint8_t> render_frame(const Scene& scene, const Trajectory& tr, std::size_t sample, int width,
+                                       int height) {
+  const std::size_t n = tr.agents;
+  if (n != scene.num_agents()) throw Error("", "render", "the trajectory is not this scene's");
+  if (sample >= tr.samples())
+    throw Error("", "render", "sample " + std::to_string(sample) + " of " + std::to_string(tr.samples()));
+  const std::size_t o = sample * n;
+  auto part = [&](const auto& v) { return std::span(v.data() + o, n); };
+  return draw_frame(scene, part(tr.x), part(tr.y), part(tr.theta), part(tr.status), tr.x, tr.y, tr.t[sample],
+                    width, height);
 }
 
 }  // namespace mnav

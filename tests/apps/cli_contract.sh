@@ -262,6 +262,26 @@ else
   bad "bench failed: $(cat bench.err)"
 fi
 
+# Videos (issue 15): one frame per recorded step, the size asked for,
+# written whole or not at all; bad requests refused before the run.
+if command -v ffmpeg >/dev/null && command -v ffprobe >/dev/null; then
+  "$MNAV" run good.yaml --policy straight --out vid --video vid.mp4 --video-size 96 >/dev/null 2>vid.err \
+    && [ -s vid.mp4 ] && ok || bad "run --video: $(cat vid.err)"
+  frames=$(ffprobe -v error -count_frames -select_streams v:0 -show_entries stream=nb_read_frames,width,height \
+           -of csv=p=0 vid.mp4 2>/dev/null)
+  samples=$(tail -n +2 vid/trajectories.csv | cut -d, -f1 | sort -u | wc -l)
+  [ "$frames" = "96,96,$samples" ] && ok || bad "video frames '$frames', want 96,96,$samples"
+  ls vid.mp4.tmp-* >/dev/null 2>&1 && bad "video temporary left behind" || ok
+  expect_bad_noout vidext "--video: 'v.avi': the file name must end in .mp4 or .webm" -- "$MNAV" run good.yaml --video v.avi
+  expect_bad_noout vidfps "--fps: must be in [1, 240], got 0" -- "$MNAV" run good.yaml --video v.mp4 --fps 0
+  expect_bad_noout vidodd "--video-size: must be an even number" -- "$MNAV" run good.yaml --video v.mp4 --video-size 97
+  expect_bad_noout fpsalone "--fps: only with --video FILE" -- "$MNAV" run good.yaml --fps 10
+  expect_bad_noout noffmpeg "--video: needs ffmpeg on PATH" -- env PATH=/nonexistent "$MNAV" run good.yaml --video v.mp4
+  [ -e v.mp4 ] || [ -e v.avi ] && bad "a refused video left a file" || ok
+else
+  bad "ffmpeg/ffprobe not installed (./dev setup installs ffmpeg)"
+fi
+
 # Every command's --help lists every option the command takes (the list
 # comes from the parser itself: an unknown option's error names them all),
 # and the top-level help lists them too (issue 13).

@@ -11,6 +11,7 @@
 
 #include "mnav/baselines/baselines.hpp"
 #include "mnav/core/error.hpp"
+#include "mnav/core/io.hpp"
 #include "mnav/core/metrics.hpp"
 #include "mnav/core/parallel.hpp"
 #include "mnav/core/plugin_loader.hpp"
@@ -206,4 +207,49 @@ TEST(PluginLoader, NewRegistriesAtAReusedAddressGetEntries) {
   mnav::load_plugin(plugin, *b);
   EXPECT_TRUE(b->policies.contains("template-seek"));
   b->~Registries();
+}
+
+// A video frame of a recorded run shows each robot where the trajectory
+// puts it, coloured by its status then (issue 15): one robot driving from
+// x = 0 to x = 4 is an orange disc on the left in the first frame and a
+// green one on the right in the last.
+TEST(Render, FramesOfARecordedRunFollowTheTrajectory) {
+  mnav::Registries reg;
+  mnav::baselines::register_baselines(reg);
+  mnav::Scenario sc;
+  mnav::AgentSpec a;
+  a.start = {0, 0};
+  a.goal = {4, 0};
+  a.params.radius = 0.4;
+  sc.agents = {a};
+  mnav::RunOptions opt;
+  opt.record = true;
+  mnav::Simulation sim(sc, reg, opt);
+  sim.run();
+  const auto& tr = sim.trajectory();
+  ASSERT_GT(tr.samples(), 10u);
+  const int W = 200;
+  // Columns holding pixels of a colour, over the whole frame.
+  auto columns = [&](const std::vector<std::uint8_t>& img, auto match) {
+    std::vector<int> cols;
+    for (int c = 0; c < W; ++c)
+      for (int r = 0; r < W; ++r) {
+        const std::uint8_t* p = &img[(static_cast<std::size_t>(r) * W + c) * 3];
+        if (match(p[0], p[1], p[2])) { cols.push_back(c); break; }
+      }
+    return cols;
+  };
+  auto orange = [](int r, int g, int b) { return r > 200 && g > 100 && g < 180 && b < 60; };
+  auto green = [](int r, int g, int b) { return r < 80 && g > 130 && b < 100; };
+  const auto first = mnav::render_frame(sim.scene(), tr, 0, W, W);
+  const auto last = mnav::render_frame(sim.scene(), tr, tr.samples() - 1, W, W);
+  const auto o0 = columns(first, orange), g0 = columns(first, green);
+  const auto o1 = columns(last, orange), g1 = columns(last, green);
+  ASSERT_FALSE(o0.empty());
+  EXPECT_TRUE(g0.empty());
+  EXPECT_LT(o0.back(), W / 2);
+  ASSERT_FALSE(g1.empty());
+  EXPECT_TRUE(o1.empty());
+  EXPECT_GT(g1.front(), W / 2);
+  EXPECT_THROW(mnav::render_frame(sim.scene(), tr, tr.samples(), W, W), mnav::Error);
 }

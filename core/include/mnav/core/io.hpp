@@ -61,6 +61,11 @@ MNAV_CORE_API std::string trajectory_png(const Scene& scene, const Trajectory& t
 /// line; the view fits every present agent, goal and obstacle. Throws
 /// mnav::Error for a size outside 16..8192 pixels per side.
 MNAV_CORE_API std::vector<std::uint8_t> render_frame(const Scene& scene, int width, int height);
+/// The same for recorded sample `sample` of `trajectory` (this scene's run),
+/// with the clock in the top-left corner; the view fits every recorded
+/// position, so the frames of one run share it (a video's frames).
+MNAV_CORE_API std::vector<std::uint8_t> render_frame(const Scene& scene, const Trajectory& trajectory,
+                                                     std::size_t sample, int width, int height);
 
 /// One line of a curve plot.
 struct CurveSeries {
