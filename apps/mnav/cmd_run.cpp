@@ -17,7 +17,7 @@ namespace mnav::app {
 
 namespace {
 
-// Stages DIR's metrics.json, trajectories.csv and trajectories.png in
+// Stages DIR's metrics.json, trajectories.csv, trajectories.png and .svg in
 // `files` (written all or nothing when it commits).
 void stage_outputs(OutputFiles& files, const std::string& dir, const Simulation& sim, const Scenario& sc,
                    const Metrics& m) {
@@ -29,6 +29,7 @@ void stage_outputs(OutputFiles& files, const std::string& dir, const Simulation&
   std::snprintf(title, sizeof title, "%s | %s | success %.2f  collision %.2f  stuck %.2f", sc.name.c_str(),
                 label.c_str(), m.success_rate, m.collision_rate, m.stuck_rate);
   files.add(dir + "/trajectories.png", trajectory_png(sim.scene(), sim.trajectory(), title));
+  files.add(dir + "/trajectories.svg", trajectory_svg(sim.scene(), sim.trajectory(), title));
 }
 
 // A directory name for a variant's label: characters that a path would

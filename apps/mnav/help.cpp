@@ -19,13 +19,13 @@ const Help kHelp[] = {
      "  run SCENARIO.yaml [--policy NAME[:K=V,...]] [--param K=V]... [--seed N] [--threads N] [--out DIR]\n"
      "          [--video FILE.mp4 [--fps N] [--video-size PX]]\n"
      "      run one episode, print the metrics; with --out write metrics.json,\n"
-     "      trajectories.csv and trajectories.png; with --video a video of the run\n",
+     "      trajectories.csv, trajectories.png and .svg; with --video a video of the run\n",
      "  --policy NAME[:K=V,...]  the policy of every agent (default: the scenario's),\n"
      "                           with parameters, e.g. orca:time_horizon=5,neighbor_dist=10\n"
      "  --param K=V              a parameter of the policy (repeatable)\n"
      "  --seed N                 the episode seed (default: the scenario's)\n"
      "  --threads N              threads of the policies' act phase (default 1)\n"
-     "  --out DIR                write metrics.json, trajectories.csv, trajectories.png\n"
+     "  --out DIR                write metrics.json, trajectories.csv, trajectories.png, .svg\n"
      "  --video FILE             the run as a video, .mp4 or .webm (needs ffmpeg), one frame per step\n"
      "  --fps N                  its frames per second (default: real time, 1 / dt)\n"
      "  --video-size PX          its width = height in pixels, even (default 720)\n"},

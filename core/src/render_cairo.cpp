@@ -8,6 +8,7 @@
 #include <span>
 
 #include <cairo.h>
+#include <cairo-svg.h>
 
 #include "mnav/core/error.hpp"
 #include "mnav/core/io.hpp"
@@ -120,7 +121,12 @@ void write_trajectory_png(const std::string& path, const Scene& scene, const Tra
   write_file_atomic(path, trajectory_png(scene, tr, title));
 }
 
-std::string trajectory_png(const Scene& scene, const Trajectory& tr, const std::string& title) {
+namespace {
+
+constexpr int kTrajSize = 1000, kTrajTop = 40;
+
+// The trajectory figure on `cr`, size x (size + top) units.
+void draw_trajectories(cairo_t* cr, const Scene& scene, const Trajectory& tr, const std::string& title) {
   const std::size_t n = tr.agents, ns = tr.samples();
   // World bounds: every sample, goal and obstacle vertex, plus a margin.
   double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
@@ -135,13 +141,11 @@ std::string trajectory_png(const Scene& scene, const Trajectory& tr, const std::
   if (!(x1 >= x0)) { x0 = y0 = -1; x1 = y1 = 1; }
   const double span = std::max({x1 - x0, y1 - y0, 1.0}) * 1.06;
   const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
-  const int size = 1000, top = 40;
+  const int size = kTrajSize, top = kTrajTop;
   const double scale = size / span;
   auto X = [&](double x) { return (x - cx) * scale + size / 2.0; };
   auto Y = [&](double y) { return top + size / 2.0 - (y - cy) * scale; };
 
-  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, size, size + top);
-  cairo_t* cr = cairo_create(surf);
   cairo_set_source_rgb(cr, 1, 1, 1);
   cairo_paint(cr);
 
@@ -191,8 +195,34 @@ std::string trajectory_png(const Scene& scene, const Trajectory& tr, const std::
   cairo_set_font_size(cr, 18);
   cairo_move_to(cr, 10, 26);
   cairo_show_text(cr, title.c_str());
+}
+
+}  // namespace
+
+std::string trajectory_png(const Scene& scene, const Trajectory& tr, const std::string& title) {
+  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_ARGB32, kTrajSize, kTrajSize + kTrajTop);
+  cairo_t* cr = cairo_create(surf);
+  draw_trajectories(cr, scene, tr, title);
   cairo_destroy(cr);
   return png_bytes(surf, "trajectory plot");
+}
+
+std::string trajectory_svg(const Scene& scene, const Trajectory& tr, const std::string& title) {
+  std::string out;
+  cairo_surface_t* surf = cairo_svg_surface_create_for_stream(
+      [](void* closure, const unsigned char* data, unsigned int length) {
+        static_cast<std::string*>(closure)->append(reinterpret_cast<const char*>(data), length);
+        return CAIRO_STATUS_SUCCESS;
+      },
+      &out, kTrajSize, kTrajSize + kTrajTop);
+  cairo_t* cr = cairo_create(surf);
+  draw_trajectories(cr, scene, tr, title);
+  cairo_destroy(cr);
+  cairo_surface_finish(surf);  // writes the document
+  const cairo_status_t st = cairo_surface_status(surf);
+  cairo_surface_destroy(surf);
+  if (st != CAIRO_STATUS_SUCCESS) throw Error("trajectory plot", "", std::string("cannot write SVG: ") + cairo_status_to_string(st));
+  return out;
 }
 
 namespace {

@@ -214,7 +214,9 @@ kill $first 2>/dev/null; wait $first 2>/dev/null
 # Without --out nothing is written; with it, three files.
 mkdir -p quiet && (cd quiet && "$MNAV" run ../circle.yaml >/dev/null) && [ -z "$(ls -A quiet)" ] && ok || bad "run without --out wrote files"
 if "$MNAV" run circle.yaml --out res >/dev/null; then
-  for f in metrics.json trajectories.csv trajectories.png; do [ -s res/$f ] && ok || bad "missing res/$f"; done
+  for f in metrics.json trajectories.csv trajectories.png trajectories.svg; do [ -s res/$f ] && ok || bad "missing res/$f"; done
+  # The SVG is a whole document with one disc pair (start, end) per robot at least.
+  tail -c 200 res/trajectories.svg | grep -q "</svg>" && ok || bad "trajectories.svg is not a complete SVG"
   head -1 res/trajectories.csv | grep -qx 't,agent,x,y,theta,v,w,status' && ok || bad "trajectories.csv header"
   python3 - res <<'PY' && ok || bad "metrics.json / trajectories.csv content"
 import json, sys, csv

@@ -54,6 +54,8 @@ MNAV_CORE_API void write_trajectory_png(const std::string& path, const Scene& sc
                                         const Trajectory& tr, const std::string& title);
 /// The same PNG's bytes.
 MNAV_CORE_API std::string trajectory_png(const Scene& scene, const Trajectory& tr, const std::string& title);
+/// The same figure as SVG (vector, for papers): the document's text.
+MNAV_CORE_API std::string trajectory_svg(const Scene& scene, const Trajectory& tr, const std::string& title);
 
 /// The scene now as an RGB image (height x width x 3 bytes, row-major, top
 /// row first): obstacles blue, goals grey crosses, robots as discs by status
