@@ -246,6 +246,50 @@ Vec2 Roadmap::waypoint_avoiding(std::uint32_t f, std::span<const Disc> blockers,
   return answer(fd, k, p, found, length);
 }
 
+Vec2 Roadmap::waypoint_ahead(std::uint32_t f, std::span<const Disc> blockers, Vec2 p, double radius, double ahead,
+                             Scratch& w, bool* found, double* length) const {
+  const Field& base = fields_[f];
+  std::int32_t k = choose(base, p, radius, w);
+  const Field* fd = &base;
+  Field avoiding;
+  if (!blockers.empty()) {
+    avoiding.goal = base.goal;
+    avoiding.goal_clearance = base.goal_clearance;
+    avoiding.direct = base.direct;
+    search(avoiding, blockers, radius);
+    // As waypoint_avoiding(): when no path avoids the blockers, waypoint()'s.
+    if (const std::int32_t kb = choose(avoiding, p, radius, w, blockers); kb != kNone) {
+      k = kb;
+      fd = &avoiding;
+    }
+  }
+  const Vec2 wp = answer(*fd, k, p, found, length);
+  if (k < 0 || !(ahead > 0.0)) return wp;
+  return ahead_of(*fd, k, p, ahead);
+}
+
+Vec2 Roadmap::ahead_of(const Field& fd, std::int32_t k, Vec2 p, double ahead) const {
+  // Walk the route from node k while it stays within `ahead` of p; on the
+  // first leg that leaves the circle, the point where it does.
+  Vec2 a = nodes_[static_cast<std::size_t>(k)];
+  for (std::size_t guard = 0; guard <= nodes_.size(); ++guard) {
+    if (norm(a - p) >= ahead || k < 0) return a;  // k < 0: the goal, where the route ends
+    const std::int32_t nk = fd.next[static_cast<std::size_t>(k)];
+    const Vec2 b = nk >= 0 ? nodes_[static_cast<std::size_t>(nk)] : fd.goal;
+    if (norm(b - p) >= ahead) {
+      // |a + t (b - a) - p| = ahead for the t in (0, 1]; |a - p| < ahead,
+      // so exactly one root is positive.
+      const Vec2 e = b - a, q = a - p;
+      const double ee = dot(e, e), qe = dot(q, e), qq = dot(q, q) - ahead * ahead;
+      const double t = (-qe + std::sqrt(std::max(0.0, qe * qe - ee * qq))) / ee;
+      return a + std::clamp(t, 0.0, 1.0) * e;
+    }
+    a = b;
+    k = nk >= 0 ? nk : kGoal;
+  }
+  return a;
+}
+
 double Roadmap::ray_distance(Vec2 p, Vec2 d, double cap) const {
   double best = cap;
   for (const Poly& q : polys_) {

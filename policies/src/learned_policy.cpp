@@ -80,6 +80,7 @@ LoadedWeights load_plugin_weights(const std::string& network, const Params& p) {
     w.meta.obs.guide = g == "roadmap";
     w.meta.obs.guide_clearance = p.get_double("guide_clearance");
     w.meta.obs.guide_lane = p.get_double("guide_lane");
+    w.meta.obs.guide_ahead = p.get_double("guide_ahead");
   }
   return w;
 }
@@ -258,6 +259,10 @@ std::vector<ParamSpec> learned_params(const std::string& guide) {
           ParamSpec::real("guide_lane", 0.8, 0.0, 10.0, "m",
                           "with guide=roadmap: passages narrower than this are one-way; a robot is routed round an "
                           "oncoming robot that stands in one ahead of it (0: off)"),
+          ParamSpec::real("guide_ahead", 0.2, 0.0, 10.0, "m",
+                          "with guide=roadmap: when the path's first waypoint is nearer than this, aim where the path "
+                          "on from it is this far away (no circling round a corner's node; <= guide_clearance keeps "
+                          "the line to it a radius from walls); 0: the waypoint"),
           ParamSpec::integer("torch_threads", 1, 1, 64,
                              "libtorch intra-op threads (results are bit-identical only at a fixed value)")};
 }

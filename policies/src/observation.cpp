@@ -69,11 +69,11 @@ void ObservationBuilder::build(const Scene& scene, std::span<const AgentId> agen
     if (guided) {
       // field_for caches one field per distinct goal (goals may change).
       const std::uint32_t f = roadmap_.field_for(scene.goal(i));
-      d = roadmap_.waypoint(f, p, scene.radius(i), scratch_, nullptr, &dist) - p;
+      const double r = scene.radius(i), ahead = spec_.guide_ahead;
+      d = roadmap_.waypoint_ahead(f, {}, p, r, ahead, scratch_, nullptr, &dist) - p;
       if (spec_.guide_lane > 0.0 && norm(d) > 0.0) {
         find_blockers(scene, i, d / norm(d));
-        if (!blockers_.empty())
-          d = roadmap_.waypoint_avoiding(f, blockers_, p, scene.radius(i), scratch_, nullptr, &dist) - p;
+        if (!blockers_.empty()) d = roadmap_.waypoint_ahead(f, blockers_, p, r, ahead, scratch_, nullptr, &dist) - p;
       }
     }
     row[ss + 0] = static_cast<float>(dist);

@@ -35,6 +35,12 @@ struct ObsSpec {
   /// obstacle (of two facing each other inside one, the lower index keeps
   /// the way). 0: off.
   double guide_lane = 0.0;
+  /// With `guide`: look-ahead (m). When the path's first waypoint is nearer
+  /// than this, the bearing is that of the point where the path on from it
+  /// leaves this distance round the robot (Roadmap::waypoint_ahead), so a
+  /// robot beside a corner of its path is guided along the next leg, not
+  /// round the corner's node. 0: the first waypoint (as trained).
+  double guide_ahead = 0.0;
 
   int map_channels() const { return use_map ? static_cast<int>(maps::map_channels(map.extra)) : 0; }
 

@@ -312,3 +312,121 @@ TEST(Roadmap, EndsCloserThanClearance) {
   ASSERT_GE(r.size(), 3u);
   EXPECT_GE(sampled_clearance(obs, r), 0.12 * (1 - 1e-6));
 }
+
+// The look-ahead by hand: square [-1, 1]^2, c = 0.22, goal (3, 0). From
+// p = (-1.3, 1.1), beside the corner node (-1.22, 1.22) (0.144 m away), the
+// top corner (-1, 1) hides the next node (1.22, 1.22), so waypoint() is the
+// corner node, at a bearing of 124 degrees across p's way along the top.
+// With ahead = 0.2 the answer is where the top leg y = 1.22 leaves the
+// circle of radius 0.2 round p: (x + 1.3)^2 + 0.12^2 = 0.2^2, x = -1.14.
+TEST(Roadmap, WaypointAheadByHand) {
+  const double c = 0.22;
+  Roadmap rm;
+  rm.build({{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}}, c);
+  const auto f = rm.field_for({3, 0});
+  Roadmap::Scratch w;
+  const Vec2 p{-1.3, 1.1};
+  double len0 = 0.0, len = 0.0;
+  bool found = false;
+  const Vec2 wp = rm.waypoint(f, p, 0.12, w, nullptr, &len0);
+  EXPECT_NEAR(wp.x, -1.22, 1e-6);
+  EXPECT_NEAR(wp.y, 1.22, 1e-6);
+  const Vec2 q = rm.waypoint_ahead(f, {}, p, 0.12, 0.2, w, &found, &len);
+  EXPECT_TRUE(found);
+  EXPECT_NEAR(q.x, -1.14, 1e-6);
+  EXPECT_NEAR(q.y, 1.22, 1e-6);
+  EXPECT_EQ(len, len0);  // the length is the path's through the waypoint
+  // ahead 0, or the waypoint farther than ahead: the waypoint itself.
+  const Vec2 q0 = rm.waypoint_ahead(f, {}, p, 0.12, 0.0, w);
+  EXPECT_EQ(q0.x, wp.x);
+  EXPECT_EQ(q0.y, wp.y);
+  const Vec2 far = rm.waypoint_ahead(f, {}, {-3, 0}, 0.12, 0.2, w);
+  EXPECT_NEAR(far.x, -1.22, 1e-6);
+  EXPECT_NEAR(std::fabs(far.y), 1.22, 1e-6);  // either side is as short
+  // ahead 3: past the node (1.22, 1.22) (2.523 m from p) to the last leg,
+  // toward the goal (3, 0): the point of it 3 m from p, checked against the
+  // leg's line and the circle.
+  const Vec2 q3 = rm.waypoint_ahead(f, {}, p, 0.12, 3.0, w);
+  EXPECT_NEAR(std::hypot(q3.x - p.x, q3.y - p.y), 3.0, 1e-9);
+  const Vec2 a{1.22, 1.22}, b{3, 0};
+  EXPECT_NEAR((q3.x - a.x) * (b.y - a.y) - (q3.y - a.y) * (b.x - a.x), 0.0, 1e-5);
+  EXPECT_GT(q3.x, a.x);
+  EXPECT_LT(q3.x, b.x);
+  // ahead 10: the whole route is inside the circle, so the goal.
+  const Vec2 q10 = rm.waypoint_ahead(f, {}, p, 0.12, 10.0, w);
+  EXPECT_EQ(q10.x, 3.0);
+  EXPECT_EQ(q10.y, 0.0);
+  // A goal in sight is the answer, however near.
+  const Vec2 g = rm.waypoint_ahead(f, {}, {2.9, 0.05}, 0.12, 0.2, w);
+  EXPECT_EQ(g.x, 3.0);
+  EXPECT_EQ(g.y, 0.0);
+  // With blockers, the same as waypoint_avoiding() where it is far.
+  const std::vector<Roadmap::Disc> top = {{{0.0, 1.22}, 0.14}};
+  const Vec2 av = rm.waypoint_avoiding(f, top, {-3, 0}, 0.12, w);
+  const Vec2 aa = rm.waypoint_ahead(f, top, {-3, 0}, 0.12, 0.2, w);
+  EXPECT_EQ(av.x, aa.x);
+  EXPECT_EQ(av.y, aa.y);
+  EXPECT_LT(aa.y, 0.0);  // round the bottom
+}
+
+// A property over random scenes: for p within `ahead` of a node of its own
+// route, waypoint_ahead() lies on the route from p (within 1e-7 of one of
+// its legs after the first), exactly `ahead` from p (or is the goal, when
+// the route ends nearer), and the straight segment to it keeps, sampled
+// every 2 mm, at least c - ahead from every obstacle (the guarantee that
+// ahead <= c - radius keeps the robot off the walls).
+TEST(Roadmap, WaypointAheadOnTheRouteAndClear) {
+  auto seg_dist = [](Vec2 q, Vec2 a, Vec2 b) {
+    const Vec2 e = b - a;
+    double t = dot(q - a, e) / std::fmax(dot(e, e), 1e-300);
+    t = std::fmax(0.0, std::fmin(1.0, t));
+    return norm(q - (a + t * e));
+  };
+  int checked = 0, moved = 0;
+  for (std::uint64_t seed = 0; seed < 12; ++seed) {
+    Rng rng(seed, 9);
+    const double c = rng.uniform(0.2, 0.35), ahead = rng.uniform(0.05, c - 0.02);
+    std::vector<Polygon> obs;
+    const int nb = 3 + static_cast<int>(rng.uniform() * 8);
+    for (int k = 0; k < nb; ++k)
+      obs.push_back(box({rng.uniform(-3.5, 3.5), rng.uniform(-3.5, 3.5)}, rng.uniform(0.2, 2.5),
+                        rng.uniform(0.2, 1.2), rng.uniform(0.0, 3.14159)));
+    Roadmap rm;
+    rm.build(obs, c);
+    Roadmap::Scratch w;
+    for (int pair = 0; pair < 40; ++pair) {
+      const Vec2 s{rng.uniform(-4.5, 4.5), rng.uniform(-4.5, 4.5)}, g{rng.uniform(-4.5, 4.5), rng.uniform(-4.5, 4.5)};
+      if (scene_dist(obs, s) < c || scene_dist(obs, g) < c) continue;
+      const auto f = rm.field_for(g);
+      const std::vector<Vec2> r0 = rm.route(f, s, 0.1);
+      if (r0.size() < 3) continue;
+      // p: near a random inner node of that route, off it by less than ahead.
+      const Vec2 n = r0[1 + static_cast<std::size_t>(rng.uniform() * (r0.size() - 2))];
+      const double rad = rng.uniform(0.0, ahead), ang = rng.uniform(-M_PI, M_PI);
+      const Vec2 p = n + Vec2{rad * std::cos(ang), rad * std::sin(ang)};
+      if (scene_dist(obs, p) < 0.1) continue;
+      const std::vector<Vec2> r = rm.route(f, p, 0.1);
+      if (r.size() < 2) continue;
+      SCOPED_TRACE(testing::Message() << "seed " << seed << " pair " << pair);
+      const Vec2 q = rm.waypoint_ahead(f, {}, p, 0.1, ahead, w);
+      ++checked;
+      if (r.size() == 2 || norm(r[1] - p) >= ahead) {  // the goal in sight, or the waypoint far enough
+        EXPECT_EQ(q.x, r[1].x);
+        EXPECT_EQ(q.y, r[1].y);
+        continue;
+      }
+      ++moved;
+      double on = std::numeric_limits<double>::infinity();
+      for (std::size_t k = 2; k < r.size(); ++k) on = std::fmin(on, seg_dist(q, r[k - 1], r[k]));
+      EXPECT_LT(on, 1e-7);
+      const bool goal = q.x == g.x && q.y == g.y;
+      if (goal)
+        EXPECT_LE(norm(g - p), ahead + 1e-12);
+      else
+        EXPECT_NEAR(norm(q - p), ahead, 1e-9);
+      EXPECT_GE(sampled_clearance(obs, {p, q}), c - ahead - 1e-9);
+    }
+  }
+  EXPECT_GE(checked, 120);
+  EXPECT_GE(moved, 20);  // near a node, p often sees past it anyway (159 and 29 here)
+}

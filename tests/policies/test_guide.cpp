@@ -29,13 +29,14 @@ Scene square_scene() {
 }
 
 // Goal entries (distance, bearing) of robots 0 and 1 in one observation.
-std::vector<float> goal_entries(const Scene& s, bool guide, double clearance, double lane = 0.0) {
+std::vector<float> goal_entries(const Scene& s, bool guide, double clearance, double lane = 0.0, double ahead = 0.0) {
   ObsSpec spec;
   spec.laser.beams = 32;
   spec.laser.frames = 1;
   spec.guide = guide;
   spec.guide_clearance = clearance;
   spec.guide_lane = lane;
+  spec.guide_ahead = ahead;
   ObservationBuilder b(spec);
   const std::vector<AgentId> agents = {0, 1};
   b.reset(s, agents);
@@ -73,6 +74,33 @@ TEST(Guide, GoalEntriesAreThePathAroundTheObstacle) {
 // The reward's approaching distance (reward.approach: path) is the guide's
 // path length, also when an oncoming robot makes the goal input detour: the
 // same hand-computed path as above, and the straight line without the guide.
+// The look-ahead (guide_ahead): robot 0 at (-1.3, 1.1), heading 0, beside
+// the square's corner node (-1.22, 1.22) (c = 0.1 + 0.12), which hides the
+// next node (1.22, 1.22) behind the corner (-1, 1). Without the look-ahead
+// the bearing is the node's, atan2(0.12, 0.08), steep across the way along
+// the top; with 0.2 m it is that of the top leg's point 0.2 m away,
+// (-1.14, 1.22): atan2(0.12, 0.16), by hand. The distance entry (the path's
+// length) is the same; robot 1, which sees its goal, is unchanged.
+TEST(Guide, LookAheadPastANearCornerNode) {
+  Scene s;
+  s.add_obstacle(normalize_polygon({{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}, "square"));
+  s.add_agent({}, {-1.3, 1.1}, 0.0, {3, 0});
+  s.add_agent({}, {-3, 3}, M_PI / 2, {3, 3});
+  const double c = 0.22;
+  const auto at = goal_entries(s, true, 0.1, 0.0, 0.0), ahead = goal_entries(s, true, 0.1, 0.0, 0.2);
+  EXPECT_NEAR(at[1], std::atan2(0.12, 0.08), 1e-6);
+  EXPECT_NEAR(ahead[1], std::atan2(0.12, 0.16), 1e-6);
+  const double len = std::hypot(0.08, 0.12) + 2.0 * (1.0 + c) + std::hypot(3.0 - 1.0 - c, 1.0 + c);
+  EXPECT_NEAR(at[0], len, 1e-5);
+  EXPECT_EQ(ahead[0], at[0]);
+  EXPECT_EQ(ahead[2], at[2]);
+  EXPECT_EQ(ahead[3], at[3]);
+  // Far from any node (robot 0 of the square scene) it changes nothing.
+  const Scene far = square_scene();
+  const auto f0 = goal_entries(far, true, 0.1, 0.0, 0.0), f1 = goal_entries(far, true, 0.1, 0.0, 0.2);
+  for (int k = 0; k < 4; ++k) EXPECT_EQ(f0[static_cast<std::size_t>(k)], f1[static_cast<std::size_t>(k)]);
+}
+
 TEST(Guide, ApproachDistanceIsThePathLength) {
   Scene s = square_scene();
   ObsSpec spec;

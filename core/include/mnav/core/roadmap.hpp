@@ -79,6 +79,20 @@ class MNAV_CORE_API Roadmap {
   Vec2 waypoint_avoiding(std::uint32_t f, std::span<const Disc> blockers, Vec2 p, double radius, Scratch& w,
                          bool* found = nullptr, double* length = nullptr) const;
 
+  /// waypoint_avoiding() (waypoint() when `blockers` is empty) with a look-
+  /// ahead: when the chosen waypoint lies nearer than `ahead` to p, the
+  /// point where the route on from it (toward the goal) leaves the circle of
+  /// radius `ahead` round p, or the goal if the route ends inside it. A
+  /// robot that stands on or beside a node of its route is then guided
+  /// along the route's next leg instead of toward the node itself, which
+  /// may lie beside or behind it. As the point lies on a leg that keeps c
+  /// from every polygon and p is within `ahead` of that leg's start, the
+  /// segment from p to it keeps c - ahead. `*length` is waypoint()'s (the
+  /// path through the chosen waypoint). ahead <= 0: the waypoint itself.
+  /// Thread-safe.
+  Vec2 waypoint_ahead(std::uint32_t f, std::span<const Disc> blockers, Vec2 p, double radius, double ahead,
+                      Scratch& w, bool* found = nullptr, double* length = nullptr) const;
+
   /// Distance from p along the unit direction d to the first obstacle
   /// boundary (0 inside an obstacle), capped at `cap`.
   double ray_distance(Vec2 p, Vec2 d, double cap) const;
@@ -116,6 +130,8 @@ class MNAV_CORE_API Roadmap {
   std::int32_t choose(const Field& fd, Vec2 p, double radius, Scratch& w,
                       std::span<const Disc> blockers = {}) const;
   Vec2 answer(const Field& fd, std::int32_t k, Vec2 p, bool* found, double* length) const;
+  // The look-ahead point of waypoint_ahead() from choice k of field fd.
+  Vec2 ahead_of(const Field& fd, std::int32_t k, Vec2 p, double ahead) const;
   // Dijkstra from fd.goal through fd.direct over the edges that keep
   // disc.r + radius from every blocker; fills fd.dist and fd.next.
   void search(Field& fd, std::span<const Disc> blockers, double radius) const;
