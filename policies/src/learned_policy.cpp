@@ -97,6 +97,7 @@ class LearnedPolicy final : public Policy {
         guard_(p.get_double("guard")),
         recovery_after_(p.get_double("recovery_after")),
         recovery_time_(p.get_double("recovery_time")),
+        goal_approach_(p.get_double("goal_approach")),
         torch_threads_(static_cast<int>(p.get_int("torch_threads"))) {
     w_ = load_plugin_weights(network, p);
     laser_guard_.emplace(w_.meta.obs.laser);
@@ -167,6 +168,12 @@ class LearnedPolicy final : public Policy {
       const AgentParams& p = s.params(active_[k]);
       Action a = Action::unicycle(std::clamp(v, 0.0, 1.0) * p.max_speed, std::clamp(w, -1.0, 1.0) * p.max_angular);
       const std::span<const float> frame{frames_.data() + k * beams, beams};
+      if (goal_approach_ > 0.0) {
+        const AgentId i = active_[k];
+        const Vec2 g = s.goal(i) - s.position(i);
+        a.a = std::min(a.a, approach_speed(norm(g), wrap_angle(std::atan2(g.y, g.x) - s.theta()[i]), goal_approach_,
+                                           p.max_speed, p.max_angular));
+      }
       if (guard_ > 0.0 && recovery_after_ > 0.0) recover(s, active_[k], frame, a);
       if (guard_ > 0.0) a.a *= laser_guard_->scale(frame, p.radius, a.a, a.b, s.config().dt, guard_);
       if (guard_ > 0.0 && recovery_after_ > 0.0) rec_[active_[k]].blocked_steps = a.a < kMoving * p.max_speed
@@ -219,6 +226,7 @@ class LearnedPolicy final : public Policy {
   double guard_;
   double recovery_after_;
   double recovery_time_;
+  double goal_approach_;
   std::vector<Recovery> rec_;
   int torch_threads_;
   std::optional<LaserGuard> laser_guard_;
@@ -250,6 +258,9 @@ std::vector<ParamSpec> learned_params(const std::string& guide) {
                           "with the guard (our addition): a robot slower than 5 % of its top speed this long turns "
                           "toward the most open direction of its scan and drives there for recovery_time; 0: off"),
           ParamSpec::real("recovery_time", 1.5, 0.1, 60.0, "s", "how long a recovery lasts"),
+          ParamSpec::real("goal_approach", 0.5, 0.0, 10.0, "m",
+                          "our addition: nearer its goal than this, a robot drives no faster than lets it reach the "
+                          "goal on an arc at its full turn rate (no circling round the goal); 0: off"),
           ParamSpec::text("guide", guide, {"model", "none", "roadmap"},
                           "global guide (our addition): the goal input is the shortest path around the static "
                           "obstacles (its length, its first waypoint's bearing) instead of the straight line; "

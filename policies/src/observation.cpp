@@ -183,6 +183,13 @@ double LaserGuard::scale(std::span<const float> frame, double radius, double v, 
   return std::max(0.0, s);
 }
 
+double approach_speed(double dist, double bearing, double within, double max_speed, double max_angular) {
+  if (!(dist < within)) return max_speed;
+  const double b = std::fabs(bearing), sb = b >= M_PI / 2 ? 1.0 : std::sin(b);
+  // v sin|b| = max_angular dist / 2 on the arc through the goal.
+  return sb * max_speed <= max_angular * dist / 2.0 ? max_speed : max_angular * dist / (2.0 * sb);
+}
+
 void RunningNorm::update(std::span<const float> rows, std::size_t width) {
   const std::size_t n = rows.size() / width;
   if (n == 0) return;

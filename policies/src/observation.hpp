@@ -142,6 +142,18 @@ class LaserGuard {
   std::vector<double> cos_, sin_;  // (beams) beam directions in the robot frame
 };
 
+/// The learned policies' goal approach (our addition; docs/learning.md
+/// "Goal approach"): the largest forward speed with which a robot whose goal
+/// lies `dist` away at `bearing` (rad, from its heading) can still reach it
+/// on an arc at its full turn rate, when dist < `within` (else max_speed).
+/// The arc tangent to the heading through the goal has radius
+/// dist / (2 sin|bearing|), so v <= max_angular dist / (2 sin|bearing|); a
+/// faster robot has the goal inside its tightest turning circle and circles
+/// round it. With the goal abeam or behind (|bearing| >= 90 degrees),
+/// max_angular dist / 2: the robot turns toward the goal on a circle that
+/// stays within dist of it. Capped at max_speed.
+double approach_speed(double dist, double bearing, double within, double max_speed, double max_angular);
+
 /// Running mean and variance per feature (Chan et al. parallel update), the
 /// normalisation of Long et al.; x' = clip((x - mean) / sqrt(var + 1e-8), -5, 5).
 struct RunningNorm {

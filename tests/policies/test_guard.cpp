@@ -184,3 +184,67 @@ TEST(LaserGuardStatistical, ShippedLocalDrlNeverCollidesInTightScenes) {
   const auto res = mnav::tight::run_tight_scenes(reg, "local-drl", {}, 3, 0, 0.1);
   for (const auto& r : res) EXPECT_EQ(r.collided, 0) << r.scene;
 }
+
+// The goal approach's speed cap by hand (w_max = 1 rad/s, v_max = 1 m/s,
+// within 0.5 m): goal abeam at 0.2 m, an arc of radius 0.1 m reaches it,
+// v = 0.1; at 30 degrees, radius 0.2 / (2 sin 30) = 0.2; behind, as abeam;
+// straight ahead, or farther than `within`, or a cap above v_max: v_max.
+TEST(GoalApproach, SpeedByHand) {
+  EXPECT_NEAR(approach_speed(0.2, M_PI / 2, 0.5, 1.0, 1.0), 0.1, 1e-12);
+  EXPECT_NEAR(approach_speed(0.2, -M_PI / 2, 0.5, 1.0, 1.0), 0.1, 1e-12);
+  EXPECT_NEAR(approach_speed(0.2, M_PI / 6, 0.5, 1.0, 1.0), 0.2, 1e-12);
+  EXPECT_NEAR(approach_speed(0.2, M_PI, 0.5, 1.0, 1.0), 0.1, 1e-12);
+  EXPECT_NEAR(approach_speed(0.2, M_PI / 2, 0.5, 1.0, 0.5), 0.05, 1e-12);  // half the turn rate
+  EXPECT_EQ(approach_speed(0.2, 0.0, 0.5, 1.0, 1.0), 1.0);
+  EXPECT_EQ(approach_speed(0.6, M_PI / 2, 0.5, 1.0, 1.0), 1.0);
+  EXPECT_EQ(approach_speed(0.4, 0.1745, 0.5, 1.0, 1.0), 1.0);  // 0.2 / sin 10 deg = 1.15 > 1
+  EXPECT_EQ(approach_speed(0.4, 0.1745, 0.5, 0.7, 1.0), 0.7);
+}
+
+// Against a brute-force simulation: a unicycle that turns toward its goal
+// at up to w_max (w = clamp(bearing / h, +-w_max)) and drives at the capped
+// speed, integrated in steps of h = 1 ms, reaches within 1 cm of the goal in
+// at most 2 pi / w_max + 2 s from every start of two grids: bearings all
+// round at distances up to 0.4 `within`, and bearings ahead of abeam at
+// distances up to `within`. (From behind and farther, the circle of radius
+// d / 2 can carry the robot out past `within`, where the cap ends: 0.25 m
+// straight behind, with `within` 0.5 m, does.) Where the cap is below v_max
+// and the goal is ahead of abeam, the goal lies on the tightest turning
+// circle (radius v / w_max, centre abeam of the robot): the cap is the
+// largest speed that does not leave the goal inside that circle. The same
+// robot at v_max from 0.2 m abeam never comes within 0.1 m (the benchmark's
+// goal tolerance): it circles round the goal.
+TEST(GoalApproach, ReachesTheGoalAgainstSimulation) {
+  const double wmax = 1.0, vmax = 1.0, within = 0.5, h = 1e-3;
+  auto run = [&](double d, double b, bool capped, double tol) {
+    double x = 0.0, y = 0.0, th = 0.0;
+    const double gx = d * std::cos(b), gy = d * std::sin(b);
+    for (int k = 0; k * h < 2.0 * M_PI / wmax + 2.0; ++k) {
+      const double dist = std::hypot(gx - x, gy - y);
+      if (dist < tol) return true;
+      const double br = std::remainder(std::atan2(gy - y, gx - x) - th, 2.0 * M_PI);
+      const double w = std::clamp(br / h, -wmax, wmax);
+      const double v = capped ? approach_speed(dist, br, within, vmax, wmax) : vmax;
+      x += v * std::cos(th) * h;
+      y += v * std::sin(th) * h;
+      th += w * h;
+    }
+    return false;
+  };
+  for (int i = 1; i <= 10; ++i)
+    for (int j = -18; j <= 18; ++j) {
+      const double d = 0.4 * within * i / 10.0, b = M_PI * j / 18.0;
+      EXPECT_TRUE(run(d, b, true, 0.01)) << "d " << d << " b " << b;
+    }
+  for (int i = 1; i <= 24; ++i)
+    for (int j = -17; j <= 17; ++j) {
+      const double d = within * i / 25.0, b = M_PI / 2 * j / 18.0;
+      EXPECT_TRUE(run(d, b, true, 0.01)) << "d " << d << " b " << b;
+      const double v = approach_speed(d, b, within, vmax, wmax);
+      if (v < vmax) {
+        const double R = v / wmax, cy = b > 0 ? R : -R;  // the turning circle's centre (0, cy)
+        EXPECT_NEAR(std::hypot(d * std::cos(b), d * std::sin(b) - cy), R, 1e-9) << "d " << d << " b " << b;
+      }
+    }
+  EXPECT_FALSE(run(0.2, M_PI / 2, false, 0.1));
+}
