@@ -69,11 +69,11 @@ void ObservationBuilder::build(const Scene& scene, std::span<const AgentId> agen
     if (guided) {
       // field_for caches one field per distinct goal (goals may change).
       const std::uint32_t f = roadmap_.field_for(scene.goal(i));
-      d = roadmap_.waypoint(f, p, scene.radius(i), scratch_, nullptr, &dist) - p;
+      const double r = scene.radius(i), ahead = spec_.guide_ahead;
+      d = roadmap_.waypoint_ahead(f, {}, p, r, ahead, scratch_, nullptr, &dist) - p;
       if (spec_.guide_lane > 0.0 && norm(d) > 0.0) {
         find_blockers(scene, i, d / norm(d));
-        if (!blockers_.empty())
-          d = roadmap_.waypoint_avoiding(f, blockers_, p, scene.radius(i), scratch_, nullptr, &dist) - p;
+        if (!blockers_.empty()) d = roadmap_.waypoint_ahead(f, blockers_, p, r, ahead, scratch_, nullptr, &dist) - p;
       }
     }
     row[ss + 0] = static_cast<float>(dist);
@@ -181,6 +181,13 @@ double LaserGuard::scale(std::span<const float> frame, double radius, double v, 
     s = std::min(s, t);
   }
   return std::max(0.0, s);
+}
+
+double approach_speed(double dist, double bearing, double within, double max_speed, double max_angular) {
+  if (!(dist < within)) return max_speed;
+  const double b = std::fabs(bearing), sb = b >= M_PI / 2 ? 1.0 : std::sin(b);
+  // v sin|b| = max_angular dist / 2 on the arc through the goal.
+  return sb * max_speed <= max_angular * dist / 2.0 ? max_speed : max_angular * dist / (2.0 * sb);
 }
 
 void RunningNorm::update(std::span<const float> rows, std::size_t width) {

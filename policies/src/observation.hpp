@@ -35,6 +35,12 @@ struct ObsSpec {
   /// obstacle (of two facing each other inside one, the lower index keeps
   /// the way). 0: off.
   double guide_lane = 0.0;
+  /// With `guide`: look-ahead (m). When the path's first waypoint is nearer
+  /// than this, the bearing is that of the point where the path on from it
+  /// leaves this distance round the robot (Roadmap::waypoint_ahead), so a
+  /// robot beside a corner of its path is guided along the next leg, not
+  /// round the corner's node. 0: the first waypoint (as trained).
+  double guide_ahead = 0.0;
 
   int map_channels() const { return use_map ? static_cast<int>(maps::map_channels(map.extra)) : 0; }
 
@@ -135,6 +141,18 @@ class LaserGuard {
   double range_;
   std::vector<double> cos_, sin_;  // (beams) beam directions in the robot frame
 };
+
+/// The learned policies' goal approach (our addition; docs/learning.md
+/// "Goal approach"): the largest forward speed with which a robot whose goal
+/// lies `dist` away at `bearing` (rad, from its heading) can still reach it
+/// on an arc at its full turn rate, when dist < `within` (else max_speed).
+/// The arc tangent to the heading through the goal has radius
+/// dist / (2 sin|bearing|), so v <= max_angular dist / (2 sin|bearing|); a
+/// faster robot has the goal inside its tightest turning circle and circles
+/// round it. With the goal abeam or behind (|bearing| >= 90 degrees),
+/// max_angular dist / 2: the robot turns toward the goal on a circle that
+/// stays within dist of it. Capped at max_speed.
+double approach_speed(double dist, double bearing, double within, double max_speed, double max_angular);
 
 /// Running mean and variance per feature (Chan et al. parallel update), the
 /// normalisation of Long et al.; x' = clip((x - mean) / sqrt(var + 1e-8), -5, 5).
