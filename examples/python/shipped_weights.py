@@ -23,7 +23,7 @@ torch.set_num_threads(1)
 net, norm = LocalDrl.load(args.weights)
 env = mnav.parallel_env(family=args.family, agents=args.agents, seed=0)
 obs, _ = env.reset(seed=0)
-plugin = dict(stochastic=False, guard=0, recovery_after=0)  # the network's mean, nothing around it
+plugin = dict(stochastic=False, guard=0, recovery_after=0, goal_approach=0)  # the network's mean, nothing around it
 if args.weights:
     plugin["weights"] = args.weights
 worst = 0.0

@@ -31,7 +31,7 @@ TEST(Observer, LocalDrlInputIsWhatThePolicyActsOn) {
   ASSERT_FALSE(agents.empty());
 
   // The plugin's mean action, no guard: the network's output, scaled.
-  auto policy = reg.policies.create("local-drl", {{"stochastic", "false"}, {"guard", "0"}});
+  auto policy = reg.policies.create("local-drl", {{"stochastic", "false"}, {"guard", "0"}, {"goal_approach", "0"}});
   policy->reset(scene, agents, 0);
   ThreadPool pool(1);
   std::vector<Action> actions(agents.size());
