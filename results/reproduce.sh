@@ -4,7 +4,7 @@
 #                          families, the paper's agent counts, 5 seeds), with
 #                          the paper's own numbers beside ours
 #   results/paper-tables-noguard/  the same for the learned networks alone
-#                          (guard=0, guide=none)
+#                          (guard=0, guide=none, goal_approach=0)
 #   results/timing/        wall time per step against agents, one episode at a time
 #   results/figures/       trajectories, DeepMNavigate beside local-drl
 # Usage (from the repository root, after ./dev setup):
@@ -17,7 +17,7 @@ POLICIES=straight,orca,nh-orca,local-drl,deepmnavigate
   --out results/paper-tables >/dev/null
 
 # The learned policies' networks alone (the laser guard and the guide off).
-"$MNAV" bench --policies local-drl,deepmnavigate --param guard=0 --param guide=none --seeds 5 --reference results/paper/paper.csv \
+"$MNAV" bench --policies local-drl,deepmnavigate --param guard=0 --param guide=none --param goal_approach=0 --seeds 5 --reference results/paper/paper.csv \
   --out results/paper-tables-noguard >/dev/null
 
 # One episode at a time so the clock measures the policy, not its neighbours.
