@@ -305,15 +305,11 @@ void bind_env(py::module_& m) {
         const double* p = actions.data();
         for (std::size_t i = 0; i < n; ++i) a[i] = {p[2 * i], p[2 * i + 1]};
         StepReport rep;
-        e.busy = true;
-        try {
+        {
+          BusyScope busy(e.busy);
           py::gil_scoped_release nogil;
           rep = ro ? e.env.step(a, {r, n}, {ro, n * vs}, {mo, mo ? n * ms : 0}) : e.env.step(a, {r, n});
-        } catch (...) {
-          e.busy = false;
-          throw;
         }
-        e.busy = false;
         if (ro) {
           e.out_raw = *raw;
           e.out_maps = maps ? py::object(*maps) : py::object(py::none());
@@ -327,48 +323,27 @@ void bind_env(py::module_& m) {
          "senses the next observation into those arrays; (arrived, collided, stuck, active)")
       .def_property_readonly("vec_size", [](PyEnvironment& e) { return e.env.observer().vec_size(); })
       .def_property_readonly("map_size", [](PyEnvironment& e) { return e.env.observer().map_size(); })
-      .def("observe", [](PyEnvironment& e, FloatOut scan, FloatOut goal, FloatOut velocity, std::optional<FloatOut> map,
-                         std::optional<py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>> rows) {
+      .def("observe", [](PyEnvironment& e, FloatOut scan, FloatOut goal, FloatOut velocity, std::optional<FloatOut> map) {
         e.check_started("observe");
         const auto& ob = e.env.observer();
         const std::size_t n = e.env.num_agents(), vs = ob.vec_size(), ss = vs - 4, ms = ob.map_size();
-        // Which robots, in which order: `rows` (robot indices), or all.
-        std::vector<std::size_t> which;
-        if (rows) {
-          if (rows->ndim() != 1) throw Error("", "rows", "expected a 1-D array of robot indices");
-          const std::int64_t* r = rows->data();
-          for (py::ssize_t k = 0; k < rows->shape(0); ++k) {
-            if (r[k] < 0 || static_cast<std::size_t>(r[k]) >= n)
-              throw Error("", "rows[" + std::to_string(k) + "]", "no robot " + std::to_string(r[k]));
-            which.push_back(static_cast<std::size_t>(r[k]));
-          }
-        } else {
-          which.resize(n);
-          for (std::size_t i = 0; i < n; ++i) which[i] = i;
-        }
-        const std::size_t k = which.size();
-        float* s = out_rows(scan, k, ss, "scan");
-        float* g = out_rows(goal, k, 2, "goal");
-        float* v = out_rows(velocity, k, 2, "velocity");
-        float* mp = nullptr;
-        if (map && ms) mp = out_rows(*map, k, ms, "map");
+        float* s = out_rows(scan, n, ss, "scan");
+        float* g = out_rows(goal, n, 2, "goal");
+        float* v = out_rows(velocity, n, 2, "velocity");
+        float* mp = map && ms ? out_rows(*map, n, ms, "map") : nullptr;
         const float* raw = e.env.raw().data();
-        const float* maps = e.env.maps().data();
-        // Plain copies: no need to release the GIL (and no other thread may
-        // reset the environment under them).
-        for (std::size_t j = 0; j < k; ++j) {
-          const float* row = raw + which[j] * vs;
-          std::memcpy(s + j * ss, row, ss * sizeof(float));
-          g[2 * j] = row[ss];
-          g[2 * j + 1] = row[ss + 1];
-          v[2 * j] = row[ss + 2];
-          v[2 * j + 1] = row[ss + 3];
-          if (mp) std::memcpy(mp + j * ms, maps + which[j] * ms, ms * sizeof(float));
+        for (std::size_t i = 0; i < n; ++i) {
+          const float* row = raw + i * vs;
+          std::memcpy(s + i * ss, row, ss * sizeof(float));
+          g[2 * i] = row[ss];
+          g[2 * i + 1] = row[ss + 1];
+          v[2 * i] = row[ss + 2];
+          v[2 * i + 1] = row[ss + 3];
         }
+        if (mp) std::memcpy(mp, e.env.maps().data(), n * ms * sizeof(float));
       }, py::arg("scan").noconvert(), py::arg("goal").noconvert(), py::arg("velocity").noconvert(),
-         py::arg("map").noconvert() = py::none(), py::arg("rows") = py::none(),
-         "copies the observation sensed at the last reset/step into the given float32 arrays: row j is robot "
-         "rows[j] (default: every robot in order)")
+         py::arg("map").noconvert() = py::none(),
+         "copies the observation sensed at the last reset/step into the given float32 arrays (rows = robots)")
       .def("status", [](PyEnvironment& e) {
         e.check_started("status");
         const auto st = e.env.scene().status();
@@ -387,15 +362,11 @@ void bind_env(py::module_& m) {
         const std::size_t n = e.env.num_agents();
         std::vector<Action> a(n);
         const Registries& reg = registries();  // first use may load plugins: with the GIL
-        e.busy = true;
-        try {
+        {
+          BusyScope busy(e.busy);
           py::gil_scoped_release nogil;
           e.env.expert_actions(spec, reg, a);
-        } catch (...) {
-          e.busy = false;
-          throw;
         }
-        e.busy = false;
         py::array_t<double> out({static_cast<py::ssize_t>(n), py::ssize_t{2}});
         double* p = out.mutable_data();
         for (std::size_t i = 0; i < n; ++i) { p[2 * i] = a[i].a; p[2 * i + 1] = a[i].b; }

@@ -45,7 +45,27 @@ struct ViewGuard {
 };
 py::dict state_views(const Scene& scene, const py::object& token);
 
+/// Marks an object busy while one of its calls runs with the GIL released
+/// (declare it before the py::gil_scoped_release: the flag is set and
+/// cleared with the GIL held), so that another thread's call is refused.
+class BusyScope {
+ public:
+  explicit BusyScope(bool& flag) : flag_(flag) { flag_ = true; }
+  ~BusyScope() { flag_ = false; }
+  BusyScope(const BusyScope&) = delete;
+  BusyScope& operator=(const BusyScope&) = delete;
+
+ private:
+  bool& flag_;
+};
+
+/// (x, y) from any sequence of two numbers; mnav::Error naming `field` else.
+Vec2 to_vec2(const py::handle& h, const std::string& field);
+py::tuple from_vec2(Vec2 v);
+
 void bind_env(py::module_& m);
 void bind_scene(py::module_& m);
+/// Simulation, AgentEvent and run_episode (bind_simulation.cpp).
+void bind_simulation(py::module_& m);
 
 }  // namespace mnav::python

@@ -194,6 +194,8 @@ TEST(Parallel, RunWithDeadline) {
 // gets the plugin's entries (issue 11).
 TEST(PluginLoader, NewRegistriesAtAReusedAddressGetEntries) {
   const std::string plugin = std::string(MNAV_BINARY_DIR) + "/tests/apps/good/mnav_template_seek.so";
+  // The template plugin is built with the command-line tests (tests/apps);
+  // a build without the tool (MNAV_BUILD_APPS=OFF) has no plugin to load.
   if (!std::filesystem::exists(plugin)) GTEST_SKIP() << plugin << " not built (apps tests off)";
   alignas(mnav::Registries) unsigned char storage[sizeof(mnav::Registries)];
   auto* a = new (storage) mnav::Registries;
