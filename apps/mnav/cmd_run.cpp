@@ -23,7 +23,7 @@ void stage_outputs(OutputFiles& files, const std::string& dir, const Simulation&
                    const Metrics& m) {
   files.make_dir(dir, "--out");
   const std::string label = sim.policy_label();
-  files.add(dir + "/metrics.json", to_json(m, sc.name, label, sim.seed()));
+  files.add(dir + "/metrics.json", to_json(m, sc.name, label, sim.seed(), sim.wall_seconds()));
   files.add(dir + "/trajectories.csv", trajectory_csv(sim.trajectory()));
   char title[256];
   std::snprintf(title, sizeof title, "%s | %s | success %.2f  collision %.2f  stuck %.2f", sc.name.c_str(),

@@ -48,7 +48,7 @@ Metrics compute_metrics(const Scene& scene) {
 }
 
 std::string to_json(const Metrics& m, const std::string& scenario, const std::string& policy,
-                    std::uint64_t seed) {
+                    std::uint64_t seed, double wall_seconds) {
   auto num = [](double v) -> nlohmann::json {
     if (!std::isfinite(v)) return nullptr;
     return v;
@@ -66,6 +66,10 @@ std::string to_json(const Metrics& m, const std::string& scenario, const std::st
   j["extra_time"] = num(m.extra_time);
   j["average_speed"] = num(m.average_speed);
   j["makespan"] = num(m.makespan);
+  if (std::isfinite(wall_seconds)) {
+    j["wall_seconds"] = wall_seconds;
+    j["ms_per_step"] = m.steps ? 1e3 * wall_seconds / static_cast<double>(m.steps) : 0.0;
+  }
   return j.dump(2) + "\n";
 }
 

@@ -1,6 +1,7 @@
 #include "mnav/core/simulation.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <deque>
@@ -66,6 +67,7 @@ struct Simulation::Impl {
   // on a deque moves no element (the running one stays where it is).
   std::deque<std::function<void(const AgentEvent&)>> handlers;
   std::string source;  // the scenario's file (or name), for errors
+  double wall = 0.0;   // s spent in step(), a measurement (not a result)
 
   // A new group for `spec` (its policy built, its seed drawn; not reset).
   std::size_t make_group(const PolicySpec& spec, const std::string& field) {
@@ -195,6 +197,12 @@ Simulation::~Simulation() = default;
 StepReport Simulation::step() {
   auto& s = *impl_;
   if (s.scene.done()) return {};
+  // The episode loop's wall time, however the step ends (a throwing policy too).
+  struct Clock {
+    double& acc;
+    std::chrono::steady_clock::time_point t0 = std::chrono::steady_clock::now();
+    ~Clock() { acc += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); }
+  } clock{s.wall};
   if (!s.handlers.empty()) s.before.assign(s.scene.status().begin(), s.scene.status().end());
   // Act: every group reads the same (current) state; outputs are disjoint.
   for (auto& g : s.groups) {
@@ -297,6 +305,7 @@ void Simulation::run() {
 const Scene& Simulation::scene() const { return impl_->scene; }
 const Trajectory& Simulation::trajectory() const { return impl_->traj; }
 std::uint64_t Simulation::seed() const { return impl_->seed; }
+double Simulation::wall_seconds() const { return impl_->wall; }
 const std::vector<std::string>& Simulation::warnings() const { return impl_->warnings; }
 
 std::string Simulation::policy_label() const {

@@ -102,6 +102,8 @@ void bind_simulation(py::module_& m) {
       }, "read-only numpy views of the per-agent state: x, y, theta, v, w, vx, vy, goal_x, goal_y, status "
          "(uint8, AgentStatus values); valid until the next add_agent, which refuses while they are alive")
       .def_property_readonly("seed", [](PySimulation& s) { return s.sim->seed(); })
+      .def_property_readonly("wall_seconds", [](PySimulation& s) { return s.sim->wall_seconds(); },
+                             "Wall-clock seconds spent in step() so far (a measurement).")
       .def_property_readonly("policy_label", [](PySimulation& s) { return s.sim->policy_label(); })
       .def_property_readonly("warnings", [](PySimulation& s) { return s.sim->warnings(); })
       .def("metrics", [](PySimulation& s) { return compute_metrics(s.sim->scene()); })

@@ -230,6 +230,9 @@ assert abs(m["success_rate"] + m["collision_rate"] + m["stuck_rate"] - 1) < 1e-9
 last = [r for r in rows if float(r["t"]) == max(float(x["t"]) for x in rows)]
 arrived = sum(r["status"] == "arrived" for r in last)
 assert abs(arrived / m["agents"] - m["success_rate"]) < 1e-9
+# The episode loop's wall time (issue 12 item 5), consistent with its per-step figure.
+assert m["wall_seconds"] > 0 and abs(m["ms_per_step"] * m["steps"] / 1e3 - m["wall_seconds"]) < 1e-9 * max(1, m["wall_seconds"])
+assert list(m)[-2:] == ["wall_seconds", "ms_per_step"], list(m)
 PY
   ls res | grep -q tmp && bad "temporary files left in res/" || ok
 else
@@ -365,7 +368,8 @@ fi
 
 # Determinism where it can break (issue 16 item 5): every built-in policy,
 # learned ones included, at 1 and 2 threads and repeated, byte for byte
-# (episodes.csv without its two wall-time columns; compare's files whole).
+# (episodes.csv without its two wall-time columns; compare's files whole but
+# for metrics.json's two wall-time lines, a measurement).
 ALL=straight,orca,nh-orca,local-drl,deepmnavigate
 for r in 1 2 3; do
   th=$(( r == 1 ? 1 : 2 ))
@@ -375,7 +379,8 @@ for r in 1 2 3; do
   "$MNAV" compare room.yaml --policies $ALL --threads $th --out detc$r >/dev/null 2>det.err || bad "determinism compare $r: $(cat det.err)"
 done
 cmp -s det1.csv det2.csv && cmp -s det2.csv det3.csv && ok || bad "bench episodes differ between runs or thread counts"
-diff -rq detc1 detc2 >/dev/null && diff -rq detc2 detc3 >/dev/null && ok || bad "compare outputs differ: $(diff -rq detc1 detc2; diff -rq detc2 detc3)"
+WALL='"wall_seconds"\|"ms_per_step"'
+diff -r -I "$WALL" detc1 detc2 >/dev/null && diff -r -I "$WALL" detc2 detc3 >/dev/null && ok || bad "compare outputs differ: $(diff -rq detc1 detc2; diff -rq detc2 detc3)"
 
 # The embedded default comparison.
 "$MNAV" compare >cmp.txt 2>&1 && grep -q "| straight |" cmp.txt && ok || bad "compare: $(cat cmp.txt)"

@@ -8,6 +8,7 @@
 #include <thread>
 
 #include <cmath>
+#include <cstdlib>
 
 #include "mnav/baselines/baselines.hpp"
 #include "mnav/core/error.hpp"
@@ -71,6 +72,24 @@ TEST(Metrics, NoArrivalGivesNullNotZero) {
   const Metrics m = compute_metrics(sim.scene());
   EXPECT_TRUE(std::isnan(m.makespan));
   EXPECT_NE(to_json(m, "x", "straight", 0).find("\"makespan\": null"), std::string::npos);
+}
+
+TEST(Metrics, WallSecondsMeasureTheStepsOnly) {
+  Simulation sim(generate_scenario("circle", 6, 0), reg(), RunOptions{.policy = std::string("orca")});
+  EXPECT_EQ(sim.wall_seconds(), 0.0);  // construction is not counted
+  sim.step();
+  const double one = sim.wall_seconds();
+  EXPECT_GT(one, 0.0);
+  sim.run();
+  EXPECT_GT(sim.wall_seconds(), one);
+  const Metrics m = compute_metrics(sim.scene());
+  const std::string j = to_json(m, "c", "orca", 0, 2.5);
+  EXPECT_NE(j.find("\"wall_seconds\": 2.5"), std::string::npos) << j;
+  const auto at = j.find("\"ms_per_step\": ");
+  ASSERT_NE(at, std::string::npos) << j;
+  EXPECT_DOUBLE_EQ(std::strtod(j.c_str() + at + 15, nullptr), 2500.0 / static_cast<double>(m.steps));
+  // Without a measurement the document is the deterministic one.
+  EXPECT_EQ(to_json(m, "c", "orca", 0).find("wall"), std::string::npos);
 }
 
 TEST(Runner, UnknownPolicyAndBadParamsNameTheField) {

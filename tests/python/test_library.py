@@ -113,6 +113,7 @@ def test_run_episode_equals_stepping_a_simulation_and_the_cli(tmp_path):
         steps += 1
     m2 = sim.metrics()
     assert m.to_dict() == m2.to_dict() and m.steps == steps
+    assert sim.wall_seconds > 0
     # Threads do not change results.
     assert mnav.run_episode(sc, policy="orca", threads=2).to_dict() == m.to_dict()
     if MNAV_BIN:

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <cstdint>
+#include <limits>
 #include <string>
 
 #include "mnav/core/export.hpp"
@@ -27,8 +28,11 @@ struct Metrics {
 
 MNAV_CORE_API Metrics compute_metrics(const Scene& scene);
 
-/// {"agents": ..., "success_rate": ...}; NaN is written as null.
+/// {"agents": ..., "success_rate": ...}; NaN is written as null. A finite
+/// `wall_seconds` (Simulation::wall_seconds) is written last, as
+/// "wall_seconds" and "ms_per_step"; identical runs differ only there.
 MNAV_CORE_API std::string to_json(const Metrics& m, const std::string& scenario,
-                                  const std::string& policy, std::uint64_t seed);
+                                  const std::string& policy, std::uint64_t seed,
+                                  double wall_seconds = std::numeric_limits<double>::quiet_NaN());
 
 }  // namespace mnav

@@ -66,6 +66,10 @@ class MNAV_CORE_API Simulation {
   const Scene& scene() const;
   const Trajectory& trajectory() const;
   std::uint64_t seed() const;
+  /// Wall-clock seconds spent in step() so far: the episode loop alone,
+  /// after construction (policy and weights loading). A measurement, so the
+  /// one output that differs between identical runs.
+  double wall_seconds() const;
   /// "orca" or "orca+straight" when groups differ.
   std::string policy_label() const;
 
