@@ -118,6 +118,9 @@ if(MNAV_BUILD_APPS AND TARGET mnav_sensors AND TARGET mnav_maps AND TARGET mnav_
 elseif(MNAV_BUILD_APPS)
   message(STATUS "mnav: the mnav tool is not built (MNAV_SKIP_MODULES leaves out a module it needs)")
 endif()
+# The built-in policy families as plugin modules (after apps/: their
+# manifests are written by the mnav tool).
+add_subdirectory(plugins/builtin)
 if(MNAV_BUILD_PYTHON AND TARGET mnav_policies AND TARGET mnav_baselines)
   add_subdirectory(python)
 endif()

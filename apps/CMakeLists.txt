@@ -1,30 +1,47 @@
-# The `mnav` command-line tool.
+# The `mnav` command-line tool, and `mnav-learned`.
+#
+# mnav links the core, the maps and the laser only: the policy families are
+# plugin modules (plugins/builtin/), declared from their manifests and opened
+# on first use, so that `mnav plugins` or an ORCA run never loads libtorch.
+# mnav-learned is the same tool with every family linked and registered in
+# process; mnav runs it for the commands that need the learned policies'
+# code itself (`mnav train`).
 file(READ ${PROJECT_SOURCE_DIR}/scenarios/default.yaml MNAV_DEFAULT_SCENARIO)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/default.yaml)
 configure_file(mnav/default_scenario.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/gen/default_scenario.hpp @ONLY)
 
-add_executable(mnav
-  mnav/main.cpp
-  mnav/cli.cpp
+# The commands both tools share, compiled once.
+add_library(mnav_app_common OBJECT
   mnav/cmd_run.cpp
   mnav/cmd_bench.cpp
   mnav/help.cpp
   mnav/cmd_info.cpp
   mnav/cmd_observe.cpp
-  mnav/cmd_train.cpp
   mnav/video.cpp)
-target_include_directories(mnav PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen ${CMAKE_CURRENT_SOURCE_DIR}/mnav)
-target_compile_options(mnav PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})
-target_link_libraries(mnav PRIVATE mnav_core mnav_baselines PkgConfig::CAIRO)
-foreach(lib mnav_sensors mnav_maps mnav_policies)
-  if(TARGET ${lib})
-    target_link_libraries(mnav PRIVATE ${lib})
-  endif()
-endforeach()
-# Without the policies module (MNAV_SKIP_MODULES=policies) the tool has no
+target_include_directories(mnav_app_common PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen ${CMAKE_CURRENT_SOURCE_DIR}/mnav)
+target_compile_options(mnav_app_common PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})
+target_link_libraries(mnav_app_common PRIVATE mnav_core mnav_sensors mnav_maps PkgConfig::CAIRO)
+
+# main.cpp, cli.cpp (the registries) and cmd_train.cpp differ between the two.
+function(mnav_tool target full)
+  add_executable(${target} mnav/main.cpp mnav/cli.cpp mnav/cmd_train.cpp $<TARGET_OBJECTS:mnav_app_common>)
+  target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen ${CMAKE_CURRENT_SOURCE_DIR}/mnav)
+  target_compile_options(${target} PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})
+  target_compile_definitions(${target} PRIVATE MNAV_FULL_TOOL=${full})
+  target_link_libraries(${target} PRIVATE mnav_core mnav_sensors mnav_maps PkgConfig::CAIRO)
+  set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
+endfunction()
+
+mnav_tool(mnav 0)
+install(TARGETS mnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+
+mnav_tool(mnav-learned 1)
+target_link_libraries(mnav-learned PRIVATE mnav_baselines)
+# Without the policies module (MNAV_SKIP_MODULES=policies) the tools have no
 # learned policies and `mnav train` says so.
 if(TARGET mnav_policies)
-  target_compile_definitions(mnav PRIVATE MNAV_HAVE_POLICIES=1)
+  target_link_libraries(mnav-learned PRIVATE mnav_policies)
+  target_compile_definitions(mnav-learned PRIVATE MNAV_HAVE_POLICIES=1)
 endif()
-set_target_properties(mnav PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
-install(TARGETS mnav RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+set_target_properties(mnav-learned PROPERTIES INSTALL_RPATH "$ORIGIN/../../${CMAKE_INSTALL_LIBDIR}")
+install(TARGETS mnav-learned RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/mnav)

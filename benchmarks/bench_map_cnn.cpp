@@ -43,11 +43,12 @@ const MapKind kKinds[] = {{"global-250", maps::MapFrame::Global, 250, 500.0},
                           {"local-128", maps::MapFrame::Local, 128, 64.0}};
 
 Registries& reg() {
-  static Registries r = [] {
-    Registries x;
+  static Registries r;
+  static const bool r_once = [](Registries& x) {
     baselines::register_baselines(x);
-    return x;
-  }();
+    return true;
+  }(r);
+  (void)r_once;
   return r;
 }
 

@@ -29,12 +29,9 @@ std::string weights(const std::string& name, const std::string& net, const std::
 }
 
 mnav::Registries& reg() {
-  static mnav::Registries r = [] {
-    mnav::Registries x;
-    mnav::baselines::register_baselines(x);
-    mnav::policies::register_policies(x);
-    return x;
-  }();
+  static mnav::Registries r;
+  static const bool once = (mnav::baselines::register_baselines(r), mnav::policies::register_policies(r), true);
+  (void)once;
   return r;
 }
 

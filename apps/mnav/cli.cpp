@@ -6,15 +6,17 @@
 #include <cstdio>
 #include <cstdlib>
 
-#include "mnav/baselines/baselines.hpp"
 #include "mnav/core/error.hpp"
 #include "mnav/core/params.hpp"
 #include "mnav/core/plugin_loader.hpp"
 #include "mnav/maps/maps.hpp"
+#include "mnav/sensors/sensors.hpp"
+#if MNAV_FULL_TOOL
+#include "mnav/baselines/baselines.hpp"
 #if MNAV_HAVE_POLICIES
 #include "mnav/policies/policies.hpp"
 #endif
-#include "mnav/sensors/sensors.hpp"
+#endif
 
 namespace mnav::app {
 
@@ -165,6 +167,9 @@ void resolve_variant(PolicyVariant& v, const std::map<std::string, std::string>&
       if (declared) (*declared)[k] = true;
     }
   v.params = std::move(merged);
+  // A declared policy's module (libtorch for the learned ones) is opened
+  // here, on the main thread, before any episode runs.
+  registries().policies.load(v.name, flag);
 }
 
 void check_common_params(const std::map<std::string, std::string>& common, const std::map<std::string, bool>& declared,
@@ -200,17 +205,25 @@ std::string metrics_table(const Metrics& m, const std::string& scenario, const s
 }
 
 Registries& registries() {
-  static Registries r = [] {
-    Registries reg;
-    baselines::register_baselines(reg);
+  static Registries reg;
+  static const bool once = [] {
     sensors::register_sensors(reg);
     maps::register_maps(reg);
+#if MNAV_FULL_TOOL
+    // mnav-learned (train, saliency): every family linked and registered.
+    baselines::register_baselines(reg);
 #if MNAV_HAVE_POLICIES
     policies::register_policies(reg);
 #endif
-    return reg;
+#else
+    // mnav: the policy families are plugin modules, declared from their
+    // manifests and opened on first use (docs/plugins.md, "Built-in modules").
+    declare_builtin_plugins(reg);
+#endif
+    return true;
   }();
-  return r;
+  (void)once;
+  return reg;
 }
 
 void load_plugins(const std::vector<std::string>& files) {

@@ -126,6 +126,10 @@ int cmd_bench(const std::vector<std::string>& argv) {
       if (l == label) label = path;
     for (const auto& [l, s] : user)
       if (l == label) throw Error(path, "--scenarios", "given twice");
+    // Policies an agent of the file names for itself: their modules are
+    // opened here, on the main thread, not by the first episode to need them.
+    for (const auto& ag : sc.agents)
+      if (ag.policy && registries().policies.contains(ag.policy->type)) registries().policies.load(ag.policy->type);
     user.emplace_back(label, std::move(sc));
   }
   std::vector<std::string> families = a.list("--families");

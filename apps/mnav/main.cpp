@@ -1,13 +1,61 @@
 // mnav: run, compare and benchmark multi-robot navigation policies.
+#include <unistd.h>
+
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <filesystem>
 #include <string>
 #include <vector>
 
 #include "cli.hpp"
 #include "mnav/core/error.hpp"
+#include "mnav/core/io.hpp"
+#include "mnav/core/plugin_loader.hpp"
+
+namespace {
+
+#if !MNAV_FULL_TOOL
+// The commands that need the learned policies' code itself (training,
+// saliency) run in mnav-learned, the same tool with every family linked:
+// beside this executable (the build tree) or in ../libexec/mnav (an
+// install). Everything else starts without libtorch.
+[[noreturn]] void exec_learned_tool(char** argv, const std::string& cmd) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  std::vector<fs::path> candidates;
+  if (!ec) {
+    candidates.push_back(self.parent_path() / "mnav-learned");
+    candidates.push_back(self.parent_path().parent_path() / "libexec" / "mnav" / "mnav-learned");
+  }
+  for (const auto& c : candidates)
+    if (fs::is_regular_file(c, ec)) {
+      const std::string path = c.string();
+      execv(path.c_str(), argv);
+      throw mnav::Error(path, "", std::string("cannot start it: ") + std::strerror(errno));
+    }
+  throw mnav::Error("", cmd, "needs mnav-learned (the tool with the learned policies), found neither beside mnav "
+                             "nor in ../libexec/mnav (this mnav was built without the policies module?)");
+}
+#endif
+
+// `mnav plugins --write-manifest MODULE.so`: MODULE.manifest.json beside it,
+// from the module's own registration (a fresh Registries: nothing else is
+// loaded). Build steps call it; see docs/plugins.md, "Manifests".
+int write_manifest(const std::vector<std::string>& rest) {
+  if (rest.size() != 2) throw mnav::Error("", "--write-manifest", "expected: mnav plugins --write-manifest MODULE.so");
+  const std::string& module = rest[1];
+  const std::string text = mnav::make_manifest(module);
+  mnav::OutputFiles files;
+  files.add(mnav::manifest_path(module), text);
+  files.commit();
+  return 0;
+}
+
+}  // namespace
 
 
 int main(int argc, char** argv) {
@@ -57,6 +105,10 @@ int main(int argc, char** argv) {
         std::fputs(h.c_str(), stdout);
         return 0;
       }
+    if (cmd == "plugins" && !rest.empty() && rest[0] == "--write-manifest") return write_manifest(rest);
+#if !MNAV_FULL_TOOL
+    if (cmd == "train") exec_learned_tool(argv, cmd);
+#endif
     mnav::app::load_plugins(plugins);
     if (cmd == "run") return mnav::app::cmd_run(rest);
     if (cmd == "compare") return mnav::app::cmd_compare(rest);

@@ -3,10 +3,18 @@
 #include <dlfcn.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <limits>
 #include <mutex>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
 
 #include "mnav/core/error.hpp"
+#include "mnav/core/params.hpp"
 
 namespace mnav {
 
@@ -37,7 +45,7 @@ bool same_file(const std::string& origin, const std::string& canon) {
 template <class T>
 bool from(const Registry<T>& r, const std::string& canon) {
   for (const auto* e : r.entries())
-    if (e->origin != "built-in" && same_file(e->origin, canon)) return true;
+    if (e->factory && e->origin != "built-in" && same_file(e->origin, canon)) return true;
   return false;
 }
 
@@ -105,6 +113,8 @@ void load_plugin(const std::string& path, Registries& registries) {
   // The library stays loaded for the life of the process: entries point into it.
 }
 
+void load_declared_module(const std::string& module, Registries& registries) { load_plugin(module, registries); }
+
 std::vector<std::string> load_plugin_path(const std::string& list, Registries& registries) {
   namespace fs = std::filesystem;
   std::vector<std::string> done;
@@ -122,11 +132,207 @@ std::vector<std::string> load_plugin_path(const std::string& list, Registries& r
       if (e.is_regular_file() && e.path().extension() == ".so") files.push_back(e.path().string());
     std::sort(files.begin(), files.end());
     for (const auto& f : files) {
-      load_plugin(f, registries);
+      std::error_code mec;
+      if (fs::is_regular_file(manifest_path(f), mec))
+        declare_from_manifest(manifest_path(f), registries);
+      else
+        load_plugin(f, registries);
       done.push_back(f);
     }
   }
   return done;
+}
+
+// ---- manifests -----------------------------------------------------------
+
+namespace {
+
+using json = nlohmann::ordered_json;
+
+json param_json(const ParamSpec& p) {
+  json j;
+  j["name"] = p.name;
+  j["type"] = to_string(p.type);
+  std::visit([&](const auto& v) { j["default"] = v; }, p.default_value);
+  // JSON has no infinity: an open end is null.
+  j["min"] = std::isfinite(p.min) ? json(p.min) : json(nullptr);
+  j["max"] = std::isfinite(p.max) ? json(p.max) : json(nullptr);
+  j["unit"] = p.unit;
+  j["description"] = p.description;
+  j["choices"] = p.choices;
+  return j;
+}
+
+template <class T>
+void entries_json(const Registry<T>& r, const char* kind, const std::string& canon, json& out) {
+  for (const auto* e : r.entries()) {
+    if (!e->factory || e->origin == "built-in" || !same_file(e->origin, canon)) continue;
+    json j;
+    j["kind"] = kind;
+    j["name"] = e->name;
+    j["description"] = e->description;
+    j["params"] = json::array();
+    for (const auto& p : e->params) j["params"].push_back(param_json(p));
+    out.push_back(std::move(j));
+  }
+}
+
+// The manifest reader's errors: the manifest file and the field.
+struct Reader {
+  const std::string& file;
+  [[noreturn]] void fail(const std::string& field, const std::string& msg) const { throw Error(file, field, msg); }
+  const json& get(const json& j, const char* key, json::value_t type, const std::string& field) const {
+    auto it = j.find(key);
+    if (it == j.end()) fail(field + key, "missing");
+    const bool ok = it->type() == type ||
+                    (type == json::value_t::number_float && it->is_number()) ||
+                    (type == json::value_t::number_integer && it->is_number_integer());
+    if (!ok) fail(field + key, std::string("expected ") + json(type).type_name() + ", got " + it->type_name());
+    return *it;
+  }
+  std::string str(const json& j, const char* key, const std::string& field) const {
+    return get(j, key, json::value_t::string, field).get<std::string>();
+  }
+};
+
+ParamSpec param_from(const Reader& rd, const json& j, const std::string& field) {
+  if (!j.is_object()) rd.fail(field.substr(0, field.size() - 1), "expected an object");
+  ParamSpec p;
+  p.name = rd.str(j, "name", field);
+  const std::string type = rd.str(j, "type", field);
+  const auto bound = [&](const char* key, double open) {
+    auto it = j.find(key);
+    if (it == j.end()) rd.fail(field + key, "missing");
+    if (it->is_null()) return open;
+    if (!it->is_number()) rd.fail(field + key, "expected a number or null");
+    return it->get<double>();
+  };
+  p.min = bound("min", -std::numeric_limits<double>::infinity());
+  p.max = bound("max", std::numeric_limits<double>::infinity());
+  auto def = j.find("default");
+  if (def == j.end()) rd.fail(field + "default", "missing");
+  if (type == "bool" && def->is_boolean()) {
+    p.type = ParamType::Bool, p.default_value = def->get<bool>();
+  } else if (type == "int" && def->is_number_integer()) {
+    p.type = ParamType::Int, p.default_value = def->get<std::int64_t>();
+  } else if (type == "double" && def->is_number()) {
+    p.type = ParamType::Double, p.default_value = def->get<double>();
+  } else if (type == "string" && def->is_string()) {
+    p.type = ParamType::String, p.default_value = def->get<std::string>();
+  } else if (type != "bool" && type != "int" && type != "double" && type != "string") {
+    rd.fail(field + "type", "'" + type + "' is not bool, int, double or string");
+  } else {
+    rd.fail(field + "default", "not a " + type);
+  }
+  p.unit = rd.str(j, "unit", field);
+  p.description = rd.str(j, "description", field);
+  const json& ch = rd.get(j, "choices", json::value_t::array, field);
+  for (std::size_t k = 0; k < ch.size(); ++k) {
+    if (!ch[k].is_string()) rd.fail(field + "choices[" + std::to_string(k) + "]", "expected a string");
+    p.choices.push_back(ch[k].get<std::string>());
+  }
+  return p;
+}
+
+}  // namespace
+
+std::string manifest_path(const std::string& module) {
+  namespace fs = std::filesystem;
+  fs::path p(module);
+  return (p.parent_path() / (p.stem().string() + ".manifest.json")).string();
+}
+
+std::string make_manifest(const std::string& module) {
+  namespace fs = std::filesystem;
+  Registries reg;
+  load_plugin(module, reg);
+  std::error_code ec;
+  const std::string canon = fs::canonical(module, ec).string();
+  json j;
+  j["mnav_plugin_manifest"] = 1;
+  j["abi"] = kPluginAbiVersion;
+  j["module"] = fs::path(module).filename().string();
+  j["entries"] = json::array();
+  entries_json(reg.policies, "policy", canon, j["entries"]);
+  entries_json(reg.maps, "map encoder", canon, j["entries"]);
+  entries_json(reg.sensors, "sensor", canon, j["entries"]);
+  if (j["entries"].empty()) throw Error(module, "", "the plugin registers nothing: no manifest to write");
+  return j.dump(2) + "\n";
+}
+
+void declare_from_manifest(const std::string& manifest, Registries& registries) {
+  namespace fs = std::filesystem;
+  const Reader rd{manifest};
+  std::ifstream in(manifest, std::ios::binary);
+  if (!in) rd.fail("", "cannot open the plugin manifest");
+  std::stringstream buf;
+  buf << in.rdbuf();
+  json j = json::parse(buf.str(), nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded()) rd.fail("", "not valid JSON (a plugin manifest; rebuild the plugin to rewrite it)");
+  if (!j.is_object() || !j.contains("mnav_plugin_manifest")) rd.fail("", "not an mnav plugin manifest");
+  const auto abi = rd.get(j, "abi", json::value_t::number_integer, "").get<long long>();
+  if (abi != static_cast<long long>(kPluginAbiVersion))
+    rd.fail("abi", "plugin ABI version " + std::to_string(abi) + ", this mnav needs " +
+                       std::to_string(kPluginAbiVersion) + " (rebuild the plugin against this mnav)");
+  const std::string name = rd.str(j, "module", "");
+  if (name.empty() || name.find('/') != std::string::npos) rd.fail("module", "expected a file name beside the manifest");
+  const std::string module = (fs::path(manifest).parent_path() / name).string();
+  std::error_code ec;
+  if (!fs::is_regular_file(module, ec)) rd.fail("module", "'" + module + "' not found");
+  // Everything is read and checked before anything is declared.
+  std::vector<RegistryEntry<Policy>> pol;
+  std::vector<RegistryEntry<MapEncoder>> maps;
+  std::vector<RegistryEntry<Sensor>> sens;
+  const json& es = rd.get(j, "entries", json::value_t::array, "");
+  for (std::size_t k = 0; k < es.size(); ++k) {
+    const std::string f = "entries[" + std::to_string(k) + "].";
+    if (!es[k].is_object()) rd.fail(f.substr(0, f.size() - 1), "expected an object");
+    const std::string kind = rd.str(es[k], "kind", f);
+    std::vector<ParamSpec> params;
+    const json& ps = rd.get(es[k], "params", json::value_t::array, f);
+    for (std::size_t q = 0; q < ps.size(); ++q)
+      params.push_back(param_from(rd, ps[q], f + "params[" + std::to_string(q) + "]."));
+    const std::string ename = rd.str(es[k], "name", f), desc = rd.str(es[k], "description", f);
+    if (ename.empty()) rd.fail(f + "name", "empty");
+    check_param_specs(params, kind + " '" + ename + "'", manifest);
+    if (kind == "policy") {
+      pol.push_back({ename, desc, params, nullptr});
+    } else if (kind == "map encoder") {
+      maps.push_back({ename, desc, params, nullptr});
+    } else if (kind == "sensor") {
+      sens.push_back({ename, desc, params, nullptr});
+    } else {
+      rd.fail(f + "kind", "'" + kind + "' is not policy, map encoder or sensor");
+    }
+  }
+  for (auto& e : pol) registries.policies.declare(std::move(e), module);
+  for (auto& e : maps) registries.maps.declare(std::move(e), module);
+  for (auto& e : sens) registries.sensors.declare(std::move(e), module);
+}
+
+std::string builtin_plugin_dir() {
+  namespace fs = std::filesystem;
+  if (const char* env = std::getenv("MNAV_BUILTIN_PLUGIN_DIR")) return env;
+  Dl_info info{};
+  if (dladdr(reinterpret_cast<void*>(&builtin_plugin_dir), &info) && info.dli_fname)
+    return (fs::path(info.dli_fname).parent_path() / "mnav" / "plugins").lexically_normal().string();
+  return "";
+}
+
+std::size_t declare_builtin_plugins(Registries& registries) {
+  namespace fs = std::filesystem;
+  const std::string dir = builtin_plugin_dir();
+  std::error_code ec;
+  if (dir.empty() || !fs::is_directory(dir, ec)) return 0;
+  std::vector<std::string> manifests;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string f = e.path().filename().string();
+    if (e.is_regular_file() && f.size() > 14 && f.compare(f.size() - 14, 14, ".manifest.json") == 0)
+      manifests.push_back(e.path().string());
+  }
+  std::sort(manifests.begin(), manifests.end());
+  for (const auto& m : manifests) declare_from_manifest(m, registries);
+  return manifests.size();
 }
 
 }  // namespace mnav

@@ -256,6 +256,32 @@ MNAV_PLUGIN_PATH="$GOOD" "$MNAV" plugins >pl.txt 2>&1 && grep -q "template-seek"
   && ok || bad "plugins listing via MNAV_PLUGIN_PATH"
 "$MNAV" plugins | grep -q "straight" && ok || bad "plugins lists built-ins"
 
+# Built-in modules (issue 11): listing and a baseline run never load
+# libtorch (the dynamic loader's own record of what it opened); the learned
+# policies are listed with their module file and their parameters, and a
+# learned run opens that module.
+LD_DEBUG=libs "$MNAV" plugins >bl.txt 2>bl.libs && ! grep -q "libtorch" bl.libs && ok || bad "mnav plugins loaded libtorch"
+grep -q "deepmnavigate .*mnav/plugins/learned.so\]" bl.txt && grep -q "stochastic" bl.txt && ok \
+  || bad "plugins: deepmnavigate with its module file and parameters: $(grep deepmnav bl.txt)"
+LD_DEBUG=libs "$MNAV" run circle.yaml --policy orca >/dev/null 2>bo.libs && ! grep -q "libtorch" bo.libs && ok \
+  || bad "an orca run loaded libtorch"
+LD_DEBUG=libs "$MNAV" run circle.yaml --policy local-drl >/dev/null 2>bd.libs && grep -q "libtorch" bd.libs && ok \
+  || bad "a local-drl run did not open the learned module"
+# A bad value of a declared entry is refused from the manifest, nothing opened.
+LD_DEBUG=libs "$MNAV" run circle.yaml --policy deepmnavigate:noise=9 >/dev/null 2>bn.libs; [ $? -eq 2 ] && ! grep -q "libtorch" bn.libs \
+  && ok || bad "deepmnavigate:noise=9 should be refused before libtorch: $(grep -v "^ *[0-9]*:" bn.libs)"
+# A broken manifest among the built-ins: one line naming it and the field.
+BI=$(dirname "$MNAV")/../lib/mnav/plugins
+rm -rf bimods && mkdir bimods && cp "$BI"/* bimods/
+sed -i 's/"abi": [0-9]*/"abi": 1/' bimods/baselines.manifest.json
+MNAV_BUILTIN_PLUGIN_DIR=$PWD/bimods expect_bad_noout badmanifest "bimods/baselines.manifest.json: abi: plugin ABI version 1" -- "$MNAV" plugins
+echo '{"mnav_plugin_manifest": 1, "abi": ' >bimods/baselines.manifest.json
+MNAV_BUILTIN_PLUGIN_DIR=$PWD/bimods expect_bad_noout badjson "bimods/baselines.manifest.json: not valid JSON" -- "$MNAV" run circle.yaml
+# `mnav plugins --write-manifest` writes what the module registers.
+cp "$GOOD/mnav_template_seek.so" bimods/ && "$MNAV" plugins --write-manifest bimods/mnav_template_seek.so \
+  && grep -q '"template-seek"' bimods/mnav_template_seek.manifest.json && ok || bad "plugins --write-manifest"
+expect_bad_noout writemanifest "not found" -- "$MNAV" plugins --write-manifest bimods/nothing.so
+
 # Bench: the paper-shaped table and the CSV files.
 if "$MNAV" bench --policies straight --families circle,corridor --agents 8 --seeds 2 --threads 2 --out b >bench.txt 2>bench.err; then
   grep -q "Success Rate" bench.txt && grep -q "Stuck/Collision Rate" bench.txt && ok || bad "bench table"

@@ -51,6 +51,17 @@ set -e
 [ $rc -eq 2 ] || { echo "broken installed model: exit $rc, want 2"; exit 1; }
 grep -q "$T/prefix/share/mnav/models/local-drl/model.json" "$T/ld2.err" || { echo "installed model not used: $(cat "$T/ld2.err")"; exit 1; }
 echo "installed models: found beside the installed library"
+# The built-in modules and mnav-learned, found relative to the install:
+# listing names the installed learned.so, and `mnav train` runs the
+# installed libexec/mnav/mnav-learned (its error is about the config file).
+"$T/prefix/bin/mnav" plugins | grep -q "\[$T/prefix/lib/mnav/plugins/learned.so\]" \
+  || { echo "installed plugins listing: $("$T/prefix/bin/mnav" plugins | grep deepmnav)"; exit 1; }
+set +e
+"$T/prefix/bin/mnav" train "$T/none.yaml" --out "$T/tr" >"$T/tr.txt" 2>"$T/tr.err"
+rc=$?
+set -e
+[ $rc -eq 2 ] && grep -q "none.yaml" "$T/tr.err" || { echo "installed mnav train: exit $rc: $(cat "$T/tr.err")"; exit 1; }
+echo "installed built-in modules and mnav-learned: found"
 cmake -S "$SRC/tests/cmake_export" -B "$T/consumer" -DCMAKE_PREFIX_PATH="$T/prefix" >"$T/ccfg.log"
 cmake --build "$T/consumer" -j2 >"$T/cbuild.log"
 "$T/consumer/consumer"

@@ -15,11 +15,12 @@ struct Tally {
 };
 
 Tally run(const std::string& family, int n, std::uint64_t seed) {
-  static Registries reg = [] {
-    Registries r;
+  static Registries reg;
+  static const bool reg_once = [](Registries& r) {
     baselines::register_baselines(r);
-    return r;
-  }();
+    return true;
+  }(reg);
+  (void)reg_once;
   RunOptions opt;
   opt.policy = "nh-orca";
   opt.threads = 2;

@@ -17,11 +17,12 @@ using namespace mnav::baselines;
 namespace {
 
 const Registries& reg() {
-  static Registries r = [] {
-    Registries x;
+  static Registries r;
+  static const bool r_once = [](Registries& x) {
     register_baselines(x);
-    return x;
-  }();
+    return true;
+  }(r);
+  (void)r_once;
   return r;
 }
 

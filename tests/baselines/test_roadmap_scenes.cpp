@@ -21,11 +21,12 @@ struct Tally {
 };
 
 const Registries& reg() {
-  static Registries r = [] {
-    Registries x;
+  static Registries r;
+  static const bool r_once = [](Registries& x) {
     baselines::register_baselines(x);
-    return x;
-  }();
+    return true;
+  }(r);
+  (void)r_once;
   return r;
 }
 

@@ -38,13 +38,14 @@ std::vector<std::pair<SceneChange::Kind, AgentId>> g_log;
 std::vector<std::size_t> g_sizes;
 
 Registries& reg() {
-  static Registries r = [] {
-    Registries x;
+  static Registries r;
+  static const bool r_once = [](Registries& x) {
     baselines::register_baselines(x);
     x.policies.add({"recorder", "records on_change", {},
                     [](const Params&) -> std::unique_ptr<Policy> { return std::make_unique<Recorder>(&g_log, &g_sizes); }});
-    return x;
-  }();
+    return true;
+  }(r);
+  (void)r_once;
   return r;
 }
 

@@ -83,11 +83,9 @@ Diff compare(MapBranch& m, std::span<const SparseMap> maps, int cells, int chann
 }
 
 Registries& reg() {
-  static Registries r = [] {
-    Registries x;
-    baselines::register_baselines(x);
-    return x;
-  }();
+  static Registries r;
+  static const bool once = (baselines::register_baselines(r), true);
+  (void)once;
   return r;
 }
 

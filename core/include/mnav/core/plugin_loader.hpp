@@ -13,7 +13,7 @@ namespace mnav {
 /// Version of the C entry-point contract. A plugin reporting another value
 /// is refused. Bump when Registries, Policy, Sensor or MapEncoder change in
 /// a binary-incompatible way.
-inline constexpr unsigned kPluginAbiVersion = 2;  // 2: Policy::on_change (issue 13)
+inline constexpr unsigned kPluginAbiVersion = 3;  // 2: Policy::on_change (issue 13); 3: declared entries (issue 11)
 
 /// Opens one plugin file, checks its ABI version and lets it register its
 /// entries into `registries`. Throws mnav::Error naming the file when it
@@ -22,10 +22,43 @@ inline constexpr unsigned kPluginAbiVersion = 2;  // 2: Policy::on_change (issue
 MNAV_CORE_API void load_plugin(const std::string& path, Registries& registries);
 
 /// Loads every `*.so` file (sorted by name) in the directories of a
-/// colon-separated path list, e.g. the value of MNAV_PLUGIN_PATH. Missing
-/// directories are skipped; a broken file is an error as in load_plugin.
-/// Returns the files loaded.
+/// colon-separated path list, e.g. the value of MNAV_PLUGIN_PATH. A file
+/// with a manifest beside it (manifest_path) is declared from the manifest
+/// and opened on first use; others are loaded now. A directory that does
+/// not exist is an error naming MNAV_PLUGIN_PATH; a broken file is an error
+/// as in load_plugin. Returns the files loaded or declared.
 MNAV_CORE_API std::vector<std::string> load_plugin_path(const std::string& path_list,
                                                         Registries& registries);
+
+// ---- manifests (docs/plugins.md, "Manifests") ----------------------------
+// A manifest is a JSON file beside a plugin module, `NAME.manifest.json`
+// for `NAME.so`, listing what the module registers: each entry's kind,
+// name, description and declared parameters, and the ABI version. Reading
+// it declares those entries (Registry::declare) without opening the module,
+// so listing and checking parameters cost no dlopen; the module is opened
+// when an entry is first created. Manifests are written at build time by
+// `mnav plugins --write-manifest MODULE.so` (mnav_add_plugin does it).
+
+/// `dir/NAME.manifest.json` for `dir/NAME.so`.
+MNAV_CORE_API std::string manifest_path(const std::string& module);
+
+/// The manifest of what `module` registers: the module is loaded into a
+/// fresh Registries and its entries written out.
+MNAV_CORE_API std::string make_manifest(const std::string& module);
+
+/// Declares the entries of a manifest (the module is the file it names,
+/// beside it). mnav::Error naming the manifest file and field when it is
+/// not valid JSON, has another ABI version, names no module file or one
+/// that does not exist, or an entry is malformed. Nothing is declared then.
+MNAV_CORE_API void declare_from_manifest(const std::string& manifest, Registries& registries);
+
+/// Where mnav's own plugin modules are: `mnav/plugins` beside the core
+/// library this code was loaded from (build tree or any install prefix), or
+/// MNAV_BUILTIN_PLUGIN_DIR when set.
+MNAV_CORE_API std::string builtin_plugin_dir();
+
+/// Declares the entries of every manifest in builtin_plugin_dir(); returns
+/// how many modules were declared (0 when the directory does not exist).
+MNAV_CORE_API std::size_t declare_builtin_plugins(Registries& registries);
 
 }  // namespace mnav

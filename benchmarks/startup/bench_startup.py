@@ -1,0 +1,73 @@
+#!/usr/bin/env python3
+"""Start-up and whole-command cost of the mnav tool (issue 11), side by side.
+
+    python3 benchmarks/startup/bench_startup.py BUILD_DIR [RUNS]
+
+Runs each command RUNS times (default 15), interleaved so that the shared
+machine's load falls on all alike, and prints the median wall time, the
+median CPU time and the peak resident memory (ru_maxrss of the child) as a
+Markdown table. The references run in the same loop: `/bin/true` (the cost
+of starting any process) and RVO2's own Circle example (built from
+../shared/reference with its build.sh into /tmp/rvo2-ref) beside mnav's
+version of that scene (scenarios/orca_circle_250.yaml: contacts within one
+radius are not collisions, as the reference does not stop agents on
+contact). Nothing here is timed by the test suite.
+"""
+import os
+import statistics
+import subprocess
+import sys
+import time
+
+build = os.path.abspath(sys.argv[1] if len(sys.argv) > 1 else "build")
+runs = int(sys.argv[2]) if len(sys.argv) > 2 else 15
+src = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+mnav = os.path.join(build, "bin", "mnav")
+ref_dir = "/tmp/rvo2-ref"
+ref_build = os.path.join(src, "..", "shared", "reference", "build.sh")
+if not os.path.exists(os.path.join(ref_dir, "Circle")) and os.path.exists(ref_build):
+    subprocess.run(["bash", ref_build, ref_dir], check=True, stdout=subprocess.DEVNULL)
+circle = os.path.join(src, "scenarios", "orca_circle_250.yaml")
+
+commands = [
+    ("/bin/true (any process)", ["/bin/true"]),
+    ("mnav --help", [mnav, "--help"]),
+    ("mnav plugins", [mnav, "plugins"]),
+    ("mnav run default.yaml --policy orca", [mnav, "run", os.path.join(src, "scenarios", "default.yaml"), "--policy", "orca"]),
+    ("mnav run default.yaml --policy local-drl", [mnav, "run", os.path.join(src, "scenarios", "default.yaml"), "--policy", "local-drl"]),
+]
+if os.path.exists(os.path.join(ref_dir, "Circle")):
+    commands += [
+        ("RVO2 Circle (reference)", [os.path.join(ref_dir, "Circle")]),
+        ("mnav run orca_circle_250.yaml", [mnav, "run", circle]),
+        ("mnav run orca_circle_250.yaml --threads 2", [mnav, "run", circle, "--threads", "2"]),
+    ]
+# The circle is long; fewer runs of it.
+long_runs = max(3, runs // 3)
+
+def once(cmd):
+    t0 = time.perf_counter()
+    p = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    _, status, ru = os.wait4(p.pid, 0)
+    wall = time.perf_counter() - t0
+    if status != 0:
+        sys.exit(f"bench_startup: {' '.join(cmd)} failed (status {status})")
+    return wall, ru.ru_utime + ru.ru_stime, ru.ru_maxrss
+
+res = {name: [] for name, _ in commands}
+for r in range(runs):
+    for name, cmd in commands:
+        if ("Circle" in name or "circle" in name) and r >= long_runs:
+            continue
+        res[name].append(once(cmd))
+
+print(f"| command | median wall (ms) | median CPU (ms) | peak RSS (MB) | runs |")
+print(f"|---|---|---|---|---|")
+for name, _ in commands:
+    v = res[name]
+    print(f"| {name} | {statistics.median(x[0] for x in v) * 1e3:.1f} | "
+          f"{statistics.median(x[1] for x in v) * 1e3:.1f} | {max(x[2] for x in v) / 1024:.1f} | {len(v)} |")
+if "RVO2 Circle (reference)" in res:
+    ref = statistics.median(x[0] for x in res["RVO2 Circle (reference)"])
+    for name in ("mnav run orca_circle_250.yaml", "mnav run orca_circle_250.yaml --threads 2"):
+        print(f"\n{name}: {statistics.median(x[0] for x in res[name]) / ref:.2f}x the reference's wall time")
