@@ -2,6 +2,10 @@
 file(READ ${PROJECT_SOURCE_DIR}/scenarios/default.yaml MNAV_DEFAULT_SCENARIO)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/default.yaml)
 configure_file(mnav/default_scenario.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/gen/default_scenario.hpp @ONLY)
+# The replay page's template (HTML, CSS and JS in one editable file).
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/mnav/replay_template.html MNAV_REPLAY_TEMPLATE)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mnav/replay_template.html)
+configure_file(mnav/replay_template.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/gen/replay_template.hpp @ONLY)
 
 add_executable(mnav
   mnav/main.cpp
@@ -12,6 +16,8 @@ add_executable(mnav
   mnav/cmd_info.cpp
   mnav/cmd_observe.cpp
   mnav/cmd_train.cpp
+  mnav/replay.cpp
+  mnav/replay_record.cpp
   mnav/video.cpp)
 target_include_directories(mnav PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen ${CMAKE_CURRENT_SOURCE_DIR}/mnav)
 target_compile_options(mnav PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})

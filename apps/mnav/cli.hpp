@@ -61,6 +61,10 @@ void resolve_variant(PolicyVariant& v, const std::map<std::string, std::string>&
 void check_common_params(const std::map<std::string, std::string>& common, const std::map<std::string, bool>& declared,
                          const std::vector<PolicyVariant>& variants);
 
+/// A directory name for a variant's label (or a table's name): characters
+/// that a path would read as separators or that shells need quoted become '_'.
+std::string dir_name(const std::string& label);
+
 /// The help of one command (every option), or "" for an unknown one.
 std::string command_help(const std::string& cmd);
 /// The top-level usage (every command with every option).

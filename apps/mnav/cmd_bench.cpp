@@ -20,6 +20,7 @@
 #include "mnav/core/io.hpp"
 #include "mnav/core/parallel.hpp"
 #include "mnav/core/simulation.hpp"
+#include "replay.hpp"
 
 namespace mnav::app {
 
@@ -141,7 +142,9 @@ int cmd_bench(const std::vector<std::string>& argv) {
   const auto threads = static_cast<std::size_t>(
       a.get_int("--threads", std::max(1u, std::thread::hardware_concurrency()), 1, 256));
   const auto out = a.get("--out");
-  OutputFiles files;  // episodes.csv, summary.csv, tables.md, time_per_step.png: all, or none
+  // episodes.csv, summary.csv, tables.md, time_per_step.png, index.html and
+  // every run's runs/POLICY/TABLE-N/seed-S/{replay.html,metrics.json}: all, or none.
+  OutputFiles files;
   if (out) files.make_dir(*out, "--out");  // refused now, not after the run
   std::vector<std::string> ref_methods;
   Reference ref;
@@ -174,7 +177,12 @@ int cmd_bench(const std::vector<std::string>& argv) {
   // so the tables do not depend on the thread count.
   const bool progress = !a.has("--no-progress") && isatty(STDERR_FILENO);
   std::atomic<std::size_t> done{0};
-  std::mutex print;
+  std::mutex print, staging;
+  // A run's directory under DIR (index.html links it).
+  auto run_dir = [&](const Job& j) {
+    return "runs/" + dir_name(j.policy) + "/" + dir_name(j.family) + "-" + std::to_string(j.agents) + "/seed-" +
+           std::to_string(j.seed);
+  };
   const auto t0 = std::chrono::steady_clock::now();
   ThreadPool pool(threads);
   std::vector<std::size_t> order(jobs.size());
@@ -188,8 +196,10 @@ int cmd_bench(const std::vector<std::string>& argv) {
         opt.policy = variants[j.variant].name;
         opt.params = variants[j.variant].params;
         opt.seed = j.seed;
+        opt.record = out.has_value();  // for the run's replay.html
         const auto s0 = std::chrono::steady_clock::now();
-        Simulation sim(scenes.at({j.family, j.agents, j.seed}), registries(), opt);
+        const Scenario& sc = scenes.at({j.family, j.agents, j.seed});
+        Simulation sim(sc, registries(), opt);
         sim.run();
         if (!sim.warnings().empty()) {
           std::lock_guard<std::mutex> lk(print);
@@ -200,6 +210,14 @@ int cmd_bench(const std::vector<std::string>& argv) {
         j.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
         j.m = compute_metrics(sim.scene());
         j.step_ms = j.m.steps ? 1e3 * j.wall / static_cast<double>(j.m.steps) : 0.0;
+        if (out) {
+          const std::string page = replay_html(sim.scene(), sim.trajectory(), j.m, sc.name, sim.policy_label(), j.seed);
+          const std::string dir = *out + "/" + run_dir(j);
+          std::lock_guard<std::mutex> lk(staging);
+          files.make_dir(dir, "--out");
+          files.add(dir + "/replay.html", page);
+          files.add(dir + "/metrics.json", to_json(j.m, sc.name, sim.policy_label(), j.seed));
+        }
         const std::size_t d = ++done;
         if (progress) {
           std::lock_guard<std::mutex> lk(print);
@@ -314,6 +332,9 @@ int cmd_bench(const std::vector<std::string>& argv) {
     files.add(*out + "/time_per_step.png",
               curve_png("wall time per step (ms), " + std::to_string(threads) + " episode(s) at a time", "agents",
                         curves));
+    std::vector<BenchRunLink> links;
+    for (const auto& j : jobs) links.push_back({j.policy, j.family, run_dir(j), j.agents, j.seed, j.m});
+    files.add(*out + "/index.html", bench_index_html(links));
     files.commit();
   }
   return 0;

@@ -12,15 +12,17 @@
 #include "mnav/core/error.hpp"
 #include "mnav/core/io.hpp"
 #include "mnav/core/simulation.hpp"
+#include "replay.hpp"
 
 namespace mnav::app {
 
 namespace {
 
-// Stages DIR's metrics.json, trajectories.csv, trajectories.png and .svg in
-// `files` (written all or nothing when it commits).
+// Stages DIR's metrics.json, trajectories.csv, trajectories.png and .svg
+// and replay.html (with `obs` when observations were recorded) in `files`
+// (written all or nothing when it commits).
 void stage_outputs(OutputFiles& files, const std::string& dir, const Simulation& sim, const Scenario& sc,
-                   const Metrics& m) {
+                   const Metrics& m, const RecordedObservations* obs = nullptr) {
   files.make_dir(dir, "--out");
   const std::string label = sim.policy_label();
   files.add(dir + "/metrics.json", to_json(m, sc.name, label, sim.seed()));
@@ -30,16 +32,7 @@ void stage_outputs(OutputFiles& files, const std::string& dir, const Simulation&
                 label.c_str(), m.success_rate, m.collision_rate, m.stuck_rate);
   files.add(dir + "/trajectories.png", trajectory_png(sim.scene(), sim.trajectory(), title));
   files.add(dir + "/trajectories.svg", trajectory_svg(sim.scene(), sim.trajectory(), title));
-}
-
-// A directory name for a variant's label: characters that a path would
-// read as separators or that shells need quoted become '_'.
-std::string dir_name(const std::string& label) {
-  std::string d = label;
-  for (char& c : d)
-    if (!(std::isalnum(static_cast<unsigned char>(c)) || std::strchr("._:=,+-", c))) c = '_';
-  if (d.empty() || d[0] == '.') d = "_" + d;
-  return d;
+  files.add(dir + "/replay.html", replay_html(sim.scene(), sim.trajectory(), m, sc.name, label, sim.seed(), obs));
 }
 
 Scenario load_or_default(const Args& a) {
@@ -76,8 +69,17 @@ void apply_policy_flags(const Args& a, const Scenario& sc, RunOptions& opt, cons
 
 }  // namespace
 
+std::string dir_name(const std::string& label) {
+  std::string d = label;
+  for (char& c : d)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || std::strchr("._:=,+-", c))) c = '_';
+  if (d.empty() || d[0] == '.') d = "_" + d;
+  return d;
+}
+
 int cmd_run(const std::vector<std::string>& argv) {
-  Args a(argv, {}, {"--policy", "--seed", "--out", "--threads", "--video", "--fps", "--video-size"}, {"--param"});
+  Args a(argv, {"--record-observations"},
+         {"--policy", "--seed", "--out", "--threads", "--video", "--fps", "--video-size"}, {"--param"});
   if (a.positional().empty()) throw Error("", "SCENARIO", "mnav run needs a scenario file");
   Scenario sc = load_or_default(a);
   RunOptions opt;
@@ -93,15 +95,32 @@ int cmd_run(const std::vector<std::string>& argv) {
                                     : std::clamp(std::round(1.0 / sc.config.dt), 1.0, 240.0);
   const int vsize = static_cast<int>(a.get_int("--video-size", 720, 64, 4096));
   if (video) check_video_args(*video, fps, vsize);  // before the run: a bad name costs no episode
+  const bool record_obs = a.has("--record-observations");
+  if (record_obs && !out) throw Error("", "--record-observations", "only with --out DIR (it goes into DIR/replay.html)");
   opt.record = out.has_value() || video.has_value();
+  if (record_obs && static_cast<double>(sc.agents.size()) * (sc.config.time_limit / sc.config.dt + 1) > 2e6)
+    throw Error("", "--record-observations",
+                "at most 2e6 robot-samples (robots x time_limit / dt), got " + std::to_string(sc.agents.size()) +
+                    " robots x " + std::to_string(static_cast<long long>(sc.config.time_limit / sc.config.dt + 1)));
   Simulation sim(sc, registries(), opt);
-  sim.run();
+  std::unique_ptr<ObservationRecorder> rec;
+  if (record_obs) rec = std::make_unique<ObservationRecorder>(sc, opt, sim.scene());
+  if (rec) {
+    // One recording per trajectory sample: the initial state, then after each step.
+    rec->record(sim.scene());
+    while (!sim.scene().done()) {
+      sim.step();
+      rec->record(sim.scene());
+    }
+  } else {
+    sim.run();
+  }
   for (const auto& w : sim.warnings()) std::fprintf(stderr, "mnav: warning: %s\n", one_line(w).c_str());
   const Metrics m = compute_metrics(sim.scene());
   std::fputs(metrics_table(m, sc.name, sim.policy_label(), sim.seed()).c_str(), stdout);
   if (out) {
     OutputFiles files;
-    stage_outputs(files, *out, sim, sc, m);
+    stage_outputs(files, *out, sim, sc, m, rec ? &rec->data() : nullptr);
     files.commit();
   }
   if (video) write_video(*video, sim.scene(), sim.trajectory(), fps, vsize);

@@ -17,15 +17,20 @@ struct Help {
 const Help kHelp[] = {
     {"run",
      "  run SCENARIO.yaml [--policy NAME[:K=V,...]] [--param K=V]... [--seed N] [--threads N] [--out DIR]\n"
-     "          [--video FILE.mp4 [--fps N] [--video-size PX]]\n"
+     "          [--record-observations] [--video FILE.mp4 [--fps N] [--video-size PX]]\n"
      "      run one episode, print the metrics; with --out write metrics.json,\n"
-     "      trajectories.csv, trajectories.png and .svg; with --video a video of the run\n",
+     "      trajectories.csv, trajectories.png and .svg and replay.html (a page that plays\n"
+     "      the run in a browser); with --video a video of the run\n",
      "  --policy NAME[:K=V,...]  the policy of every agent (default: the scenario's),\n"
      "                           with parameters, e.g. orca:time_horizon=5,neighbor_dist=10\n"
      "  --param K=V              a parameter of the policy (repeatable)\n"
      "  --seed N                 the episode seed (default: the scenario's)\n"
      "  --threads N              threads of the policies' act phase (default 1)\n"
-     "  --out DIR                write metrics.json, trajectories.csv, trajectories.png, .svg\n"
+     "  --out DIR                write metrics.json, trajectories.csv, trajectories.png, .svg,\n"
+     "                           replay.html\n"
+     "  --record-observations    with --out: every robot's laser scan and (learned policies) map\n"
+     "                           at every step, shown in replay.html for a followed robot\n"
+     "                           (about 0.1-0.5 kB per robot per step)\n"
      "  --video FILE             the run as a video, .mp4 or .webm (needs ffmpeg), one frame per step\n"
      "  --fps N                  its frames per second (default: real time, 1 / dt)\n"
      "  --video-size PX          its width = height in pixels, even (default 720)\n"},
@@ -39,7 +44,8 @@ const Help kHelp[] = {
      "  --seed N                 the first seed (default: the scenario's)\n"
      "  --seeds K                run K seeds from --seed on; the table shows means (default 1)\n"
      "  --threads N              threads of the policies' act phase (default 1)\n"
-     "  --out DIR                per policy (and per seed when K > 1) the outputs of mnav run\n"},
+     "  --out DIR                per policy (and per seed when K > 1) the outputs of mnav run,\n"
+     "                           replay.html included\n"},
     {"bench",
      "  bench [--policies A,B:K=V,...] [--families F,G] [--agents N,M] [--scenarios FILE,...]\n"
      "        [--seeds K] [--first-seed S] [--param K=V]... [--threads N] [--reference CSV]\n"
@@ -56,7 +62,8 @@ const Help kHelp[] = {
      "  --threads N              episodes at a time (default: the machine's cores)\n"
      "  --reference CSV          published numbers to print beside ours (results/paper/paper.csv)\n"
      "  --no-progress            no progress line on stderr\n"
-     "  --out DIR                episodes.csv, summary.csv, tables.md, time_per_step.png\n"},
+     "  --out DIR                episodes.csv, summary.csv, tables.md, time_per_step.png, and\n"
+     "                           index.html linking runs/POLICY/TABLE-N/seed-S/{replay.html,metrics.json}\n"},
     {"scenario",
      "  scenario FAMILY --agents N [--seed S] [--policy NAME] [--param K=V]...\n"
      "      write a benchmark scenario (circle, corridor, room, random, evacuation) to stdout\n",

@@ -319,6 +319,8 @@ Observer& Observer::operator=(Observer&&) noexcept = default;
 std::size_t Observer::vec_size() const { return impl_->spec.vec_size(); }
 std::size_t Observer::map_size() const { return impl_->spec.map_size(); }
 std::uint32_t Observer::map_cells() const { return impl_->spec.use_map ? impl_->spec.map.cells : 0; }
+double Observer::map_extent() const { return impl_->spec.use_map ? impl_->spec.map.extent : 0.0; }
+bool Observer::map_local() const { return impl_->spec.use_map && impl_->spec.map_encoder != "global-map"; }
 std::uint32_t Observer::map_channels() const { return static_cast<std::uint32_t>(impl_->spec.map_channels()); }
 std::uint32_t Observer::laser_frames() const { return static_cast<std::uint32_t>(impl_->spec.laser.frames); }
 std::uint32_t Observer::laser_beams() const { return static_cast<std::uint32_t>(impl_->spec.laser.beams); }

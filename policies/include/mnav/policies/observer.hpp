@@ -37,6 +37,10 @@ class MNAV_POLICIES_API Observer {
   std::size_t map_size() const;
   std::uint32_t map_cells() const;
   std::uint32_t map_channels() const;
+  /// The map's side (m) and frame: true for the robot's own frame
+  /// (local-map), false for the world frame (global-map); 0 / false without a map.
+  double map_extent() const;
+  bool map_local() const;
   /// The laser the network was trained with: frames kept, beams per frame,
   /// field of view (rad, centred on the heading) and range (m).
   std::uint32_t laser_frames() const;
