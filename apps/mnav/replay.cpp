@@ -165,14 +165,28 @@ std::string replay_html(const Scene& scene, const Trajectory& tr, const Metrics&
                   ",\"bounds\":[" + num(x0) + "," + num(y0) + "," + num(x1) + "," + num(y1) + "],\"origin\":[" +
                   num(ox) + "," + num(oy) + "],\"quantum\":" + num(quantum) + ",\"metrics\":" + metrics_json(metrics);
   d += ",\"radius\":[";
-  for (std::size_t i = 0; i < n; ++i) d += (i ? "," : "") + num(scene.radius(i));
+  // (Appending piecewise: GCC 12 warns falsely on "," + std::string.)
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i) d += ',';
+    d += num(scene.radius(i));
+  }
   d += "],\"goals\":[";
-  for (std::size_t i = 0; i < n; ++i) d += (i ? "," : "") + num(scene.goal(i).x) + "," + num(scene.goal(i).y);
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i) d += ',';
+    d += num(scene.goal(i).x);
+    d += ',';
+    d += num(scene.goal(i).y);
+  }
   d += "],\"obstacles\":[";
   for (std::size_t o = 0; o < scene.obstacles().size(); ++o) {
     d += o ? ",[" : "[";
     const auto& poly = scene.obstacles()[o];
-    for (std::size_t v = 0; v < poly.size(); ++v) d += (v ? "," : "") + num(poly[v].x) + "," + num(poly[v].y);
+    for (std::size_t v = 0; v < poly.size(); ++v) {
+      if (v) d += ',';
+      d += num(poly[v].x);
+      d += ',';
+      d += num(poly[v].y);
+    }
     d += "]";
   }
   d += "],\"t\":\"" + base64(t) + "\",\"pos\":\"" + base64(pos) + "\",\"theta\":\"" + base64(theta) +
