@@ -22,3 +22,20 @@ set_tests_properties(installed_package PROPERTIES LABELS "plugin;export" TIMEOUT
 if(MNAV_PYTHON)
   set_tests_properties(installed_package PROPERTIES ENVIRONMENT "MNAV_PYTHON=${MNAV_PYTHON}")
 endif()
+
+# The replay page (issue 15): the file (self-contained, size, determinism,
+# bench's index.html) and the page in headless Chromium (./dev setup
+# installs it; missing, the test fails unless MNAV_SKIP_BROWSER_TESTS=1).
+add_test(NAME replay_page COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay_page.sh $<TARGET_FILE:mnav>)
+set_tests_properties(replay_page PROPERTIES LABELS "cli;replay" TIMEOUT 600)
+if(DEFINED MNAV_PYTHON)
+  set(MNAV_REPLAY_PYTHON ${MNAV_PYTHON})
+elseif(EXISTS /usr/bin/python3)
+  set(MNAV_REPLAY_PYTHON /usr/bin/python3)  # Debian's, with numpy
+else()
+  find_program(MNAV_REPLAY_PYTHON python3)
+endif()
+add_test(NAME replay_browser
+  COMMAND ${MNAV_REPLAY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/replay_browser.py $<TARGET_FILE:mnav>
+          ${CMAKE_CURRENT_BINARY_DIR}/replay_browser)
+set_tests_properties(replay_browser PROPERTIES LABELS "cli;replay;browser" TIMEOUT 900 SKIP_RETURN_CODE 77)
