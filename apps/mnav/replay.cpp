@@ -194,22 +194,29 @@ std::string replay_html(const Scene& scene, const Trajectory& tr, const Metrics&
   if (!obs) {
     d += "null";
   } else {
-    if (obs->laser_offsets.size() != S * n + 1) throw Error("", "replay.html", "observations do not match the run");
-    std::string off, las(obs->laser.begin(), obs->laser.end());
-    for (const std::uint32_t o : obs->laser_offsets) put_u32(off, o);
+    if (obs->laser_start.size() != S * n || obs->map_start.size() != S * n)
+      throw Error("", "replay.html", "observations do not match the run");
+    auto u32s = [](const std::vector<std::uint32_t>& v) {
+      std::string b;
+      b.reserve(v.size() * 4);
+      for (const std::uint32_t x : v) put_u32(b, x);
+      return base64(b);
+    };
+    const std::string las(obs->laser.begin(), obs->laser.end());
     d += "{\"beams\":" + std::to_string(obs->beams) + ",\"fov\":" + num(obs->fov) + ",\"range\":" + num(obs->range) +
-         ",\"laser\":\"" + base64(las) + "\",\"laser_offsets\":\"" + base64(off) + "\",\"map\":";
+         ",\"laser\":\"" + base64(las) + "\",\"laser_start\":\"" + u32s(obs->laser_start) + "\",\"laser_len\":\"" +
+         u32s(obs->laser_len) + "\",\"map\":";
     if (obs->map_cells == 0) {
       d += "null";
     } else {
       // Two bytes per entry while cell_index * 8 + code fits (up to 90 x 90 cells).
       const bool two = std::uint64_t{obs->map_cells} * obs->map_cells * 8 <= 65536;
-      std::string ent, moff;
+      std::string ent;
       for (const std::uint32_t e : obs->map) two ? put_u16(ent, static_cast<std::uint16_t>(e)) : put_u32(ent, e);
-      for (const std::uint32_t o : obs->map_offsets) put_u32(moff, o);
       d += "{\"cells\":" + std::to_string(obs->map_cells) + ",\"extent\":" + num(obs->map_extent) +
            ",\"frame\":\"" + (obs->map_local ? "local" : "global") + "\",\"entry_bytes\":" + (two ? "2" : "4") +
-           ",\"entries\":\"" + base64(ent) + "\",\"offsets\":\"" + base64(moff) + "\"}";
+           ",\"entries\":\"" + base64(ent) + "\",\"start\":\"" + u32s(obs->map_start) + "\",\"len\":\"" +
+           u32s(obs->map_len) + "\"}";
     }
     d += "}";
   }

@@ -23,17 +23,19 @@ struct RecordedObservations {
   double fov = 0.0, range = 0.0;  // rad, m
   // Per (k, i) a run-length stream: pairs (misses, hits) of counts 0..255,
   // each pair followed by `hits` bytes round(r / range * 254); beams at
-  // full range are misses. offsets: (samples x agents + 1) into `laser`.
+  // full range are misses. (k, i)'s stream is laser[start, start + len);
+  // a stream equal to the robot's previous one is stored once (robots
+  // standing still in a still scene).
   std::vector<std::uint8_t> laser;
-  std::vector<std::uint32_t> laser_offsets;
+  std::vector<std::uint32_t> laser_start, laser_len;  // (samples x agents)
   // The learned map (channel 0: codes 1..4) of robots whose policy has one:
-  // entries cell_index * 8 + code of the non-zero cells; offsets as above
-  // (an empty range for robots without a map). cells == 0: no map at all.
+  // entries cell_index * 8 + code of the non-zero cells, indexed like the
+  // laser (len 0 for robots without a map). cells == 0: no map at all.
   std::uint32_t map_cells = 0;
   double map_extent = 0.0;  // m
   bool map_local = true;    // robot's frame (local-map) or world frame (global-map)
   std::vector<std::uint32_t> map;
-  std::vector<std::uint32_t> map_offsets;
+  std::vector<std::uint32_t> map_start, map_len;  // (samples x agents)
 };
 
 /// Records the observations of every robot of a run, once per recorded

@@ -17,6 +17,7 @@ struct ObservationRecorder::Impl {
   RecordedObservations out;
   sensors::Laser2D laser;
   std::vector<double> ranges;
+  std::vector<std::uint8_t> scan;  // one robot's encoded scan
 #ifdef MNAV_HAVE_POLICIES
   // One observer per learned group (type and parameters, as the Simulation
   // groups agents), with its agents.
@@ -31,6 +32,25 @@ struct ObservationRecorder::Impl {
 };
 
 namespace {
+
+// Appends robot i's block (i = starts.size() % n) to `data`, or points at
+// its previous block when that one is equal.
+template <class T>
+void append(std::vector<T>& data, const std::vector<T>& block, std::vector<std::uint32_t>& starts,
+            std::vector<std::uint32_t>& lens, std::size_t n) {
+  const std::size_t at = starts.size();
+  if (at >= n) {
+    const std::uint32_t s = starts[at - n], l = lens[at - n];
+    if (l == block.size() && std::equal(block.begin(), block.end(), data.begin() + s)) {
+      starts.push_back(s);
+      lens.push_back(l);
+      return;
+    }
+  }
+  starts.push_back(static_cast<std::uint32_t>(data.size()));
+  lens.push_back(static_cast<std::uint32_t>(block.size()));
+  data.insert(data.end(), block.begin(), block.end());
+}
 
 sensors::LaserConfig laser_for(const Scenario& sc, const RunOptions& opt) {
   sensors::LaserConfig c;  // the default: 512 beams, 180 deg, 4 m
@@ -57,8 +77,6 @@ ObservationRecorder::ObservationRecorder(const Scenario& sc, const RunOptions& o
   o.beams = impl_->laser.config().beams;
   o.fov = impl_->laser.config().fov;
   o.range = impl_->laser.config().range;
-  o.laser_offsets.push_back(0);
-  o.map_offsets.push_back(0);
 #ifdef MNAV_HAVE_POLICIES
   // The policy of each agent after --policy / --param (Simulation's rule).
   PolicySpec top = sc.policy;
@@ -106,20 +124,22 @@ void ObservationRecorder::record(const Scene& scene) {
   for (std::size_t i = 0; i < n; ++i) {
     if (scene.present(static_cast<AgentId>(i))) impl_->laser.scan(scene, static_cast<AgentId>(i), impl_->ranges);
     else std::fill(impl_->ranges.begin(), impl_->ranges.end(), o.range);
+    auto& e = impl_->scan;
+    e.clear();
     std::uint32_t b = 0;
     while (b < o.beams) {
       std::uint32_t miss = 0, hit = 0;
       while (b + miss < o.beams && miss < 255 && !(impl_->ranges[b + miss] < o.range)) ++miss;
       const std::uint32_t h0 = b + miss;
       while (h0 + hit < o.beams && hit < 255 && impl_->ranges[h0 + hit] < o.range) ++hit;
-      o.laser.push_back(static_cast<std::uint8_t>(miss));
-      o.laser.push_back(static_cast<std::uint8_t>(hit));
+      e.push_back(static_cast<std::uint8_t>(miss));
+      e.push_back(static_cast<std::uint8_t>(hit));
       for (std::uint32_t k = 0; k < hit; ++k)
-        o.laser.push_back(static_cast<std::uint8_t>(
+        e.push_back(static_cast<std::uint8_t>(
             std::clamp(std::lround(impl_->ranges[h0 + k] / o.range * 254.0), 0L, 254L)));
       b = h0 + hit;
     }
-    o.laser_offsets.push_back(static_cast<std::uint32_t>(o.laser.size()));
+    append(o.laser, e, o.laser_start, o.laser_len, n);
   }
   // Maps: each learned robot's, as its observer builds it.
   std::vector<std::vector<std::uint32_t>> per_agent(n);
@@ -141,10 +161,7 @@ void ObservationRecorder::record(const Scene& scene) {
     }
   }
 #endif
-  for (std::size_t i = 0; i < n; ++i) {
-    o.map.insert(o.map.end(), per_agent[i].begin(), per_agent[i].end());
-    o.map_offsets.push_back(static_cast<std::uint32_t>(o.map.size()));
-  }
+  for (std::size_t i = 0; i < n; ++i) append(o.map, per_agent[i], o.map_start, o.map_len, n);
   if (o.laser.size() > 0xffffffffu - 1024u || o.map.size() > 0xffffffffu - 1024u)
     throw Error("", "--record-observations", "the recording is too large for the replay page");
 }
