@@ -9,6 +9,10 @@
 file(READ ${PROJECT_SOURCE_DIR}/scenarios/default.yaml MNAV_DEFAULT_SCENARIO)
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scenarios/default.yaml)
 configure_file(mnav/default_scenario.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/gen/default_scenario.hpp @ONLY)
+# The replay page's template (HTML, CSS and JS in one editable file).
+file(READ ${CMAKE_CURRENT_SOURCE_DIR}/mnav/replay_template.html MNAV_REPLAY_TEMPLATE)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/mnav/replay_template.html)
+configure_file(mnav/replay_template.hpp.in ${CMAKE_CURRENT_BINARY_DIR}/gen/replay_template.hpp @ONLY)
 
 # The commands both tools share, compiled once.
 add_library(mnav_app_common OBJECT
@@ -17,14 +21,17 @@ add_library(mnav_app_common OBJECT
   mnav/help.cpp
   mnav/cmd_info.cpp
   mnav/cmd_observe.cpp
+  mnav/replay.cpp
   mnav/video.cpp)
 target_include_directories(mnav_app_common PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen ${CMAKE_CURRENT_SOURCE_DIR}/mnav)
 target_compile_options(mnav_app_common PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})
 target_link_libraries(mnav_app_common PRIVATE mnav_core mnav_sensors mnav_maps PkgConfig::CAIRO)
 
-# main.cpp, cli.cpp (the registries) and cmd_train.cpp differ between the two.
+# main.cpp, cli.cpp (the registries), cmd_train.cpp and replay_record.cpp
+# (the learned policies' observations) differ between the two.
 function(mnav_tool target full)
-  add_executable(${target} mnav/main.cpp mnav/cli.cpp mnav/cmd_train.cpp $<TARGET_OBJECTS:mnav_app_common>)
+  add_executable(${target} mnav/main.cpp mnav/cli.cpp mnav/cmd_train.cpp mnav/replay_record.cpp
+                 $<TARGET_OBJECTS:mnav_app_common>)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen ${CMAKE_CURRENT_SOURCE_DIR}/mnav)
   target_compile_options(${target} PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})
   target_compile_definitions(${target} PRIVATE MNAV_FULL_TOOL=${full})

@@ -1,6 +1,7 @@
 // mnav: run, compare and benchmark multi-robot navigation policies.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <csignal>
 #include <cstdio>
@@ -108,6 +109,9 @@ int main(int argc, char** argv) {
     if (cmd == "plugins" && !rest.empty() && rest[0] == "--write-manifest") return write_manifest(rest);
 #if !MNAV_FULL_TOOL
     if (cmd == "train") exec_learned_tool(argv, cmd);
+    // Recording what the learned policies see needs their observer.
+    if (cmd == "run" && std::find(rest.begin(), rest.end(), "--record-observations") != rest.end())
+      exec_learned_tool(argv, "--record-observations");
 #endif
     mnav::app::load_plugins(plugins);
     if (cmd == "run") return mnav::app::cmd_run(rest);
