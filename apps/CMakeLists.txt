@@ -11,11 +11,12 @@ add_executable(mnav
   mnav/help.cpp
   mnav/cmd_info.cpp
   mnav/cmd_observe.cpp
+  mnav/cmd_saliency.cpp
   mnav/cmd_train.cpp
   mnav/video.cpp)
 target_include_directories(mnav PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen ${CMAKE_CURRENT_SOURCE_DIR}/mnav)
 target_compile_options(mnav PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})
-target_link_libraries(mnav PRIVATE mnav_core mnav_baselines PkgConfig::CAIRO)
+target_link_libraries(mnav PRIVATE mnav_core mnav_baselines PkgConfig::CAIRO nlohmann_json::nlohmann_json)
 foreach(lib mnav_sensors mnav_maps mnav_policies)
   if(TARGET ${lib})
     target_link_libraries(mnav PRIVATE ${lib})

@@ -12,6 +12,7 @@ add_library(mnav_policies_objects OBJECT
   src/network.cpp
   src/environment.cpp
   src/observation.cpp
+  src/saliency.cpp
   src/ppo.cpp
   src/train_config.cpp
   src/weights.cpp)

@@ -94,6 +94,118 @@ std::string observe_png(const std::vector<int>& map, std::uint32_t n, const sens
   return png;
 }
 
+// Saliency over a map panel: translucent yellow, opacity in proportion to
+// the value over the panel's largest (the paper's "yellow area").
+void draw_saliency_map(cairo_t* cr, const SaliencyFigure& f, const std::vector<double>& s, double x0, double y0,
+                       double size, const char* label) {
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_rectangle(cr, x0, y0, size, size);
+  cairo_fill(cr);
+  const double cs = size / f.cells;
+  // The map's codes in quiet colours under the overlay: own disc red, other
+  // robots blue, own goal green, obstacles grey.
+  static constexpr double kCode[5][3] = {
+      {1.0, 1.0, 1.0}, {0.85, 0.10, 0.10}, {0.15, 0.30, 0.85}, {0.10, 0.65, 0.20}, {0.55, 0.55, 0.55}};
+  for (std::uint32_t r = 0; r < f.cells; ++r)
+    for (std::uint32_t c = 0; c < f.cells; ++c) {
+      const int v = f.codes[std::size_t{r} * f.cells + c];
+      if (v <= 0 || v > 4) continue;
+      cairo_set_source_rgb(cr, kCode[v][0], kCode[v][1], kCode[v][2]);
+      cairo_rectangle(cr, x0 + c * cs, y0 + r * cs, cs, cs);
+      cairo_fill(cr);
+    }
+  double top = 0.0;
+  for (const double v : s) top = std::max(top, v);
+  if (top > 0.0)
+    for (std::size_t a = 0; a < f.rows.size(); ++a)
+      for (std::size_t b = 0; b < f.cols.size(); ++b) {
+        const double u = s[a * f.cols.size() + b] / top;
+        if (u <= 0.0) continue;
+        const double w = std::min<double>(f.stride, f.cells - f.cols[b]) * cs;
+        const double h = std::min<double>(f.stride, f.cells - f.rows[a]) * cs;
+        cairo_set_source_rgba(cr, 1.0, 0.85, 0.0, 0.85 * u);
+        cairo_rectangle(cr, x0 + f.cols[b] * cs, y0 + f.rows[a] * cs, w, h);
+        cairo_fill(cr);
+      }
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 1);
+  cairo_rectangle(cr, x0 + 0.5, y0 + 0.5, size - 1, size - 1);
+  cairo_stroke(cr);
+  char text[160];
+  std::snprintf(text, sizeof text, "%s (max %.3g)%s", label, top, f.local ? ", heading to the right" : ", north up");
+  cairo_set_font_size(cr, 12);
+  cairo_move_to(cr, x0, y0 + size + 16);
+  cairo_show_text(cr, text);
+}
+
+}  // namespace
+
+std::string saliency_png(const SaliencyFigure& f) {
+  const int panel = 400, margin = 24, top = 40, foot = 28;
+  const int panels = f.cells > 0 ? 3 : 1;
+  const int width = panels * panel + (panels + 1) * margin, height = panel + top + foot + margin;
+  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
+  cairo_t* cr = cairo_create(surf);
+  cairo_set_source_rgb(cr, 0.93, 0.93, 0.93);
+  cairo_paint(cr);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+  cairo_set_font_size(cr, 14);
+  cairo_move_to(cr, margin, 26);
+  cairo_show_text(cr, f.title.c_str());
+  double x = margin;
+  if (f.cells > 0) {
+    draw_saliency_map(cr, f, f.action, x, top, panel, "map: action saliency");
+    x += panel + margin;
+    draw_saliency_map(cr, f, f.value, x, top, panel, "map: value saliency");
+    x += panel + margin;
+  }
+  // The newest scan, agent at the centre, heading to the right: every ray
+  // grey, overlaid in yellow-to-red by the action's saliency of its beam
+  // (all frames perturbed together).
+  cairo_set_source_rgb(cr, 1, 1, 1);
+  cairo_rectangle(cr, x, top, panel, panel);
+  cairo_fill(cr);
+  const double ox = x + panel / 2.0, oy = top + panel / 2.0, scale = (panel / 2.0 - 8) / f.range;
+  double best = 0.0;
+  for (const double v : f.beam_action) best = std::max(best, v);
+  cairo_set_line_width(cr, 0.6);
+  for (std::size_t k = 0; k < f.beam_angle.size(); ++k) {
+    const double a = f.beam_angle[k], r = f.beam_range[k], u = best > 0.0 ? f.beam_action[k] / best : 0.0;
+    cairo_set_source_rgba(cr, 0.6, 0.6, 0.6, 0.5);
+    cairo_move_to(cr, ox, oy);
+    cairo_line_to(cr, ox + scale * r * std::cos(a), oy - scale * r * std::sin(a));
+    cairo_stroke(cr);
+    if (u <= 0.0) continue;
+    cairo_set_source_rgba(cr, 1.0, 0.85 * (1.0 - u), 0.0, 0.2 + 0.8 * u);
+    cairo_move_to(cr, ox, oy);
+    cairo_line_to(cr, ox + scale * r * std::cos(a), oy - scale * r * std::sin(a));
+    cairo_stroke(cr);
+  }
+  cairo_set_source_rgb(cr, 0.85, 0.10, 0.10);
+  cairo_arc(cr, ox, oy, 4, 0, 2 * 3.14159265358979323846);
+  cairo_fill(cr);
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 1);
+  cairo_rectangle(cr, x + 0.5, top + 0.5, panel - 1, panel - 1);
+  cairo_stroke(cr);
+  char text[160];
+  std::snprintf(text, sizeof text, "laser (newest frame): action saliency, all frames (max %.3g)", best);
+  cairo_set_font_size(cr, 12);
+  cairo_move_to(cr, x, top + panel + 16);
+  cairo_show_text(cr, text);
+
+  cairo_surface_flush(surf);
+  std::string png;
+  const cairo_status_t st = cairo_surface_write_to_png_stream(surf, append_png, &png);
+  cairo_destroy(cr);
+  cairo_surface_destroy(surf);
+  if (st != CAIRO_STATUS_SUCCESS) throw Error("", "saliency.png", "cannot encode PNG");
+  return png;
+}
+
+namespace {
+
 double parse_extent(const std::string& text) {
   double v = 0;
   if (!parse_number(text, v)) throw Error("", "--extent", "expected a number of metres, got '" + text + "'");

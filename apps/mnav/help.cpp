@@ -76,6 +76,23 @@ const Help kHelp[] = {
      "  --steps K                steps to simulate first (default 0)\n"
      "  --policy P               the policy that drives them (default: the scenario's)\n"
      "  --out DIR                scan.csv, map.csv, observe.png (required)\n"},
+    {"saliency",
+     "  saliency SCENARIO.yaml --agent I --time T [--policy NAME[:K=V,...]] [--param K=V]... [--seed N]\n"
+     "           [--sigma CELLS] [--blur CELLS] [--laser-sigma BEAMS] [--laser-blur BEAMS] [--stride N] --out DIR\n"
+     "      perturbation saliency (Greydanus et al. 2018) of a learned policy's mean action and value\n"
+     "      over agent I's map and laser at time T: saliency.png, map_saliency.csv, laser_saliency.csv,\n"
+     "      saliency.json\n",
+     "  --agent I                the agent to explain (required)\n"
+     "  --time T                 the moment, s, a multiple of dt; the episode runs to it (required)\n"
+     "  --policy NAME[:K=V,...]  a learned policy (local-drl, deepmnavigate; default: the scenario's)\n"
+     "  --param K=V              a parameter of the policy (repeatable)\n"
+     "  --seed N                 the episode seed (default: the scenario's)\n"
+     "  --sigma CELLS            std-dev of the Gaussian mask on the map (default 5/84 of its side)\n"
+     "  --blur CELLS             std-dev of the blur the mask blends in (default 3/84 of the side)\n"
+     "  --laser-sigma BEAMS      the mask along the laser's beams (default 5/84 of the beams)\n"
+     "  --laser-blur BEAMS       the blur along the beams (default 3/84 of the beams)\n"
+     "  --stride N               a mask centre every N cells (default 1: every cell)\n"
+     "  --out DIR                saliency.png, map_saliency.csv, laser_saliency.csv, saliency.json (required)\n"},
     {"train",
      "  train CONFIG.yaml --out DIR [--resume] [--threads N] [--quiet]\n"
      "      PPO training of local-drl / deepmnavigate; checkpoints in DIR/checkpoints\n",

@@ -65,11 +65,12 @@ int main(int argc, char** argv) {
     if (cmd == "plugins") return mnav::app::cmd_plugins(rest);
     if (cmd == "observe") return mnav::app::cmd_observe(rest);
     if (cmd == "train") return mnav::app::cmd_train(rest);
+    if (cmd == "saliency") return mnav::app::cmd_saliency(rest);
     if (cmd == "help") {
       std::fputs(mnav::app::usage_text(), stdout);
       return 0;
     }
-    throw mnav::Error("", cmd, "unknown command (run, compare, bench, scenario, observe, train, plugins)");
+    throw mnav::Error("", cmd, "unknown command (run, compare, bench, scenario, observe, saliency, train, plugins)");
   } catch (const mnav::Error& e) {
     std::fprintf(stderr, "mnav: error: %s\n", e.what());
     return 2;

@@ -17,6 +17,7 @@
 #include "mnav/maps/maps.hpp"
 #include "mnav/policies/observer.hpp"
 #include "mnav/policies/policies.hpp"
+#include "mnav/policies/policy_network.hpp"
 #include "observation.hpp"
 #include "weights.hpp"
 
@@ -320,6 +321,8 @@ std::size_t Observer::vec_size() const { return impl_->spec.vec_size(); }
 std::size_t Observer::map_size() const { return impl_->spec.map_size(); }
 std::uint32_t Observer::map_cells() const { return impl_->spec.use_map ? impl_->spec.map.cells : 0; }
 std::uint32_t Observer::map_channels() const { return static_cast<std::uint32_t>(impl_->spec.map_channels()); }
+double Observer::map_extent() const { return impl_->spec.use_map ? impl_->spec.map.extent : 0.0; }
+bool Observer::map_local() const { return impl_->spec.use_map && impl_->spec.map_encoder != "global-map"; }
 std::uint32_t Observer::laser_frames() const { return static_cast<std::uint32_t>(impl_->spec.laser.frames); }
 std::uint32_t Observer::laser_beams() const { return static_cast<std::uint32_t>(impl_->spec.laser.beams); }
 double Observer::laser_fov() const { return impl_->spec.laser.fov; }
@@ -363,6 +366,68 @@ void Observer::observe_into(const Scene& scene, std::span<const AgentId> agents,
     std::fill(maps.begin(), maps.end(), 0.0f);
     maps::materialize(impl_->sparse, maps);
   }
+}
+
+// ---- PolicyNetwork (mnav/policies/policy_network.hpp): here too, for the
+// same reason. -----------------------------------------------------------
+
+struct PolicyNetwork::Impl {
+  LoadedWeights w;
+  int torch_threads = 1;
+};
+
+PolicyNetwork::PolicyNetwork(const std::string& network, const std::map<std::string, std::string>& params)
+    : impl_(std::make_unique<Impl>()) {
+  if (network != "local-drl" && network != "deepmnavigate")
+    throw Error("", "network", "unknown learned network '" + network + "' (local-drl, deepmnavigate)");
+  const Params p = Params::resolve(learned_params(network == "deepmnavigate" ? "roadmap" : "model"), params, "params.");
+  impl_->w = load_plugin_weights(network, p);
+  impl_->torch_threads = static_cast<int>(p.get_int("torch_threads"));
+}
+
+PolicyNetwork::~PolicyNetwork() = default;
+PolicyNetwork::PolicyNetwork(PolicyNetwork&&) noexcept = default;
+PolicyNetwork& PolicyNetwork::operator=(PolicyNetwork&&) noexcept = default;
+
+std::size_t PolicyNetwork::vec_size() const { return impl_->w.meta.obs.vec_size(); }
+std::size_t PolicyNetwork::map_size() const { return impl_->w.meta.obs.map_size(); }
+
+std::vector<float> PolicyNetwork::evaluate(std::span<const float> raw, std::span<const float> maps,
+                                           std::size_t n) const {
+  const ObsSpec& spec = impl_->w.meta.obs;
+  const std::size_t vs = spec.vec_size(), ms = spec.map_size();
+  if (raw.size() != n * vs)
+    throw Error("", "raw", "expected " + std::to_string(n) + " x " + std::to_string(vs) + " floats, got " +
+                               std::to_string(raw.size()));
+  if (maps.size() != n * ms)
+    throw Error("", "maps", "expected " + std::to_string(n) + " x " + std::to_string(ms) + " floats, got " +
+                                std::to_string(maps.size()));
+  std::vector<float> out(n * kOutputs);
+  if (n == 0) return out;
+  std::vector<float> vec(raw.begin(), raw.end());
+  impl_->w.meta.norm.apply(vec, vs);
+  std::vector<float> dense(maps.begin(), maps.end());
+  const auto N = static_cast<int64_t>(n);
+  std::lock_guard<std::mutex> lock(forward_mutex());
+  if (torch::get_num_threads() != impl_->torch_threads) torch::set_num_threads(impl_->torch_threads);
+  torch::NoGradGuard ng;
+  const auto v = torch::from_blob(vec.data(), {N, static_cast<int64_t>(vs)}, torch::kFloat32);
+  MapWindow map;
+  if (spec.use_map) {
+    const int64_t cells = spec.map.cells;
+    map.crop = torch::from_blob(dense.data(), {N, static_cast<int64_t>(spec.map_channels()), cells, cells},
+                                torch::kFloat32);
+  }
+  const auto o = impl_->w.net->forward(v, map);
+  const auto mean = o.mean.contiguous(), value = o.value.contiguous();
+  const float* m = mean.data_ptr<float>();
+  const float* val = value.data_ptr<float>();
+  for (std::size_t k = 0; k < n; ++k) {
+    out[k * kOutputs + 0] = m[2 * k];
+    out[k * kOutputs + 1] = m[2 * k + 1];
+    out[k * kOutputs + 2] = val[k];
+  }
+  return out;
 }
 
 }  // namespace mnav::policies

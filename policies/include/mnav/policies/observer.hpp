@@ -37,6 +37,11 @@ class MNAV_POLICIES_API Observer {
   std::size_t map_size() const;
   std::uint32_t map_cells() const;
   std::uint32_t map_channels() const;
+  /// The map's side (m; 0 without a map) and frame: true for the local map
+  /// (centred on the agent, +x its heading), false for the global map
+  /// (world frame, centred on the origin). Cell layout: maps/motion_map.hpp.
+  double map_extent() const;
+  bool map_local() const;
   /// The laser the network was trained with: frames kept, beams per frame,
   /// field of view (rad, centred on the heading) and range (m).
   std::uint32_t laser_frames() const;
