@@ -43,11 +43,11 @@ double positive_flag(const Args& a, const std::string& flag, double def) {
 
 const char* status_name(AgentStatus s) {
   switch (s) {
-    case AgentStatus::Active: return "active";
+    case AgentStatus::Active: return "is active";
     case AgentStatus::Arrived: return "arrived";
     case AgentStatus::Collided: return "collided";
-    case AgentStatus::Stuck: return "stuck";
-    default: return "removed";
+    case AgentStatus::Stuck: return "got stuck";
+    default: return "was removed";
   }
 }
 
@@ -136,8 +136,8 @@ int cmd_saliency(const std::vector<std::string>& argv) {
   std::vector<float> raw, maps;
   auto stopped = [&](const Scene& s) {
     return Error("", "--time",
-                 "agent " + std::to_string(agent) + " is " + status_name(s.status(id)) + " at t = " +
-                     fmt("%g", s.time()) + " s, before " + fmt("%g", t_req) + " s (it no longer acts)");
+                 fmt("%g", t_req) + " s is beyond agent " + std::to_string(agent) + "'s episode: it " +
+                     status_name(s.status(id)) + " at t = " + fmt("%g", s.end_time(id)) + " s and no longer acts");
   };
   for (long long k = 0; k < steps; ++k) {
     if (sim.scene().status(id) != AgentStatus::Active) throw stopped(sim.scene());

@@ -22,3 +22,10 @@ set_tests_properties(installed_package PROPERTIES LABELS "plugin;export" TIMEOUT
 if(MNAV_PYTHON)
   set_tests_properties(installed_package PROPERTIES ENVIRONMENT "MNAV_PYTHON=${MNAV_PYTHON}")
 endif()
+
+# mnav saliency (issue 15 item 4): refusals, outputs, the reported action
+# against mnav run, determinism.
+if(TARGET mnav_policies)
+  add_test(NAME saliency_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/saliency_cli.sh $<TARGET_FILE:mnav>)
+  set_tests_properties(saliency_cli PROPERTIES LABELS "cli" TIMEOUT 600)
+endif()
