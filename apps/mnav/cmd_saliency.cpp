@@ -43,11 +43,11 @@ double positive_flag(const Args& a, const std::string& flag, double def) {
 
 const char* status_name(AgentStatus s) {
   switch (s) {
-    case AgentStatus::Active: return "is active";
+    case AgentStatus::Active: return "active";
     case AgentStatus::Arrived: return "arrived";
     case AgentStatus::Collided: return "collided";
-    case AgentStatus::Stuck: return "got stuck";
-    default: return "was removed";
+    case AgentStatus::Stuck: return "stuck";
+    default: return "removed";
   }
 }
 
@@ -136,8 +136,8 @@ int cmd_saliency(const std::vector<std::string>& argv) {
   std::vector<float> raw, maps;
   auto stopped = [&](const Scene& s) {
     return Error("", "--time",
-                 fmt("%g", t_req) + " s is beyond agent " + std::to_string(agent) + "'s episode: it " +
-                     status_name(s.status(id)) + " at t = " + fmt("%g", s.end_time(id)) + " s and no longer acts");
+                 fmt("%g", t_req) + " s is beyond agent " + std::to_string(agent) + "'s episode: it ended at t = " +
+                     fmt("%g", s.end_time(id)) + " s (" + status_name(s.status(id)) + ") and no longer acts");
   };
   for (long long k = 0; k < steps; ++k) {
     if (sim.scene().status(id) != AgentStatus::Active) throw stopped(sim.scene());
@@ -254,6 +254,23 @@ int cmd_saliency(const std::vector<std::string>& argv) {
   j["state"] = {{"x", p.x},         {"y", p.y},           {"theta", th},
                 {"v", scene.v()[id]}, {"w", scene.w()[id]}, {"goal", {scene.goal(id).x, scene.goal(id).y}},
                 {"radius", ap.radius}};
+  // The other agents now, for reading the map's saliency (which robot a
+  // cell of code 2 is): world pose, status, and where they lie in this
+  // agent's frame (ahead = +x, left = +y).
+  ordered_json others = ordered_json::array();
+  for (AgentId o = 0; o < scene.num_agents(); ++o) {
+    if (o == id || scene.status(o) == AgentStatus::Removed) continue;
+    const Vec2 q = scene.position(o), d = q - p;
+    others.push_back({{"agent", o},
+                      {"x", q.x},
+                      {"y", q.y},
+                      {"theta", scene.theta()[o]},
+                      {"radius", scene.radius(o)},
+                      {"status", std::string(status_name(scene.status(o)))},
+                      {"ahead", std::cos(th) * d.x + std::sin(th) * d.y},
+                      {"left", -std::sin(th) * d.x + std::cos(th) * d.y}});
+  }
+  j["others"] = others;
   j["observation"] = {{"goal_distance", raw[scan]}, {"goal_bearing", raw[scan + 1]}, {"speed", raw[scan + 2]},
                       {"turn_rate", raw[scan + 3]}};
   j["outputs"] = {

@@ -42,7 +42,7 @@ expect_bad negtime "--time: must be a finite number of seconds >= 0" -- $S --age
 expect_bad nantime "--time: must be a finite number" -- $S --agent 0 --time nan
 expect_bad offgrid "--time: must be a multiple of the time step dt = 0.1 s" -- $S --agent 0 --time 0.05
 expect_bad pastlimit "--time: 1000 s is beyond the episode (time_limit" -- $S --agent 0 --time 1000
-expect_bad arrived "--time: 15 s is beyond agent 0's episode: it arrived at t =" -- \
+expect_bad arrived "--time: 15 s is beyond agent 0's episode: it ended at t =" -- \
   "$MNAV" saliency short.yaml --agent 0 --time 15
 expect_bad orca "--policy: saliency needs a learned policy (local-drl or deepmnavigate); agent 0 runs 'orca'" -- \
   "$MNAV" saliency orca.yaml --agent 0 --time 0
@@ -72,6 +72,8 @@ d, traj = sys.argv[1], sys.argv[2]
 j = json.load(open(d + "/saliency.json"))
 assert j["agent"] == 3 and abs(j["time"] - 2.5) < 1e-9 and j["step"] == 25, j
 assert j["policy"]["type"] == "deepmnavigate", j["policy"]
+others = {o["agent"]: o for o in j["others"]}
+assert sorted(others) == [0, 1, 2, 4, 5, 6, 7], sorted(others)
 m, l = j["map"], j["laser"]
 assert m["cells"] == 32 and m["encoder"] == "local-map" and abs(m["sigma"] - 5 * 32 / 84) < 1e-12, m
 assert l["beams"] == 512 and abs(l["sigma"] - 5 * 512 / 84) < 1e-9 and abs(l["blur"] - 3 * 512 / 84) < 1e-9, l
