@@ -161,7 +161,8 @@ int cmd_saliency(const std::vector<std::string>& argv) {
     // f(maps): the network on this observation's vector with each map.
     const auto f = [&](std::span<const float> in, std::size_t n) {
       std::vector<float> r(n * raw.size());
-      for (std::size_t k = 0; k < n; ++k) std::copy(raw.begin(), raw.end(), r.begin() + static_cast<std::ptrdiff_t>(k * raw.size()));
+      for (std::size_t k = 0; k < n; ++k)
+        std::copy(raw.begin(), raw.end(), r.begin() + static_cast<std::ptrdiff_t>(k * raw.size()));
       return net.evaluate(r, in, n);
     };
     map_s = policies::map_saliency(f, maps, channels, cells, cells, mo);
@@ -198,7 +199,8 @@ int cmd_saliency(const std::vector<std::string>& argv) {
   auto cell_xy = [&](std::uint32_t r, std::uint32_t c) {
     const double x = -extent / 2 + (c + 0.5) * extent / cells, y = extent / 2 - (r + 0.5) * extent / cells;
     if (!local) return std::pair{Vec2{x, y}, Vec2{x, y}};
-    return std::pair{Vec2{x, y}, Vec2{p.x + std::cos(th) * x - std::sin(th) * y, p.y + std::sin(th) * x + std::cos(th) * y}};
+    const Vec2 world{p.x + std::cos(th) * x - std::sin(th) * y, p.y + std::sin(th) * x + std::cos(th) * y};
+    return std::pair{Vec2{x, y}, world};
   };
   char buf[320];
   std::string map_csv = "row,col,x,y,world_x,world_y,code,v,w,action,value\n";
@@ -330,7 +332,8 @@ int cmd_saliency(const std::vector<std::string>& argv) {
   files.commit();
   std::printf("agent %lld at t = %.2f s: mean (v, w) = (%.4f, %.4f), value %.4f; %s/%ssaliency.json, saliency.png\n",
               agent, scene.time(), static_cast<double>(base[0]), static_cast<double>(base[1]),
-              static_cast<double>(base[2]), dir.c_str(), cells > 0 ? "map_saliency.csv, laser_saliency.csv, " : "laser_saliency.csv, ");
+              static_cast<double>(base[2]), dir.c_str(),
+              cells > 0 ? "map_saliency.csv, laser_saliency.csv, " : "laser_saliency.csv, ");
   return 0;
 }
 
