@@ -18,6 +18,10 @@ map_saliency.csv and laser_saliency.csv). Prints markdown tables:
   the range, and the beam toward it not stopped short of it).
 * laser: the share of the action's saliency (all frames perturbed
   together) on beams that hit another robot, an obstacle, or nothing.
+
+attention.py --summary DIR [DIR ...] prints one row per DIR instead: the
+largest change of the mean action one perturbation of the map and of the
+laser makes, and the summed value saliency over each.
 """
 import csv
 import json
@@ -165,7 +169,32 @@ def analyse(d):
     return "\n".join(out)
 
 
+def summary(dirs):
+    """One row per DIR: the largest action change one perturbation makes on
+    the map and on the laser, the summed value saliency of each, and the
+    map's action shares near obstacles and near other robots."""
+    out = ["| scene, agent, t | where | mean v, w | max ‖Δa‖ map | max ‖Δa‖ laser | ΣS value map | ΣS value laser |",
+           "|---|---|---|---|---|---|---|"]
+    for d in dirs:
+        j = json.load(open(os.path.join(d, "saliency.json")))
+        rows = list(csv.DictReader(open(os.path.join(d, "map_saliency.csv"))))
+        lrows = list(csv.DictReader(open(os.path.join(d, "laser_saliency.csv"))))
+        st = j["state"]
+        inside = -1 <= st["x"] <= 1 and 1.15 <= abs(st["y"]) <= 1.85
+        where = "inside" if inside else "at a mouth" if -1.4 <= st["x"] <= 1.4 and 1.0 <= abs(st["y"]) <= 2.0 \
+            else "in a room"
+        out.append("| %s, %d, %g s | %s (x = %.2f) | %.2f, %.2f | %.4f | %.4f | %.3g | %.3g |" % (
+            j["scenario"], j["agent"], j["time"], where, st["x"], j["outputs"]["mean_v"], j["outputs"]["mean_w"],
+            math.sqrt(2 * max(float(r["action"]) for r in rows)),
+            math.sqrt(2 * max(float(r["action_all"]) for r in lrows)), j["map"]["total_value"],
+            j["laser"]["total_value_all"]))
+    return "\n".join(out)
+
+
 if __name__ == "__main__":
     if len(sys.argv) < 2:
         sys.exit(__doc__)
-    print("\n".join(analyse(d) for d in sys.argv[1:]))
+    if sys.argv[1] == "--summary":
+        print(summary(sys.argv[2:]))
+    else:
+        print("\n".join(analyse(d) for d in sys.argv[1:]))
