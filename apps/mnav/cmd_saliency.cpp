@@ -91,12 +91,24 @@ int cmd_saliency(const std::vector<std::string>& argv) {
                                   fmt("%g", sc.config.time_limit) + " s)");
 
   // The policy, resolved as the simulation will (core/src/simulation.cpp):
-  // --policy replaces every agent's, --param is merged into the run-level one.
+  // --policy replaces every agent's, --param is merged into the run-level
+  // one. Without --policy, agent I's own policy when it is a learned one,
+  // else deepmnavigate for every agent (a benchmark scene written with a
+  // geometric policy can be explained without editing it).
+  auto learned = [](const std::string& t) { return t == "local-drl" || t == "deepmnavigate"; };
   RunOptions opt;
   const auto common = a.params();
   if (a.has("--seed")) opt.seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, (1LL << 62)));
+  std::string replaced;  // the scenario's policy that deepmnavigate replaces
+  std::vector<std::string> items;
   if (a.has("--policy")) {
-    auto vs = policy_variants(a.list("--policy"), "--policy");
+    items = a.list("--policy");
+  } else if (const PolicySpec& own = sc.agents[id].policy ? *sc.agents[id].policy : sc.policy; !learned(own.type)) {
+    items = {"deepmnavigate"};
+    replaced = own.type;
+  }
+  if (!items.empty()) {
+    auto vs = policy_variants(items, "--policy");
     if (vs.size() != 1) throw Error("", "--policy", "one policy, got '" + *a.get("--policy") + "'");
     std::map<std::string, bool> declared;
     resolve_variant(vs[0], common, "--policy", &declared);
@@ -117,7 +129,7 @@ int cmd_saliency(const std::vector<std::string>& argv) {
     return sc.agents[i].policy && !opt.policy ? *sc.agents[i].policy : top;
   };
   const PolicySpec spec = spec_of(id);
-  if (spec.type != "local-drl" && spec.type != "deepmnavigate")
+  if (!learned(spec.type))
     throw Error("", "--policy",
                 "saliency needs a learned policy (local-drl or deepmnavigate); agent " + std::to_string(agent) +
                     " runs '" + spec.type + "'");
@@ -248,6 +260,7 @@ int cmd_saliency(const std::vector<std::string>& argv) {
   j["scenario"] = sc.name;
   j["file"] = sc.source;
   j["policy"] = {{"type", spec.type}, {"params", spec.params}};
+  if (!replaced.empty()) j["policy"]["replaces"] = replaced;
   j["seed"] = sim.seed();
   j["agent"] = agent;
   j["time"] = scene.time();
@@ -330,6 +343,8 @@ int cmd_saliency(const std::vector<std::string>& argv) {
   files.add(dir + "/saliency.json", j.dump(2) + "\n");
   files.add(dir + "/saliency.png", saliency_png(fig));
   files.commit();
+  if (!replaced.empty())
+    std::printf("the scenario's policy '%s' is not learned: deepmnavigate drives every agent\n", replaced.c_str());
   std::printf("agent %lld at t = %.2f s: mean (v, w) = (%.4f, %.4f), value %.4f; %s/%ssaliency.json, saliency.png\n",
               agent, scene.time(), static_cast<double>(base[0]), static_cast<double>(base[1]),
               static_cast<double>(base[2]), dir.c_str(),

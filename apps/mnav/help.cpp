@@ -84,7 +84,8 @@ const Help kHelp[] = {
      "      saliency.json\n",
      "  --agent I                the agent to explain (required)\n"
      "  --time T                 the moment, s, a multiple of dt; the episode runs to it (required)\n"
-     "  --policy NAME[:K=V,...]  a learned policy (local-drl, deepmnavigate; default: the scenario's)\n"
+     "  --policy NAME[:K=V,...]  a learned policy, local-drl or deepmnavigate (default: the agent's\n"
+     "                           when it is learned, else deepmnavigate for every agent)\n"
      "  --param K=V              a parameter of the policy (repeatable)\n"
      "  --seed N                 the episode seed (default: the scenario's)\n"
      "  --sigma CELLS            std-dev of the Gaussian mask on the map (default 5/84 of its side)\n"

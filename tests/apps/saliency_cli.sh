@@ -44,9 +44,17 @@ expect_bad offgrid "--time: must be a multiple of the time step dt = 0.1 s" -- $
 expect_bad pastlimit "--time: 1000 s is beyond the episode (time_limit" -- $S --agent 0 --time 1000
 expect_bad arrived "--time: 15 s is beyond agent 0's episode: it ended at t =" -- \
   "$MNAV" saliency short.yaml --agent 0 --time 15
-expect_bad orca "--policy: saliency needs a learned policy (local-drl or deepmnavigate); agent 0 runs 'orca'" -- \
-  "$MNAV" saliency orca.yaml --agent 0 --time 0
-expect_bad orcaflag "--policy: saliency needs a learned policy" -- $S --agent 0 --time 0 --policy nh-orca
+expect_bad orcaflag "--policy: saliency needs a learned policy (local-drl or deepmnavigate); agent 0 runs 'nh-orca'" -- \
+  $S --agent 0 --time 0 --policy nh-orca
+# Without --policy, a scene whose policy is not learned is explained with
+# deepmnavigate driving every agent (said so, and recorded).
+"$MNAV" saliency orca.yaml --agent 0 --time 0.5 --out orca >orca.txt 2>orca.err \
+  && grep -q "the scenario's policy 'orca' is not learned: deepmnavigate drives every agent" orca.txt \
+  && python3 -c "
+import json, sys; p = json.load(open('orca/saliency.json'))['policy']
+assert p['type'] == 'deepmnavigate' and p['replaces'] == 'orca', p" && ok || bad "orca scene: $(cat orca.txt orca.err)"
+expect_bad orcaparam "--param: 'time_horizon' is not a parameter of any of the policies given (deepmnavigate)" -- \
+  "$MNAV" saliency orca.yaml --agent 0 --time 0 --param time_horizon=3
 expect_bad nopolicy "--policy: unknown policy" -- $S --agent 0 --time 0 --policy nosuch
 expect_bad badparam "--param" -- $S --agent 0 --time 0 --param guard=7
 expect_bad sigma0 "--sigma: must be a finite number > 0, got '0'" -- $S --agent 0 --time 0 --sigma 0
