@@ -47,7 +47,9 @@ target_link_libraries(mnav-learned PRIVATE mnav_baselines)
 # Without the policies module (MNAV_SKIP_MODULES=policies) the tools have no
 # learned policies and `mnav train` says so.
 if(TARGET mnav_policies)
-  target_link_libraries(mnav-learned PRIVATE mnav_policies)
+  # mnav saliency: the learned policies' networks themselves.
+  target_sources(mnav-learned PRIVATE mnav/cmd_saliency.cpp)
+  target_link_libraries(mnav-learned PRIVATE mnav_policies nlohmann_json::nlohmann_json)
   target_compile_definitions(mnav-learned PRIVATE MNAV_HAVE_POLICIES=1)
 endif()
 set_target_properties(mnav-learned PROPERTIES INSTALL_RPATH "$ORIGIN/../../${CMAKE_INSTALL_LIBDIR}")

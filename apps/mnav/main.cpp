@@ -108,7 +108,7 @@ int main(int argc, char** argv) {
       }
     if (cmd == "plugins" && !rest.empty() && rest[0] == "--write-manifest") return write_manifest(rest);
 #if !MNAV_FULL_TOOL
-    if (cmd == "train") exec_learned_tool(argv, cmd);
+    if (cmd == "train" || cmd == "saliency") exec_learned_tool(argv, cmd);
     // Recording what the learned policies see needs their observer.
     if (cmd == "run" && std::find(rest.begin(), rest.end(), "--record-observations") != rest.end())
       exec_learned_tool(argv, "--record-observations");
@@ -121,11 +121,17 @@ int main(int argc, char** argv) {
     if (cmd == "plugins") return mnav::app::cmd_plugins(rest);
     if (cmd == "observe") return mnav::app::cmd_observe(rest);
     if (cmd == "train") return mnav::app::cmd_train(rest);
+#if MNAV_FULL_TOOL && MNAV_HAVE_POLICIES
+    if (cmd == "saliency") return mnav::app::cmd_saliency(rest);
+#elif MNAV_FULL_TOOL
+    if (cmd == "saliency")
+      throw mnav::Error("", "saliency", "this mnav was built without the policies module (MNAV_SKIP_MODULES)");
+#endif
     if (cmd == "help") {
       std::fputs(mnav::app::usage_text(), stdout);
       return 0;
     }
-    throw mnav::Error("", cmd, "unknown command (run, compare, bench, scenario, observe, train, plugins)");
+    throw mnav::Error("", cmd, "unknown command (run, compare, bench, scenario, observe, saliency, train, plugins)");
   } catch (const mnav::Error& e) {
     std::fprintf(stderr, "mnav: error: %s\n", e.what());
     return 2;

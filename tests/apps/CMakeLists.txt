@@ -39,3 +39,9 @@ add_test(NAME replay_browser
   COMMAND ${MNAV_REPLAY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/replay_browser.py $<TARGET_FILE:mnav>
           ${CMAKE_CURRENT_BINARY_DIR}/replay_browser)
 set_tests_properties(replay_browser PROPERTIES LABELS "cli;replay;browser" TIMEOUT 900 SKIP_RETURN_CODE 77)
+# mnav saliency (issue 15 item 4): refusals, outputs, the reported action
+# against mnav run, determinism.
+if(TARGET mnav_policies)
+  add_test(NAME saliency_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/saliency_cli.sh $<TARGET_FILE:mnav>)
+  set_tests_properties(saliency_cli PROPERTIES LABELS "cli" TIMEOUT 600)
+endif()
