@@ -9,6 +9,7 @@
 #include <fstream>
 #include <limits>
 #include <mutex>
+#include <map>
 #include <sstream>
 
 #include <nlohmann/json.hpp>
@@ -99,6 +100,49 @@ void load_plugin(const std::string& path, Registries& registries) {
     dlclose(h);
     throw Error(path, "", "plugin ABI version " + std::to_string(v) + ", this mnav needs " +
                               std::to_string(kPluginAbiVersion) + " (rebuild the plugin against this mnav)");
+  }
+  using BuildFn = void (*)(char*, std::size_t);
+  auto build = reinterpret_cast<BuildFn>(dlsym(h, "mnav_plugin_build_abi"));
+  if (!build) {
+    dlclose(h);
+    throw Error(path, "", "the plugin does not report its build (no mnav_plugin_build_abi; rebuild it with "
+                          "MNAV_PLUGIN from this mnav's <mnav/plugin/plugin.hpp>)");
+  }
+  char theirs[512] = {0};
+  build(theirs, sizeof theirs - 1);
+  const std::string mine = plugin_build_abi_string();
+  if (mine != theirs) {
+    // Name the words that differ.
+    auto words = [](const std::string& t) {
+      std::map<std::string, std::string> w;
+      std::istringstream in(t);
+      for (std::string kv; in >> kv;) {
+        const auto eq = kv.find('=');
+        w[kv.substr(0, eq)] = eq == std::string::npos ? "" : kv.substr(eq + 1);
+      }
+      return w;
+    };
+    const auto a = words(mine), b = words(theirs);
+    std::string diff;
+    auto note = [&](const std::string& key, const std::string& plugin, const std::string& ours) {
+      if (!diff.empty()) diff += ", ";
+      diff += key;
+      diff += ' ';
+      diff += plugin;
+      diff += " (this mnav: ";
+      diff += ours;
+      diff += ')';
+    };
+    for (const auto& [key, ours] : a) {
+      const auto it = b.find(key);
+      const std::string plugin = it == b.end() ? "missing" : it->second;
+      if (plugin != ours) note(key, plugin, ours);
+    }
+    for (const auto& [key, plugin] : b)
+      if (!a.count(key)) note(key, plugin, "none");
+    dlclose(h);
+    throw Error(path, "", "built with another C++ ABI or compiler: " + diff + " (rebuild the plugin with the compiler "
+                          "and standard library of this mnav)");
   }
   char err[1024] = {0};
   int rc;

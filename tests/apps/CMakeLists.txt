@@ -1,7 +1,7 @@
 # Command-line contract tests: bad input -> one line + exit 2 + nothing
 # written; plugins loaded, refused and listed; the installed package used
 # out of tree (template plugin and a find_package consumer).
-foreach(fixture wrong_abi no_entry throwing duplicate faulty static_throw)
+foreach(fixture wrong_abi wrong_build no_entry throwing duplicate faulty static_throw)
   mnav_add_plugin(fixture_${fixture} SOURCES plugins/${fixture}.cpp)
   set_target_properties(fixture_${fixture} PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/fixtures)
 endforeach()

@@ -110,6 +110,7 @@ expect_bad seed "--seed: expected an integer" -- "$MNAV" run good.yaml --seed x
 expect_bad option "--polcy: unknown option" -- "$MNAV" run good.yaml --polcy straight
 expect_bad wrongabi "fixture_wrong_abi.so: plugin ABI version 999" -- "$MNAV" --plugin "$FIX/fixture_wrong_abi.so" run good.yaml
 expect_bad fakeso "fake.so: not a loadable plugin" -- "$MNAV" --plugin fake.so run good.yaml
+expect_bad wrongbuild "fixture_wrong_build.so: built with another C++ ABI or compiler: cxx11_abi 0 (this mnav: 1)" -- "$MNAV" --plugin "$FIX/fixture_wrong_build.so" run good.yaml
 expect_bad noentry "fixture_no_entry.so: not an mnav plugin" -- "$MNAV" --plugin "$FIX/fixture_no_entry.so" run good.yaml
 expect_bad throwing "fixture_throwing.so: plugin registration failed: deliberate failure" -- "$MNAV" --plugin "$FIX/fixture_throwing.so" run good.yaml
 expect_bad duplicate "policy 'straight' registered twice" -- "$MNAV" --plugin "$FIX/fixture_duplicate.so" run good.yaml

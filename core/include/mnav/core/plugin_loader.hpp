@@ -2,6 +2,8 @@
 // plugin side of the contract).
 #pragma once
 
+#include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -14,6 +16,15 @@ namespace mnav {
 /// is refused. Bump when Registries, Policy, Sensor or MapEncoder change in
 /// a binary-incompatible way.
 inline constexpr unsigned kPluginAbiVersion = 3;  // 2: Policy::on_change (issue 13); 3: declared entries (issue 11)
+
+/// What must match between mnav and a plugin besides the ABI version, as
+/// "key=value" words: the compiler's C++ ABI (__GXX_ABI_VERSION), the
+/// standard library's string ABI (_GLIBCXX_USE_CXX11_ABI), and the sizes
+/// of the types that cross the boundary (std::string, std::vector, std::map,
+/// std::function, ParamSpec, the registry entries, Registries). Inline, so a
+/// plugin computes it with its own compiler and headers (MNAV_PLUGIN exports
+/// it as mnav_plugin_build_abi) and the loader with mnav's.
+inline std::string plugin_build_abi_string();
 
 /// Opens one plugin file, checks its ABI version and lets it register its
 /// entries into `registries`. Throws mnav::Error naming the file when it
@@ -60,5 +71,33 @@ MNAV_CORE_API std::string builtin_plugin_dir();
 /// Declares the entries of every manifest in builtin_plugin_dir(); returns
 /// how many modules were declared (0 when the directory does not exist).
 MNAV_CORE_API std::size_t declare_builtin_plugins(Registries& registries);
+
+inline std::string plugin_build_abi_string() {
+  std::string s;
+  auto add = [&](const char* key, unsigned long long v) {
+    if (!s.empty()) s += ' ';
+    s += key;
+    s += '=';
+    s += std::to_string(v);
+  };
+#ifdef __GXX_ABI_VERSION
+  add("gxx_abi", __GXX_ABI_VERSION);
+#else
+  add("gxx_abi", 0);
+#endif
+#ifdef _GLIBCXX_USE_CXX11_ABI
+  add("cxx11_abi", _GLIBCXX_USE_CXX11_ABI);
+#else
+  add("cxx11_abi", 2);  // not libstdc++
+#endif
+  add("string", sizeof(std::string));
+  add("vector", sizeof(std::vector<int>));
+  add("map", sizeof(std::map<std::string, std::string>));
+  add("function", sizeof(std::function<void()>));
+  add("param_spec", sizeof(ParamSpec));
+  add("entry", sizeof(RegistryEntry<Policy>));
+  add("registries", sizeof(Registries));
+  return s;
+}
 
 }  // namespace mnav

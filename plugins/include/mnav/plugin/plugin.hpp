@@ -3,8 +3,11 @@
 //   unsigned mnav_plugin_abi_version(void);
 //   int      mnav_plugin_register(void* registries, char* error, size_t error_size);
 //
-// The loader calls the first, refuses any version but its own, then calls
-// the second with a mnav::Registries*. C++ lives inside; exceptions never
+// The loader calls the first, refuses any version but its own, compares
+// the plugin's build (mnav_plugin_build_abi: compiler and standard-library
+// ABI, sizes of the types that cross; mnav::plugin_build_abi_string) with
+// its own and refuses a difference, naming it, then calls the second with a
+// mnav::Registries*. C++ lives inside; exceptions never
 // cross the boundary (they come back as the error text).
 //
 // Write one function that adds your entries and name it in MNAV_PLUGIN:
@@ -26,6 +29,9 @@
 #define MNAV_PLUGIN(register_fn)                                                        \
   extern "C" MNAV_PLUGIN_EXPORT unsigned mnav_plugin_abi_version(void) {                \
     return ::mnav::kPluginAbiVersion;                                                   \
+  }                                                                                     \
+  extern "C" MNAV_PLUGIN_EXPORT void mnav_plugin_build_abi(char* out, std::size_t n) {  \
+    std::snprintf(out, n, "%s", ::mnav::plugin_build_abi_string().c_str());             \
   }                                                                                     \
   extern "C" MNAV_PLUGIN_EXPORT int mnav_plugin_register(void* registries, char* error, \
                                                          std::size_t error_size) {      \
