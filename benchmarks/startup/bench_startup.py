@@ -5,7 +5,7 @@
 
 Runs each command RUNS times (default 15), interleaved so that the shared
 machine's load falls on all alike, and prints the median wall time, the
-median CPU time and the peak resident memory (ru_maxrss of the child) as a
+median CPU time and the peak resident memory (GNU time's %M) as a
 Markdown table. The references run in the same loop: `/bin/true` (the cost
 of starting any process) and RVO2's own Circle example (built from
 ../shared/reference with its build.sh into /tmp/rvo2-ref) beside mnav's
@@ -28,13 +28,19 @@ ref_build = os.path.join(src, "..", "shared", "reference", "build.sh")
 if not os.path.exists(os.path.join(ref_dir, "Circle")) and os.path.exists(ref_build):
     subprocess.run(["bash", ref_build, ref_dir], check=True, stdout=subprocess.DEVNULL)
 circle = os.path.join(src, "scenarios", "orca_circle_250.yaml")
+# A run that is nearly all start-up: two robots, one step (time_limit 0.1 s).
+tiny = "/tmp/mnav-bench-startup-tiny.yaml"
+text = subprocess.run([mnav, "scenario", "circle", "--agents", "2"], check=True, capture_output=True, text=True).stdout
+with open(tiny, "w") as f:
+    f.write(text.replace("time_limit: 80", "time_limit: 0.1"))
 
 commands = [
     ("/bin/true (any process)", ["/bin/true"]),
     ("mnav --help", [mnav, "--help"]),
     ("mnav plugins", [mnav, "plugins"]),
+    ("mnav run (one step) --policy orca", [mnav, "run", tiny, "--policy", "orca"]),
+    ("mnav run (one step) --policy local-drl", [mnav, "run", tiny, "--policy", "local-drl"]),
     ("mnav run default.yaml --policy orca", [mnav, "run", os.path.join(src, "scenarios", "default.yaml"), "--policy", "orca"]),
-    ("mnav run default.yaml --policy local-drl", [mnav, "run", os.path.join(src, "scenarios", "default.yaml"), "--policy", "local-drl"]),
 ]
 if os.path.exists(os.path.join(ref_dir, "Circle")):
     commands += [
@@ -52,7 +58,14 @@ def once(cmd):
     wall = time.perf_counter() - t0
     if status != 0:
         sys.exit(f"bench_startup: {' '.join(cmd)} failed (status {status})")
-    return wall, ru.ru_utime + ru.ru_stime, ru.ru_maxrss
+    return wall, ru.ru_utime + ru.ru_stime
+
+def peak_rss_mb(cmd):
+    # GNU time's %M: the child's own peak (ru_maxrss of a child forked from
+    # this Python would count the interpreter's pages from before exec).
+    r = subprocess.run(["/usr/bin/time", "-f", "%M"] + cmd, stdout=subprocess.DEVNULL,
+                       stderr=subprocess.PIPE, text=True, check=True)
+    return int(r.stderr.strip().splitlines()[-1]) / 1024
 
 res = {name: [] for name, _ in commands}
 for r in range(runs):
@@ -63,10 +76,10 @@ for r in range(runs):
 
 print(f"| command | median wall (ms) | median CPU (ms) | peak RSS (MB) | runs |")
 print(f"|---|---|---|---|---|")
-for name, _ in commands:
+for name, cmd in commands:
     v = res[name]
     print(f"| {name} | {statistics.median(x[0] for x in v) * 1e3:.1f} | "
-          f"{statistics.median(x[1] for x in v) * 1e3:.1f} | {max(x[2] for x in v) / 1024:.1f} | {len(v)} |")
+          f"{statistics.median(x[1] for x in v) * 1e3:.1f} | {peak_rss_mb(cmd):.1f} | {len(v)} |")
 if "RVO2 Circle (reference)" in res:
     ref = statistics.median(x[0] for x in res["RVO2 Circle (reference)"])
     for name in ("mnav run orca_circle_250.yaml", "mnav run orca_circle_250.yaml --threads 2"):
