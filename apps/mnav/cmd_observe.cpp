@@ -28,21 +28,44 @@ cairo_status_t append_png(void* closure, const unsigned char* data, unsigned int
   return CAIRO_STATUS_SUCCESS;
 }
 
+// A figure of the observe/saliency kind: light grey, its title at the top
+// left; png() encodes it. The surface lives as long as the Figure.
+struct Figure {
+  cairo_surface_t* surf;
+  cairo_t* cr;
+  Figure(int width, int height, int margin, const std::string& title)
+      : surf(cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height)), cr(cairo_create(surf)) {
+    cairo_set_source_rgb(cr, 0.93, 0.93, 0.93);
+    cairo_paint(cr);
+    cairo_set_source_rgb(cr, 0, 0, 0);
+    cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
+    cairo_set_font_size(cr, 14);
+    cairo_move_to(cr, margin, 26);
+    cairo_show_text(cr, title.c_str());
+  }
+  Figure(const Figure&) = delete;
+  Figure& operator=(const Figure&) = delete;
+  ~Figure() {
+    cairo_destroy(cr);
+    cairo_surface_destroy(surf);
+  }
+  std::string png(const char* name) {
+    cairo_surface_flush(surf);
+    std::string out;
+    if (cairo_surface_write_to_png_stream(surf, append_png, &out) != CAIRO_STATUS_SUCCESS)
+      throw Error("", name, "cannot encode PNG");
+    return out;
+  }
+};
+
 // Left: the map (cells coloured by code, north up / heading right). Right:
 // the scan in the agent frame (heading right), hits red, max range grey.
 std::string observe_png(const std::vector<int>& map, std::uint32_t n, const sensors::Laser2D& laser,
                         const std::vector<double>& ranges, const std::string& title) {
   const int panel = 512, margin = 24, top = 40;
   const int width = 2 * panel + 3 * margin, height = panel + top + margin;
-  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
-  cairo_t* cr = cairo_create(surf);
-  cairo_set_source_rgb(cr, 0.93, 0.93, 0.93);
-  cairo_paint(cr);
-  cairo_set_source_rgb(cr, 0, 0, 0);
-  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-  cairo_set_font_size(cr, 14);
-  cairo_move_to(cr, margin, 26);
-  cairo_show_text(cr, title.c_str());
+  Figure fig(width, height, margin, title);
+  cairo_t* cr = fig.cr;
 
   // Map panel.
   const double cs = static_cast<double>(panel) / n;
@@ -85,13 +108,7 @@ std::string observe_png(const std::vector<int>& map, std::uint32_t n, const sens
   cairo_rectangle(cr, 2 * margin + panel + 0.5, top + 0.5, panel - 1, panel - 1);
   cairo_stroke(cr);
 
-  cairo_surface_flush(surf);
-  std::string png;
-  const cairo_status_t st = cairo_surface_write_to_png_stream(surf, append_png, &png);
-  cairo_destroy(cr);
-  cairo_surface_destroy(surf);
-  if (st != CAIRO_STATUS_SUCCESS) throw Error("", "observe.png", "cannot encode PNG");
-  return png;
+  return fig.png("observe.png");
 }
 
 // Saliency over a map panel: translucent yellow, opacity in proportion to
@@ -144,15 +161,8 @@ std::string saliency_png(const SaliencyFigure& f) {
   const int panel = 400, margin = 24, top = 40, foot = 28;
   const int panels = f.cells > 0 ? 3 : 1;
   const int width = panels * panel + (panels + 1) * margin, height = panel + top + foot + margin;
-  cairo_surface_t* surf = cairo_image_surface_create(CAIRO_FORMAT_RGB24, width, height);
-  cairo_t* cr = cairo_create(surf);
-  cairo_set_source_rgb(cr, 0.93, 0.93, 0.93);
-  cairo_paint(cr);
-  cairo_set_source_rgb(cr, 0, 0, 0);
-  cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
-  cairo_set_font_size(cr, 14);
-  cairo_move_to(cr, margin, 26);
-  cairo_show_text(cr, f.title.c_str());
+  Figure fig(width, height, margin, f.title);
+  cairo_t* cr = fig.cr;
   double x = margin;
   if (f.cells > 0) {
     draw_saliency_map(cr, f, f.action, x, top, panel, "map: action saliency");
@@ -195,13 +205,7 @@ std::string saliency_png(const SaliencyFigure& f) {
   cairo_move_to(cr, x, top + panel + 16);
   cairo_show_text(cr, text);
 
-  cairo_surface_flush(surf);
-  std::string png;
-  const cairo_status_t st = cairo_surface_write_to_png_stream(surf, append_png, &png);
-  cairo_destroy(cr);
-  cairo_surface_destroy(surf);
-  if (st != CAIRO_STATUS_SUCCESS) throw Error("", "saliency.png", "cannot encode PNG");
-  return png;
+  return fig.png("saliency.png");
 }
 
 namespace {

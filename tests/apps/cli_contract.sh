@@ -6,39 +6,12 @@
 # usage: cli_contract.sh MNAV FIXTURE_DIR GOOD_PLUGIN_DIR SOURCE_DIR
 set -u
 MNAV=$1 FIX=$2 GOOD=$3 SRC=$4
+HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 cd "$T"
 unset MNAV_PLUGIN_PATH
-pass=0 fail=0
-
-ok()  { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-
-# expect_bad NAME EXPECTED_SUBSTRING -- COMMAND...
-expect_bad() {
-  local name=$1 want=$2; shift 3
-  local out="$T/out-$name"
-  "$@" --out "$out" >"$T/stdout" 2>"$T/stderr" </dev/null
-  local rc=$? lines
-  lines=$(wc -l <"$T/stderr")
-  if [ $rc -ne 2 ]; then bad "$name: exit $rc, want 2 ($(head -c 300 "$T/stderr"))"; return; fi
-  if [ "$lines" -ne 1 ]; then bad "$name: $lines lines on stderr, want 1"; cat "$T/stderr"; return; fi
-  if ! grep -qF -- "$want" "$T/stderr"; then bad "$name: stderr lacks '$want': $(cat "$T/stderr")"; return; fi
-  if [ -e "$out" ]; then bad "$name: output $out left behind"; return; fi
-  ok
-}
-# Same without --out (for commands that take none).
-expect_bad_noout() {
-  local name=$1 want=$2; shift 3
-  "$@" >"$T/stdout" 2>"$T/stderr" </dev/null
-  local rc=$? lines
-  lines=$(wc -l <"$T/stderr")
-  if [ $rc -ne 2 ]; then bad "$name: exit $rc, want 2 ($(head -c 300 "$T/stderr"))"; return; fi
-  if [ "$lines" -ne 1 ]; then bad "$name: $lines lines on stderr, want 1"; cat "$T/stderr"; return; fi
-  if ! grep -qF -- "$want" "$T/stderr"; then bad "$name: stderr lacks '$want': $(cat "$T/stderr")"; return; fi
-  ok
-}
+. "$HERE/contract_lib.sh"
 
 A='agents:
   - {start: [0, 0, 0], goal: [2, 0]}

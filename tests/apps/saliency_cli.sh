@@ -8,27 +8,12 @@
 # usage: saliency_cli.sh MNAV
 set -u
 MNAV=$1
+HERE=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
 T=$(mktemp -d)
 trap 'rm -rf "$T"' EXIT
 cd "$T"
 unset MNAV_PLUGIN_PATH
-pass=0 fail=0
-ok()  { pass=$((pass + 1)); }
-bad() { fail=$((fail + 1)); echo "FAIL: $*"; }
-
-# expect_bad NAME EXPECTED_SUBSTRING -- COMMAND...  (adds --out)
-expect_bad() {
-  local name=$1 want=$2; shift 3
-  local out="$T/out-$name"
-  "$@" --out "$out" >"$T/stdout" 2>"$T/stderr" </dev/null
-  local rc=$? lines
-  lines=$(wc -l <"$T/stderr")
-  if [ $rc -ne 2 ]; then bad "$name: exit $rc, want 2 ($(head -c 300 "$T/stderr"))"; return; fi
-  if [ "$lines" -ne 1 ]; then bad "$name: $lines lines on stderr, want 1"; cat "$T/stderr"; return; fi
-  if ! grep -qF -- "$want" "$T/stderr"; then bad "$name: stderr lacks '$want': $(cat "$T/stderr")"; return; fi
-  if [ -e "$out" ]; then bad "$name: output $out left behind"; return; fi
-  ok
-}
+. "$HERE/contract_lib.sh"
 
 "$MNAV" scenario corridor --agents 8 --seed 1 --policy deepmnavigate >c8.yaml || bad "scenario corridor"
 printf 'time_limit: 20\nagents:\n  - {start: [0, 0, 0], goal: [0.5, 0]}\n  - {start: [0, 1, 0], goal: [6, 1]}\npolicy: {type: local-drl}\n' >short.yaml
