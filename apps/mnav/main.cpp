@@ -20,7 +20,7 @@ namespace {
 
 #if !MNAV_FULL_TOOL
 // The commands that need the learned policies' code itself (training,
-// saliency) run in mnav-learned, the same tool with every family linked:
+// saliency, recording their observations) run in mnav-learned, the same tool with every family linked:
 // beside this executable (the build tree) or in ../libexec/mnav (an
 // install). Everything else starts without libtorch.
 [[noreturn]] void exec_learned_tool(char** argv, const std::string& cmd) {

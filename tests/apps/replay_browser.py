@@ -216,6 +216,9 @@ def main():
     mnav, work = sys.argv[1], os.path.abspath(sys.argv[2])
     chromium = find_chromium()
     if not chromium:
+        # Skipped only on request: a machine without a browser (a headless
+        # build box that does not run ./dev setup) may opt out explicitly;
+        # otherwise a missing chromium fails, so CI cannot pass silently.
         if os.environ.get("MNAV_SKIP_BROWSER_TESTS") == "1":
             print("skipped: chromium not found and MNAV_SKIP_BROWSER_TESTS=1")
             return SKIP
