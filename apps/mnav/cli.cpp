@@ -207,16 +207,16 @@ std::string metrics_table(const Metrics& m, const std::string& scenario, const s
 Registries& registries() {
   static Registries reg;
   static const bool once = [] {
-    sensors::register_sensors(reg);
-    maps::register_maps(reg);
 #if MNAV_FULL_TOOL
     // mnav-learned (train, saliency): every family linked and registered.
+    sensors::register_sensors(reg);
+    maps::register_maps(reg);
     baselines::register_baselines(reg);
 #if MNAV_HAVE_POLICIES
     policies::register_policies(reg);
 #endif
 #else
-    // mnav: the policy families are plugin modules, declared from their
+    // mnav: the families (policies, maps, the laser) are plugin modules, declared from their
     // manifests and opened on first use (docs/plugins.md, "Built-in modules").
     declare_builtin_plugins(reg);
 #endif

@@ -10,6 +10,7 @@ void Policy::on_change(const Scene&, std::span<const AgentId>, const SceneChange
 
 Sensor::~Sensor() = default;
 void Sensor::reset(const Scene&, std::span<const AgentId>) {}
+void Sensor::forget(AgentId) {}
 
 MapEncoder::~MapEncoder() = default;
 void MapEncoder::reset(const Scene&) {}

@@ -1,4 +1,4 @@
-# mnav's own policy families as plugin modules, built like a third-party
+# mnav's own families (policies, map encoders, the laser) as plugin modules, built like a third-party
 # plugin (mnav_add_plugin) into lib/mnav/plugins/ (installed to
 # <libdir>/mnav/plugins), each with its manifest (NAME.manifest.json,
 # written by `mnav plugins --write-manifest` after the module is linked).
@@ -29,6 +29,12 @@ function(mnav_builtin_module name library)
   install(TARGETS ${target} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/mnav/plugins)
 endfunction()
 
+if(TARGET mnav_maps)
+  mnav_builtin_module(maps mnav_maps)
+endif()
+if(TARGET mnav_sensors)
+  mnav_builtin_module(sensors mnav_sensors)
+endif()
 if(TARGET mnav_baselines)
   mnav_builtin_module(baselines mnav_baselines)
 endif()

@@ -10,3 +10,6 @@ find_package(mnav 0.1 REQUIRED)
 
 # mnav_add_plugin comes with the package: a MODULE library linked to mnav::core.
 mnav_add_plugin(mnav_template_seek SOURCES template_seek.cpp)
+# A map-encoder plugin (template-occupancy), used by a learned policy
+# trained with it: MNAV_PLUGIN_PATH=build-plugin mnav observe scene.yaml --map template-occupancy ...
+mnav_add_plugin(mnav_template_occupancy SOURCES template_occupancy.cpp)

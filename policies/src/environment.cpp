@@ -35,7 +35,7 @@ struct Environment::Impl {
   };
   std::vector<Expert> experts;  // built in this episode, in order of first use
 
-  explicit Impl(const EnvironmentOptions& o) : options(o), observer(o.observation, o.params) {}
+  explicit Impl(const EnvironmentOptions& o) : options(o), observer(o.observation, o.params, o.registries) {}
 
   // Refuses caller memory of the wrong size before anything changes.
   void check_outputs(std::size_t n, std::span<float> out_raw, std::span<float> out_maps) const {

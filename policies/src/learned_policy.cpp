@@ -83,6 +83,47 @@ LoadedWeights load_plugin_weights(const std::string& network, const Params& p) {
     w.meta.obs.guide_lane = p.get_double("guide_lane");
     w.meta.obs.guide_ahead = p.get_double("guide_ahead");
   }
+  // The sensor and the map encoder: as the network was trained (`model`:
+  // its sidecar's) or another registry entry that gives the same shape.
+  ObsSpec& o = w.meta.obs;
+  const std::string sidecar = sidecar_path(file);
+  std::string laser_file = sidecar, laser_prefix = "obs.", map_file = sidecar, map_prefix = "obs.";
+  if (const std::string l = p.get_string("laser"); l != "model") {
+    o.laser_sensor = l;
+    laser_file.clear();
+    laser_prefix = "params.";
+  }
+  if (const std::string m = p.get_string("map"); m != "model") {
+    if (!o.use_map) throw Error("", "params.map", network + " has no map");
+    map_file.clear();
+    map_prefix = "params.";
+    const bool to_builtin = m == "global-map" || m == "local-map";
+    if (to_builtin && !o.builtin_map())
+      throw Error("", "params.map",
+                  "the model reads the map of encoder '" + o.map_encoder + "'; only a plugin encoder can replace it");
+    if (!to_builtin) {
+      // The model's map parameters, as text, for the encoder that declares them.
+      std::map<std::string, std::string> from = o.map_params;
+      if (o.builtin_map()) {
+        char ext[40];
+        std::snprintf(ext, sizeof ext, "%.17g", o.map.extent);
+        from = {{"cells", std::to_string(o.map.cells)},
+                {"extent", ext},
+                {"extra", o.map.extra == maps::MapExtra::Motion ? "motion" : "none"}};
+        o.plugin_channels = static_cast<std::uint32_t>(o.map_channels());
+      }
+      const Registries* given = p.registries();
+      const Registries& reg = given && given->maps.contains(m) ? *given : builtin_sensing_registries();
+      if (!reg.maps.contains(m) && given) given->maps.at(m, "params.map");  // the error lists the given ones
+      const auto& entry = reg.maps.at(m, "params.map");
+      o.map_params.clear();
+      for (const auto& spec : entry.params)
+        if (auto it = from.find(spec.name); it != from.end()) o.map_params.insert(*it);
+    }
+    o.map_encoder = m;
+  }
+  make_laser(o, p.registries(), laser_file, laser_prefix);
+  if (o.use_map) make_map_encoder(o, p.registries(), map_file, map_prefix);
   return w;
 }
 
@@ -99,13 +140,14 @@ class LearnedPolicy final : public Policy {
         recovery_after_(p.get_double("recovery_after")),
         recovery_time_(p.get_double("recovery_time")),
         goal_approach_(p.get_double("goal_approach")),
-        torch_threads_(static_cast<int>(p.get_int("torch_threads"))) {
+        torch_threads_(static_cast<int>(p.get_int("torch_threads"))),
+        registries_(p.registries()) {
     w_ = load_plugin_weights(network, p);
     laser_guard_.emplace(w_.meta.obs.laser);
   }
 
   void reset(const Scene& scene, std::span<const AgentId> agents, std::uint64_t seed) override {
-    obs_ = std::make_unique<ObservationBuilder>(w_.meta.obs);
+    obs_ = std::make_unique<ObservationBuilder>(w_.meta.obs, registries_);
     obs_->reset(scene, agents);
     rng_ = Rng(seed, 11);
     rec_.assign(scene.num_agents(), {});
@@ -231,6 +273,7 @@ class LearnedPolicy final : public Policy {
   std::vector<Recovery> rec_;
   int torch_threads_;
   std::optional<LaserGuard> laser_guard_;
+  const Registries* registries_;  // where the sensor and map encoder are looked up (outlives the policy)
   std::vector<float> frames_;
   std::unique_ptr<ObservationBuilder> obs_;
   Rng rng_;
@@ -275,6 +318,13 @@ std::vector<ParamSpec> learned_params(const std::string& guide) {
                           "with guide=roadmap: when the path's first waypoint is nearer than this, aim where the path "
                           "on from it is this far away (no circling round a corner's node; <= guide_clearance keeps "
                           "the line to it a radius from walls); 0: the waypoint"),
+          ParamSpec::text("laser", "model", {},
+                          "sensor (registry name) for the scans; model: the one the weights were trained with; "
+                          "another must give frames x beams ranges / max range, oldest frame first"),
+          ParamSpec::text("map", "model", {},
+                          "deepmnavigate: map encoder (registry name); model: the one the weights were trained "
+                          "with; another must give the same cells and channels (a plugin encoder gets the model's "
+                          "map parameters it declares)"),
           ParamSpec::integer("torch_threads", 1, 1, 64,
                              "libtorch intra-op threads (results are bit-identical only at a fixed value)")};
 }
@@ -299,18 +349,22 @@ struct Observer::Impl {
   RunningNorm norm;
   std::unique_ptr<ObservationBuilder> builder;
   std::vector<SparseMap> sparse;
+  const Registries* registries = nullptr;
 };
 
-Observer::Observer(const std::string& network, const std::map<std::string, std::string>& params)
+Observer::Observer(const std::string& network, const std::map<std::string, std::string>& params,
+                   const Registries* registries)
     : impl_(std::make_unique<Impl>()) {
   if (network != "local-drl" && network != "deepmnavigate")
     throw Error("", "network", "unknown learned network '" + network + "' (local-drl, deepmnavigate)");
   // The plugin's parameters and defaults (deepmnavigate: the guide on).
-  const Params p = Params::resolve(learned_params(network == "deepmnavigate" ? "roadmap" : "model"), params, "params.");
+  Params p = Params::resolve(learned_params(network == "deepmnavigate" ? "roadmap" : "model"), params, "params.");
+  p.set_registries(registries);
   LoadedWeights w = load_plugin_weights(network, p);
+  impl_->registries = registries;
   impl_->spec = w.meta.obs;
   impl_->norm = w.meta.norm;
-  impl_->builder = std::make_unique<ObservationBuilder>(impl_->spec);
+  impl_->builder = std::make_unique<ObservationBuilder>(impl_->spec, registries);
 }
 
 Observer::~Observer() = default;
@@ -320,7 +374,9 @@ Observer& Observer::operator=(Observer&&) noexcept = default;
 std::size_t Observer::vec_size() const { return impl_->spec.vec_size(); }
 std::size_t Observer::map_size() const { return impl_->spec.map_size(); }
 std::uint32_t Observer::map_cells() const { return impl_->spec.use_map ? impl_->spec.map.cells : 0; }
-double Observer::map_extent() const { return impl_->spec.use_map ? impl_->spec.map.extent : 0.0; }
+double Observer::map_extent() const {
+  return impl_->spec.use_map && impl_->spec.builtin_map() ? impl_->spec.map.extent : 0.0;
+}
 bool Observer::map_local() const { return impl_->spec.use_map && impl_->spec.map_encoder != "global-map"; }
 std::uint32_t Observer::map_channels() const { return static_cast<std::uint32_t>(impl_->spec.map_channels()); }
 std::uint32_t Observer::laser_frames() const { return static_cast<std::uint32_t>(impl_->spec.laser.frames); }
@@ -329,7 +385,7 @@ double Observer::laser_fov() const { return impl_->spec.laser.fov; }
 double Observer::laser_range() const { return impl_->spec.laser.range; }
 
 void Observer::reset(const Scene& scene, std::span<const AgentId> agents) {
-  impl_->builder = std::make_unique<ObservationBuilder>(impl_->spec);
+  impl_->builder = std::make_unique<ObservationBuilder>(impl_->spec, impl_->registries);
   impl_->builder->reset(scene, agents);
 }
 
@@ -376,11 +432,13 @@ struct PolicyNetwork::Impl {
   int torch_threads = 1;
 };
 
-PolicyNetwork::PolicyNetwork(const std::string& network, const std::map<std::string, std::string>& params)
+PolicyNetwork::PolicyNetwork(const std::string& network, const std::map<std::string, std::string>& params,
+                             const Registries* registries)
     : impl_(std::make_unique<Impl>()) {
   if (network != "local-drl" && network != "deepmnavigate")
     throw Error("", "network", "unknown learned network '" + network + "' (local-drl, deepmnavigate)");
-  const Params p = Params::resolve(learned_params(network == "deepmnavigate" ? "roadmap" : "model"), params, "params.");
+  Params p = Params::resolve(learned_params(network == "deepmnavigate" ? "roadmap" : "model"), params, "params.");
+  p.set_registries(registries);
   impl_->w = load_plugin_weights(network, p);
   impl_->torch_threads = static_cast<int>(p.get_int("torch_threads"));
 }

@@ -2,6 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+
+#include "mnav/maps/maps.hpp"
+#include "mnav/sensors/sensors.hpp"
 
 #include <malloc.h>
 
@@ -19,19 +23,119 @@ void tune_allocator() {
 }
 
 namespace {
-maps::MapConfig with_frame(const ObsSpec& s) {
-  maps::MapConfig c = s.map;
-  c.frame = s.map_encoder == "global-map" ? maps::MapFrame::Global : maps::MapFrame::Local;
-  return c;
+std::string exact(double v) {
+  char b[40];
+  std::snprintf(b, sizeof b, "%.17g", v);
+  return b;
+}
+
+template <class T>
+bool declares(const RegistryEntry<T>& e, const char* name) {
+  return std::any_of(e.params.begin(), e.params.end(), [&](const ParamSpec& p) { return p.name == name; });
 }
 }  // namespace
 
-ObservationBuilder::ObservationBuilder(const ObsSpec& spec) : spec_(spec), laser_(spec.laser) {
-  if (spec_.use_map) encoder_.emplace(with_frame(spec_));
+// Where entry `name` is looked up: the given registries when they have it;
+// else the built-ins (the learned policies link them, so registries holding
+// only the policies still run them); else the given ones, for the error.
+template <class T>
+static const Registries& lookup(const Registries* given, Registry<T> Registries::*kind, const std::string& name) {
+  const Registries& b = builtin_sensing_registries();
+  if (given && ((*given).*kind).contains(name)) return *given;
+  if ((b.*kind).contains(name)) return b;
+  return given ? *given : b;
+}
+
+const Registries& builtin_sensing_registries() {
+  static const Registries* reg = [] {
+    auto* r = new Registries;  // never destroyed: policies may outlive static destruction order
+    sensors::register_sensors(*r);
+    maps::register_maps(*r);
+    return r;
+  }();
+  return *reg;
+}
+
+std::unique_ptr<Sensor> make_laser(const ObsSpec& s, const Registries* registries, const std::string& file,
+                                   const std::string& prefix) {
+  const Registries& r = lookup(registries, &Registries::sensors, s.laser_sensor);
+  const std::string field = prefix + "laser.sensor";
+  try {
+    const auto& e = r.sensors.at(s.laser_sensor, field);
+    std::map<std::string, std::string> given = s.laser_params;
+    if (declares(e, "beams")) given["beams"] = std::to_string(s.laser.beams);
+    if (declares(e, "fov")) given["fov"] = exact(s.laser.fov);
+    if (declares(e, "range")) given["range"] = exact(s.laser.range);
+    if (declares(e, "frames")) given["frames"] = std::to_string(s.laser.frames);
+    auto sensor = r.sensors.create(s.laser_sensor, given, prefix + "laser");
+    if (sensor->size() != s.scan_size())
+      throw Error(file, field,
+                  "sensor '" + s.laser_sensor + "' gives " + std::to_string(sensor->size()) +
+                      " floats per agent; the network reads frames x beams = " + std::to_string(s.scan_size()));
+    return sensor;
+  } catch (const Error& e) {
+    throw e.in_file(file);
+  }
+}
+
+std::unique_ptr<MapEncoder> make_map_encoder(const ObsSpec& s, const Registries* registries, const std::string& file,
+                                             const std::string& prefix) {
+  const Registries& r = lookup(registries, &Registries::maps, s.map_encoder);
+  const std::string field = prefix + "map.encoder";
+  try {
+    std::map<std::string, std::string> given = s.map_params;
+    if (s.builtin_map()) {
+      given = {{"cells", std::to_string(s.map.cells)},
+               {"extent", exact(s.map.extent)},
+               {"extra", s.map.extra == maps::MapExtra::Motion ? "motion" : "none"}};
+    }
+    r.maps.at(s.map_encoder, field);
+    auto enc = r.maps.create(s.map_encoder, given, prefix + "map");
+    if (enc->cells() != s.map.cells || static_cast<int>(enc->channels()) != s.map_channels())
+      throw Error(file, field,
+                  "map encoder '" + s.map_encoder + "' gives " + std::to_string(enc->channels()) + " x " +
+                      std::to_string(enc->cells()) + " x " + std::to_string(enc->cells()) +
+                      " maps; the network reads " + std::to_string(s.map_channels()) + " x " +
+                      std::to_string(s.map.cells) + " x " + std::to_string(s.map.cells));
+    return enc;
+  } catch (const Error& e) {
+    throw e.in_file(file);
+  }
+}
+
+void resolve_plugins(ObsSpec& s, const Registries* registries, const std::string& file, const std::string& prefix) {
+  make_laser(s, registries, file, prefix);
+  if (!s.use_map) return;
+  if (!s.builtin_map()) {
+    const Registries& r = lookup(registries, &Registries::maps, s.map_encoder);
+    const std::string field = prefix + "map.encoder";
+    try {
+      r.maps.at(s.map_encoder, field);
+      auto enc = r.maps.create(s.map_encoder, s.map_params, prefix + "map");
+      // The network's shape bounds (weights sidecars: map_cells in [8, 1024]).
+      if (enc->cells() < 8 || enc->cells() > 1024)
+        throw Error(file, field, "map encoder '" + s.map_encoder + "' gives " + std::to_string(enc->cells()) +
+                                     " cells per side; the map branch takes 8 to 1024");
+      if (enc->channels() < 1 || enc->channels() > 16)
+        throw Error(file, field, "map encoder '" + s.map_encoder + "' gives " + std::to_string(enc->channels()) +
+                                     " channels; the map branch takes 1 to 16");
+      s.map.cells = enc->cells();
+      s.plugin_channels = enc->channels();
+    } catch (const Error& e) {
+      throw e.in_file(file);
+    }
+    return;
+  }
+  make_map_encoder(s, registries, file, prefix);
+}
+
+ObservationBuilder::ObservationBuilder(const ObsSpec& spec, const Registries* registries)
+    : spec_(spec), laser_(make_laser(spec, registries)) {
+  if (spec_.use_map) encoder_ = make_map_encoder(spec_, registries);
 }
 
 void ObservationBuilder::reset(const Scene& scene, std::span<const AgentId> agents) {
-  laser_.reset(scene, agents);
+  laser_->reset(scene, agents);
   if (encoder_) encoder_->reset(scene);
   if (spec_.guide) {
     guide_radius_ = 0.0;
@@ -41,7 +145,7 @@ void ObservationBuilder::reset(const Scene& scene, std::span<const AgentId> agen
 }
 
 void ObservationBuilder::on_change(const Scene& scene, std::span<const AgentId> agents, const SceneChange& c) {
-  if (c.kind == SceneChange::Kind::Joined || c.kind == SceneChange::Kind::Moved) laser_.forget(c.agent);
+  if (c.kind == SceneChange::Kind::Joined || c.kind == SceneChange::Kind::Moved) laser_->forget(c.agent);
   if (spec_.guide && (c.kind == SceneChange::Kind::Joined || c.kind == SceneChange::Kind::Params)) {
     double r = 0.0;
     for (AgentId i : agents) r = std::max(r, scene.radius(i));
@@ -56,7 +160,7 @@ void ObservationBuilder::build(const Scene& scene, std::span<const AgentId> agen
                                std::vector<SparseMap>* maps) {
   const std::size_t n = agents.size(), ss = spec_.scan_size(), vs = spec_.vec_size();
   scan_.resize(n * ss);
-  laser_.observe(scene, agents, scan_);
+  laser_->observe(scene, agents, scan_);
   const bool guided = spec_.guide && !roadmap_.empty();
   if (guided && spec_.guide_lane > 0.0) mark_narrow(scene);
   for (std::size_t k = 0; k < n; ++k) {

@@ -2,11 +2,14 @@
 // running normalisation statistics. No libtorch here.
 #pragma once
 
+#include <map>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
+#include "mnav/core/registry.hpp"
 #include "mnav/core/roadmap.hpp"
 #include "mnav/core/scene.hpp"
 #include "mnav/maps/motion_map.hpp"
@@ -15,11 +18,30 @@
 namespace mnav::policies {
 
 /// What a network sees; stored in the weights' sidecar.
+///
+/// The laser and the map encoder are registry entries (issue 11): any
+/// sensor whose observation is `frames` x `beams` normalised ranges, oldest
+/// frame first (the layout of `laser2d`, which the network, the guard and
+/// the recovery read), and any map encoder. The built-in encoders
+/// (`global-map`, `local-map`) take their parameters from `map`; another
+/// encoder's are `map_params`, and its `cells` and `channels` are what it
+/// reports (resolve_plugins() fills them in).
 struct ObsSpec {
   sensors::LaserConfig laser;          ///< beams, fov, range, frames
+  std::string laser_sensor = "laser2d";
+  /// The sensor's parameters besides beams, fov, range and frames (which it
+  /// gets when it declares them).
+  std::map<std::string, std::string> laser_params;
   bool use_map = false;                ///< deepmnavigate: true
   std::string map_encoder = "local-map";
   maps::MapConfig map;                 ///< cells, extent, extra (frame from map_encoder)
+  /// An encoder other than the built-ins: its parameters, and the channels
+  /// it reports (its cells are map.cells).
+  std::map<std::string, std::string> map_params;
+  std::uint32_t plugin_channels = 1;
+
+  /// global-map or local-map: `map` holds its parameters.
+  bool builtin_map() const { return map_encoder == "global-map" || map_encoder == "local-map"; }
   /// Global guide (our addition, not in the papers; docs/learning.md
   /// "Guide"): the goal entries describe the shortest path around the
   /// static obstacles (mnav::Roadmap, keeping the largest radius plus
@@ -42,7 +64,10 @@ struct ObsSpec {
   /// round the corner's node. 0: the first waypoint (as trained).
   double guide_ahead = 0.0;
 
-  int map_channels() const { return use_map ? static_cast<int>(maps::map_channels(map.extra)) : 0; }
+  int map_channels() const {
+    if (!use_map) return 0;
+    return static_cast<int>(builtin_map() ? maps::map_channels(map.extra) : plugin_channels);
+  }
 
   std::size_t scan_size() const { return std::size_t{laser.frames} * laser.beams; }
   /// scan, then goal distance (m), goal bearing (rad, relative to heading;
@@ -53,6 +78,25 @@ struct ObsSpec {
     return use_map ? static_cast<std::size_t>(map_channels()) * map.cells * map.cells : 0;
   }
 };
+
+/// The sensor and the map encoder `spec` names, built through `registries`
+/// (nullptr: the built-in laser and maps only). Throws mnav::Error naming
+/// `file` and the field (obs.laser.sensor / obs.map.encoder, or `field_prefix`
+/// in their place) when an entry is unknown, refuses its parameters, or
+/// produces another size than the spec's (frames x beams; map cells and
+/// channels).
+std::unique_ptr<Sensor> make_laser(const ObsSpec& spec, const Registries* registries, const std::string& file = "",
+                                   const std::string& field_prefix = "obs.");
+std::unique_ptr<MapEncoder> make_map_encoder(const ObsSpec& spec, const Registries* registries,
+                                             const std::string& file = "", const std::string& field_prefix = "obs.");
+/// For an encoder other than the built-ins whose shape is not yet known
+/// (a training configuration): builds it and records its cells and
+/// channels in `spec`. Checks the laser too. Same errors as above.
+void resolve_plugins(ObsSpec& spec, const Registries* registries, const std::string& file = "",
+                     const std::string& field_prefix = "obs.");
+/// Registries holding only the built-in laser and maps: what a learned
+/// policy created outside a registry uses.
+const Registries& builtin_sensing_registries();
 
 /// libtorch allocates and frees large buffers on every forward; with glibc's
 /// defaults each becomes an mmap/munmap pair and page faults dominate (3x
@@ -65,7 +109,9 @@ void tune_allocator();
 /// keeps each agent's frame history).
 class ObservationBuilder {
  public:
-  explicit ObservationBuilder(const ObsSpec& spec);
+  /// `registries` (nullptr: the built-in laser and maps) must outlive the
+  /// builder only for its construction: the sensor and encoder are made here.
+  explicit ObservationBuilder(const ObsSpec& spec, const Registries* registries = nullptr);
   const ObsSpec& spec() const { return spec_; }
 
   void reset(const Scene& scene, std::span<const AgentId> agents);
@@ -89,8 +135,8 @@ class ObservationBuilder {
   void find_blockers(const Scene& scene, AgentId i, Vec2 way);
 
   ObsSpec spec_;
-  sensors::Laser2D laser_;
-  std::optional<maps::MotionMapEncoder> encoder_;
+  std::unique_ptr<Sensor> laser_;
+  std::unique_ptr<MapEncoder> encoder_;
   std::vector<float> scan_;
   Roadmap roadmap_;  // with spec_.guide
   double guide_radius_ = 0.0;

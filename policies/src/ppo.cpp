@@ -368,7 +368,7 @@ class Trainer {
     e.scene = make_scene(sc);
     e.ids.resize(e.scene.num_agents());
     for (std::size_t i = 0; i < e.ids.size(); ++i) e.ids[i] = static_cast<AgentId>(i);
-    e.obs = std::make_unique<ObservationBuilder>(cfg_.obs);
+    e.obs = std::make_unique<ObservationBuilder>(cfg_.obs, reg_);
     e.obs->reset(e.scene, e.ids);
     e.prev_dist.resize(e.ids.size());
     for (AgentId i : e.ids) e.prev_dist[i] = approach_distance(e, i);
@@ -696,6 +696,9 @@ class Trainer {
 void train(const TrainOptions& o) {
   tune_allocator();
   TrainConfig cfg = load_train_config(o.config);
+  // The sensor and map encoder through the registry, before anything is
+  // written: a plugin encoder's shape is known only once it is built.
+  resolve_plugins(cfg.obs, o.registries, cfg.source, "");
   if (o.threads > 0) cfg.threads = o.threads;
   torch::set_num_threads(cfg.threads);
   if (o.out_dir.empty()) throw Error("", "--out", "missing output directory");

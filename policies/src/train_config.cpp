@@ -137,26 +137,51 @@ TrainConfig load_train_config(const std::string& path) {
     if (root["checkpoint_every"]) c.checkpoint_every = in.integer(root["checkpoint_every"], "checkpoint_every", 1, 100000);
     if (root["envs"]) c.envs = in.integer(root["envs"], "envs", 1, 256);
     if (root["horizon"]) c.horizon = in.integer(root["horizon"], "horizon", 1, 100000);
+    // A registry entry's parameters (a plugin sensor's or map encoder's),
+    // as text, checked by the registry when the trainer builds it.
+    auto param_map = [&](const YAML::Node& pp, const std::string& f) {
+      std::map<std::string, std::string> out;
+      if (!pp.IsMap()) in.fail(f, "expected a mapping");
+      for (const auto& kv : pp) {
+        const std::string k = kv.first.Scalar();
+        if (out.count(k)) in.fail(f + "." + k, "given twice");
+        out[k] = in.text(kv.second, f + "." + k);
+      }
+      return out;
+    };
     if (const auto l = root["laser"]) {
-      in.keys(l, "laser", {"beams", "frames", "range", "fov"});
+      in.keys(l, "laser", {"sensor", "beams", "frames", "range", "fov", "params"});
+      if (l["sensor"]) c.obs.laser_sensor = in.text(l["sensor"], "laser.sensor");
       if (l["beams"]) c.obs.laser.beams = static_cast<std::uint32_t>(in.integer(l["beams"], "laser.beams", 11, 8192));
       if (l["frames"]) c.obs.laser.frames = static_cast<std::uint32_t>(in.integer(l["frames"], "laser.frames", 1, 16));
       if (l["range"]) c.obs.laser.range = in.num(l["range"], "laser.range", 1e-3, 1e3);
       if (l["fov"]) c.obs.laser.fov = in.num(l["fov"], "laser.fov", 1e-3, 6.283185307179586);
+      if (l["params"]) c.obs.laser_params = param_map(l["params"], "laser.params");
     }
     c.obs.use_map = c.network == "deepmnavigate";
     if (const auto m = root["map"]) {
       if (!c.obs.use_map) in.fail("map", "only deepmnavigate uses a map");
-      in.keys(m, "map", {"encoder", "cells", "extent", "extra"});
+      in.keys(m, "map", {"encoder", "cells", "extent", "extra", "params"});
       if (m["encoder"]) c.obs.map_encoder = in.text(m["encoder"], "map.encoder");
-      if (c.obs.map_encoder != "global-map" && c.obs.map_encoder != "local-map")
-        in.fail("map.encoder", "must be global-map or local-map");
-      if (m["cells"]) c.obs.map.cells = static_cast<std::uint32_t>(in.integer(m["cells"], "map.cells", 8, 1024));
-      if (m["extent"]) c.obs.map.extent = in.num(m["extent"], "map.extent", 0.1, 1e4);
-      if (m["extra"]) {
-        const std::string e = in.text(m["extra"], "map.extra");
-        if (e != "none" && e != "motion") in.fail("map.extra", "must be none or motion (heading and speed channels)");
-        c.obs.map.extra = e == "motion" ? maps::MapExtra::Motion : maps::MapExtra::None;
+      if (c.obs.map_encoder.empty()) in.fail("map.encoder", "must name a map encoder");
+      if (c.obs.builtin_map()) {
+        if (m["params"]) in.fail("map.params", "global-map and local-map take cells, extent and extra");
+        if (m["cells"]) c.obs.map.cells = static_cast<std::uint32_t>(in.integer(m["cells"], "map.cells", 8, 1024));
+        if (m["extent"]) c.obs.map.extent = in.num(m["extent"], "map.extent", 0.1, 1e4);
+        if (m["extra"]) {
+          const std::string e = in.text(m["extra"], "map.extra");
+          if (e != "none" && e != "motion") in.fail("map.extra", "must be none or motion (heading and speed channels)");
+          c.obs.map.extra = e == "motion" ? maps::MapExtra::Motion : maps::MapExtra::None;
+        }
+      } else {
+        // A plugin's encoder (docs/plugins.md): its shape is what it
+        // reports; the trainer builds it through the registry.
+        for (const char* k : {"cells", "extent", "extra"})
+          if (m[k])
+            in.fail(std::string("map.") + k, "is a parameter of global-map and local-map; give encoder '" +
+                                                 c.obs.map_encoder + "' its parameters under map.params");
+        if (m["params"]) c.obs.map_params = param_map(m["params"], "map.params");
+        c.obs.map.extent = 0.0;
       }
     } else if (c.obs.use_map) {
       c.obs.map.cells = 48;

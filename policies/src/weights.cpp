@@ -44,11 +44,21 @@ json to_json(const ObsSpec& s) {
   json j;
   j["laser"] = {{"beams", s.laser.beams}, {"fov", s.laser.fov}, {"range", s.laser.range},
                 {"frames", s.laser.frames}};
-  j["map"] = s.use_map ? json{{"encoder", s.map_encoder},
-                               {"cells", s.map.cells},
-                               {"extent", s.map.extent},
-                               {"extra", s.map.extra == maps::MapExtra::Motion ? "motion" : "none"}}
-                       : json(nullptr);
+  // Written only for another sensor than laser2d, so sidecars stay as they were.
+  if (s.laser_sensor != "laser2d") j["laser"]["sensor"] = s.laser_sensor;
+  if (!s.laser_params.empty()) j["laser"]["params"] = s.laser_params;
+  if (!s.use_map) {
+    j["map"] = nullptr;
+  } else if (s.builtin_map()) {
+    j["map"] = {{"encoder", s.map_encoder},
+                {"cells", s.map.cells},
+                {"extent", s.map.extent},
+                {"extra", s.map.extra == maps::MapExtra::Motion ? "motion" : "none"}};
+  } else {
+    // A plugin's encoder: its parameters as given, and the shape it reported.
+    j["map"] = {{"encoder", s.map_encoder}, {"cells", s.map.cells}, {"channels", s.plugin_channels},
+                {"params", s.map_params}};
+  }
   // Written only when on, so sidecars without a guide stay as they were.
   if (s.guide) j["guide"] = {{"kind", "roadmap"}, {"clearance", s.guide_clearance}, {"lane", s.guide_lane}};
   return j;
@@ -100,6 +110,21 @@ json parse_strict(std::istream& in, const std::string& file) {
 
 }  // namespace
 
+// An optional object of strings (a plugin entry's parameters), at most 64.
+std::map<std::string, std::string> string_map(const json& j, const char* key, const std::string& file,
+                                              const std::string& field) {
+  std::map<std::string, std::string> out;
+  if (!j.is_object() || !j.contains(key) || j[key].is_null()) return out;
+  const json& o = j[key];
+  if (!o.is_object()) bad(file, field, "must be an object of strings");
+  if (o.size() > 64) bad(file, field, "has more than 64 entries");
+  for (const auto& [k, v] : o.items()) {
+    if (!v.is_string()) bad(file, field + "." + k, "must be a string");
+    out[k] = v.get<std::string>();
+  }
+  return out;
+}
+
 ObsSpec obs_from_json(const json& j, const std::string& file) {
   ObsSpec s;
   const json& l = j.contains("laser") ? j["laser"] : json();
@@ -111,19 +136,32 @@ ObsSpec obs_from_json(const json& j, const std::string& file) {
   if (s.laser.frames < 1 || s.laser.frames > 16) bad(file, "obs.laser.frames", "must be in [1, 16]");
   if (!(s.laser.range > 0) || !std::isfinite(s.laser.range)) bad(file, "obs.laser.range", "must be > 0");
   if (!(s.laser.fov > 0) || s.laser.fov > 6.2832) bad(file, "obs.laser.fov", "must be in (0, 2 pi]");
+  if (l.contains("sensor")) {
+    s.laser_sensor = get<std::string>(l, "sensor", file, "obs.laser.");
+    if (s.laser_sensor.empty()) bad(file, "obs.laser.sensor", "must name a sensor");
+  }
+  s.laser_params = string_map(l, "params", file, "obs.laser.params");
   if (j.contains("map") && !j["map"].is_null()) {
     const json& m = j["map"];
     s.use_map = true;
     s.map_encoder = get<std::string>(m, "encoder", file, "obs.map.");
-    if (s.map_encoder != "global-map" && s.map_encoder != "local-map")
-      bad(file, "obs.map.encoder", "must be global-map or local-map");
+    if (s.map_encoder.empty()) bad(file, "obs.map.encoder", "must name a map encoder");
     s.map.cells = get<std::uint32_t>(m, "cells", file, "obs.map.");
-    s.map.extent = get<double>(m, "extent", file, "obs.map.");
     if (s.map.cells < 8 || s.map.cells > 1024) bad(file, "obs.map.cells", "must be in [8, 1024]");
-    if (!(s.map.extent > 0) || !std::isfinite(s.map.extent)) bad(file, "obs.map.extent", "must be > 0");
-    const std::string extra = m.contains("extra") ? get<std::string>(m, "extra", file, "obs.map.") : "none";
-    if (extra != "none" && extra != "motion") bad(file, "obs.map.extra", "must be none or motion");
-    s.map.extra = extra == "motion" ? maps::MapExtra::Motion : maps::MapExtra::None;
+    if (s.builtin_map()) {
+      s.map.extent = get<double>(m, "extent", file, "obs.map.");
+      if (!(s.map.extent > 0) || !std::isfinite(s.map.extent)) bad(file, "obs.map.extent", "must be > 0");
+      const std::string extra = m.contains("extra") ? get<std::string>(m, "extra", file, "obs.map.") : "none";
+      if (extra != "none" && extra != "motion") bad(file, "obs.map.extra", "must be none or motion");
+      s.map.extra = extra == "motion" ? maps::MapExtra::Motion : maps::MapExtra::None;
+    } else {
+      // Another encoder (a plugin's): resolved through the registry when a
+      // policy is built (make_map_encoder checks it gives this shape).
+      s.map.extent = 0.0;
+      s.plugin_channels = get<std::uint32_t>(m, "channels", file, "obs.map.");
+      if (s.plugin_channels < 1 || s.plugin_channels > 16) bad(file, "obs.map.channels", "must be in [1, 16]");
+      s.map_params = string_map(m, "params", file, "obs.map.params");
+    }
   }
   if (j.contains("guide") && !j["guide"].is_null()) {
     const json& g = j["guide"];

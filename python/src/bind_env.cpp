@@ -270,6 +270,7 @@ void bind_env(py::module_& m) {
              o.observation = observation;
              o.params = param_texts(params, "params");
              o.reward = reward_config(reward);
+             o.registries = &registries();  // a plugin's laser or map encoder the weights name
              return std::make_unique<PyEnvironment>(o);
            }),
            py::arg("observation") = "local-drl", py::arg("params") = py::none(), py::arg("reward") = py::none())

@@ -8,6 +8,10 @@ endforeach()
 # The template plugin, built in tree as well, for the loader tests.
 mnav_add_plugin(mnav_template_seek SOURCES ${PROJECT_SOURCE_DIR}/plugins/template/template_seek.cpp)
 set_target_properties(mnav_template_seek PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/good)
+# The template map encoder, in a directory of its own (not on the contract
+# test's plugin path): observed, trained with and run (map_plugin.sh).
+mnav_add_plugin(mnav_template_occupancy SOURCES ${PROJECT_SOURCE_DIR}/plugins/template/template_occupancy.cpp)
+set_target_properties(mnav_template_occupancy PROPERTIES LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/mapplugin)
 
 add_test(NAME cli_contract
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/cli_contract.sh $<TARGET_FILE:mnav>
@@ -44,4 +48,11 @@ set_tests_properties(replay_browser PROPERTIES LABELS "cli;replay;browser" TIMEO
 if(TARGET mnav_policies)
   add_test(NAME saliency_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/saliency_cli.sh $<TARGET_FILE:mnav>)
   set_tests_properties(saliency_cli PROPERTIES LABELS "cli" TIMEOUT 600)
+endif()
+
+# A map-encoder plugin through observe, training, sidecars and runs (issue 11).
+if(TARGET mnav_policies)
+  add_test(NAME map_plugin COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/map_plugin.sh $<TARGET_FILE:mnav>
+                                   ${CMAKE_CURRENT_BINARY_DIR}/mapplugin)
+  set_tests_properties(map_plugin PROPERTIES LABELS "cli;plugin" TIMEOUT 900)
 endif()

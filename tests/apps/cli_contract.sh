@@ -122,7 +122,7 @@ expect_bad badtrain "badtrain.yaml: stages[0].iterations: must be in" -- "$MNAV"
 expect_bad obsagent "--agent: index 5 out of range" -- "$MNAV" observe good.yaml --agent 5
 expect_bad obscells "--cells: must be in [1, 4096]" -- "$MNAV" observe good.yaml --agent 0 --cells 0
 expect_bad obsextent "--extent" -- "$MNAV" observe good.yaml --agent 0 --extent nan
-expect_bad obsmap "--map: unknown map 'street-map'" -- "$MNAV" observe good.yaml --agent 0 --map street-map
+expect_bad obsmap "--map: unknown map encoder 'street-map'" -- "$MNAV" observe good.yaml --agent 0 --map street-map
 expect_bad obsextra "--extra: unknown extra channels" -- "$MNAV" observe good.yaml --agent 0 --extra colour
 expect_bad_noout outisfile "afile: --out: exists and is not a directory" -- "$MNAV" run good.yaml --out afile
 expect_bad_noout command "frobnicate: unknown command" -- "$MNAV" frobnicate

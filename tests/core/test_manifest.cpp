@@ -17,6 +17,8 @@
 #include "mnav/core/plugin_loader.hpp"
 #include "mnav/core/policy.hpp"
 #include "mnav/core/registry.hpp"
+#include "mnav/maps/maps.hpp"
+#include "mnav/sensors/sensors.hpp"
 
 namespace fs = std::filesystem;
 using mnav::ParamSpec;
@@ -25,6 +27,8 @@ using mnav::Registries;
 namespace {
 
 const std::string kBaselines = std::string(MNAV_BINARY_DIR) + "/lib/mnav/plugins/baselines.so";
+const std::string kMaps = std::string(MNAV_BINARY_DIR) + "/lib/mnav/plugins/maps.so";
+const std::string kSensors = std::string(MNAV_BINARY_DIR) + "/lib/mnav/plugins/sensors.so";
 const std::string kTemplate = std::string(MNAV_BINARY_DIR) + "/tests/apps/good/mnav_template_seek.so";
 
 // A fresh directory with a copy of `module` and a manifest of given text.
@@ -78,22 +82,65 @@ std::string error_of(F&& f) {
 
 // The built-in baselines module's manifest (written at build time) declares
 // exactly what register_baselines registers in process.
-TEST(Manifest, BuiltinBaselinesDeclareWhatTheLibraryRegisters) {
-  ASSERT_TRUE(fs::exists(mnav::manifest_path(kBaselines))) << mnav::manifest_path(kBaselines);
-  Registries declared;
-  mnav::declare_from_manifest(mnav::manifest_path(kBaselines), declared);
-  Registries oracle;
-  mnav::baselines::register_baselines(oracle);
-  const auto want = oracle.policies.entries();
-  const auto got = declared.policies.entries();
-  ASSERT_EQ(got.size(), want.size());
+// Each built-in module's manifest declares what its library registers
+// in process: entry by entry, every field, exact doubles.
+template <class T>
+void expect_declares(const mnav::Registry<T>& got_r, const mnav::Registry<T>& want_r, const std::string& module) {
+  const auto want = want_r.entries();
+  const auto got = got_r.entries();
+  ASSERT_EQ(got.size(), want.size()) << module;
+  ASSERT_FALSE(got.empty()) << module;
   for (std::size_t k = 0; k < got.size(); ++k) {
     EXPECT_EQ(got[k]->name, want[k]->name);
     EXPECT_EQ(got[k]->description, want[k]->description);
     EXPECT_EQ(got[k]->factory, nullptr);  // declared, not loaded
-    EXPECT_EQ(got[k]->origin, kBaselines);
+    EXPECT_EQ(got[k]->origin, module);
     expect_same_params(got[k]->params, want[k]->params, got[k]->name);
   }
+}
+
+TEST(Manifest, BuiltinModulesDeclareWhatTheLibrariesRegister) {
+  for (const std::string& m : {kBaselines, kMaps, kSensors}) {
+    ASSERT_TRUE(fs::exists(mnav::manifest_path(m))) << mnav::manifest_path(m);
+    Registries declared;
+    mnav::declare_from_manifest(mnav::manifest_path(m), declared);
+    Registries oracle;
+    if (m == kBaselines) {
+      mnav::baselines::register_baselines(oracle);
+      expect_declares(declared.policies, oracle.policies, m);
+    } else if (m == kMaps) {
+      mnav::maps::register_maps(oracle);
+      expect_declares(declared.maps, oracle.maps, m);
+    } else {
+      mnav::sensors::register_sensors(oracle);
+      expect_declares(declared.sensors, oracle.sensors, m);
+    }
+  }
+}
+
+// create() hands the factory the registries it was called on (what a
+// learned policy builds its laser and map encoder from); parameters
+// resolved outside a registry have none.
+const Registries* g_seen = nullptr;
+class Still final : public mnav::Policy {
+ public:
+  void act(const mnav::StepContext&, std::span<const mnav::AgentId>, std::span<mnav::Action> a) override {
+    for (auto& x : a) x = {};
+  }
+};
+
+TEST(Registry, CreateHandsTheFactoryItsRegistries) {
+  Registries a, b;
+  for (Registries* r : {&a, &b})
+    r->policies.add({"still", "test", {}, [](const mnav::Params& p) -> std::unique_ptr<mnav::Policy> {
+                       g_seen = p.registries();
+                       return std::make_unique<Still>();
+                     }});
+  a.policies.create("still", {});
+  EXPECT_EQ(g_seen, &a);
+  b.policies.create("still", {});
+  EXPECT_EQ(g_seen, &b);
+  EXPECT_EQ(mnav::Params::resolve({}, {}).registries(), nullptr);
 }
 
 // Declared entries check parameters without the module; the first create()

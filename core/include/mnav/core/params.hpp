@@ -14,6 +14,8 @@
 
 namespace mnav {
 
+struct Registries;
+
 enum class ParamType : std::uint8_t { Bool, Int, Double, String };
 
 using ParamValue = std::variant<bool, std::int64_t, double, std::string>;
@@ -77,9 +79,17 @@ class MNAV_CORE_API Params {
   const std::string& get_string(const std::string& name) const;
   const std::map<std::string, ParamValue>& values() const { return values_; }
 
+  /// The registries whose create() is building the entry these parameters
+  /// are for (nullptr when they were resolved outside a registry). A plugin
+  /// that builds its own sensors or map encoders by name looks them up
+  /// here, so an encoder a user's module registered beside it is found.
+  const Registries* registries() const { return registries_; }
+  void set_registries(const Registries* r) { registries_ = r; }
+
  private:
   const ParamValue& at(const std::string& name) const;
   std::map<std::string, ParamValue> values_;
+  const Registries* registries_ = nullptr;
 };
 
 }  // namespace mnav

@@ -15,7 +15,8 @@ namespace mnav {
 /// Version of the C entry-point contract. A plugin reporting another value
 /// is refused. Bump when Registries, Policy, Sensor or MapEncoder change in
 /// a binary-incompatible way.
-inline constexpr unsigned kPluginAbiVersion = 3;  // 2: Policy::on_change (issue 13); 3: declared entries (issue 11)
+inline constexpr unsigned kPluginAbiVersion = 4;  // 2: Policy::on_change (issue 13); 3: declared entries (issue 11);
+                                                  // 4: Params::registries, Sensor::forget (issue 11)
 
 /// What must match between mnav and a plugin besides the ABI version, as
 /// "key=value" words: the compiler's C++ ABI (__GXX_ABI_VERSION), the
@@ -95,6 +96,7 @@ inline std::string plugin_build_abi_string() {
   add("map", sizeof(std::map<std::string, std::string>));
   add("function", sizeof(std::function<void()>));
   add("param_spec", sizeof(ParamSpec));
+  add("params", sizeof(Params));
   add("entry", sizeof(RegistryEntry<Policy>));
   add("registries", sizeof(Registries));
   return s;

@@ -87,6 +87,10 @@ class MNAV_CORE_API Sensor {
   /// Writes agents.size() x size() floats, row-major.
   virtual void observe(const Scene& scene, std::span<const AgentId> agents,
                        std::span<float> out) = 0;
+  /// Drops agent i's history (it was moved or joined mid-episode, issue
+  /// 13): its next observation starts afresh, as after reset(). The
+  /// default does nothing, right for sensors without history.
+  virtual void forget(AgentId i);
 };
 
 /// A map encoder rasterises the scene for one agent into an h x w grid of

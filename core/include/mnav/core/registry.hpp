@@ -53,9 +53,11 @@ struct RegistryEntry {
 template <class T>
 class Registry {
  public:
-  explicit Registry(std::string kind) : kind_(std::move(kind)) {}
+  explicit Registry(std::string kind)
+      : kind_(std::move(kind)), load_mutex_(std::make_shared<std::recursive_mutex>()) {}
 
   void add(RegistryEntry<T> entry) {
+    std::lock_guard<std::recursive_mutex> lk(*load_mutex_);
     entry.origin = origin_;
     if (entry.name.empty()) throw Error("", "", kind_ + " entry with an empty name");
     if (!entry.factory) throw Error("", "", kind_ + " '" + entry.name + "' has no factory");
@@ -78,6 +80,7 @@ class Registry {
   /// provides it (its origin). An entry of that name already there (loaded
   /// or declared) wins.
   void declare(RegistryEntry<T> entry, const std::string& module) {
+    std::lock_guard<std::recursive_mutex> lk(*load_mutex_);
     if (entry.name.empty()) throw Error(module, "", kind_ + " entry with an empty name");
     if (module.empty()) throw Error("", "", kind_ + " '" + entry.name + "' declared without a module");
     entry.factory = nullptr;
@@ -86,10 +89,14 @@ class Registry {
     entries_.emplace(entry.name, std::move(entry));
   }
 
-  bool contains(const std::string& name) const { return entries_.count(name) != 0; }
+  bool contains(const std::string& name) const {
+    std::lock_guard<std::recursive_mutex> lk(*load_mutex_);
+    return entries_.count(name) != 0;
+  }
 
   /// The entry, or mnav::Error listing the names that exist.
   const RegistryEntry<T>& at(const std::string& name, const std::string& field = "") const {
+    std::lock_guard<std::recursive_mutex> lk(*load_mutex_);
     auto it = entries_.find(name);
     if (it == entries_.end()) {
       std::string known;
@@ -101,23 +108,36 @@ class Registry {
   }
 
   /// Validates `given` against the entry's parameters and builds an instance
-  /// (a declared entry's module is loaded first; see load()).
+  /// (a declared entry's module is loaded first; see load()). The factory
+  /// runs outside the registries' lock and gets them in
+  /// Params::registries().
   std::unique_ptr<T> create(const std::string& name,
                             const std::map<std::string, std::string>& given,
                             const std::string& field = "") const {
     const std::string prefix = field.empty() ? "params." : field + ".params.";
-    // Checked against the declaration first: a bad value opens no module.
-    if (!at(name, field).factory) Params::resolve(at(name, field).params, given, prefix);
-    const auto& e = load(name, field);
-    Params p = Params::resolve(e.params, given, prefix);
-    return e.factory(p);
+    typename RegistryEntry<T>::Factory factory = nullptr;
+    std::vector<ParamSpec> specs;
+    {
+      std::lock_guard<std::recursive_mutex> lk(*load_mutex_);
+      // Checked against the declaration first: a bad value opens no module.
+      if (!at(name, field).factory) Params::resolve(at(name, field).params, given, prefix);
+      const auto& e = load(name, field);
+      factory = e.factory;
+      specs = e.params;
+    }
+    Params p = Params::resolve(specs, given, prefix);
+    p.set_registries(owner_);
+    return factory(p);
   }
 
   /// The entry with its factory: a declared one's module is opened now
   /// (mnav::Error naming the module when it cannot be, or registers no
-  /// such entry). Loading is serialised; make the first use of an entry
-  /// before sharing the registries between threads that read entries(),
-  /// as the runners do on their main thread.
+  /// such entry). Lookups, additions, loads and create() are serialised by
+  /// one lock shared by the three registries, so a first use may come from
+  /// any thread (a learned policy's reset() builds its laser and map
+  /// encoder by name). A reference from at() or entries() to an entry that
+  /// is only declared changes when its module is loaded: the runners load a
+  /// policy's module on their main thread before any episode.
   const RegistryEntry<T>& load(const std::string& name, const std::string& field = "") const {
     const auto& e = at(name, field);
     std::lock_guard<std::recursive_mutex> lk(*load_mutex_);
@@ -133,6 +153,7 @@ class Registry {
   }
 
   std::vector<const RegistryEntry<T>*> entries() const {
+    std::lock_guard<std::recursive_mutex> lk(*load_mutex_);
     std::vector<const RegistryEntry<T>*> out;
     for (const auto& [n, e] : entries_) out.push_back(&e);
     return out;

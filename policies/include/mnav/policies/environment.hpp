@@ -39,6 +39,9 @@ struct EnvironmentOptions {
   std::string observation = "local-drl";
   std::map<std::string, std::string> params;
   RewardConfig reward;
+  /// Where the sensor and map encoder the weights name are looked up
+  /// (nullptr: the built-in laser and maps); must outlive the environment.
+  const Registries* registries = nullptr;
 };
 
 class MNAV_POLICIES_API Environment {

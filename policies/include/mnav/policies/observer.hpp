@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "mnav/core/policy.hpp"
+#include "mnav/core/registry.hpp"
 #include "mnav/core/scene.hpp"
 #include "mnav/policies/export.hpp"
 
@@ -24,7 +25,10 @@ class MNAV_POLICIES_API Observer {
   /// `guide_clearance`, `guide_lane`); the others are accepted and ignored.
   /// Throws mnav::Error for an unknown network, a bad parameter or a bad
   /// weights file, as the plugin would.
-  Observer(const std::string& network, const std::map<std::string, std::string>& params = {});
+  /// `registries`: where the sensor and map encoder the weights name are
+  /// looked up (nullptr: the built-in laser and maps); it must outlive this.
+  Observer(const std::string& network, const std::map<std::string, std::string>& params = {},
+           const Registries* registries = nullptr);
   ~Observer();
   Observer(Observer&&) noexcept;
   Observer& operator=(Observer&&) noexcept;

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "mnav/core/registry.hpp"
 #include "mnav/policies/export.hpp"
 
 namespace mnav::policies {
@@ -22,7 +23,10 @@ class MNAV_POLICIES_API PolicyNetwork {
   /// "deepmnavigate") with the plugin's `params` (`weights`: the shipped
   /// model by default; `torch_threads`; the others are accepted and
   /// ignored). Throws mnav::Error as the plugin would.
-  PolicyNetwork(const std::string& network, const std::map<std::string, std::string>& params = {});
+  /// `registries`: where the sensor and map encoder the weights name are
+  /// looked up (nullptr: the built-in laser and maps); it must outlive this.
+  PolicyNetwork(const std::string& network, const std::map<std::string, std::string>& params = {},
+                const Registries* registries = nullptr);
   ~PolicyNetwork();
   PolicyNetwork(PolicyNetwork&&) noexcept;
   PolicyNetwork& operator=(PolicyNetwork&&) noexcept;

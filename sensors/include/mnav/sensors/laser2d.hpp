@@ -57,7 +57,7 @@ class MNAV_SENSORS_API Laser2D final : public Sensor {
   void observe(const Scene& scene, std::span<const AgentId> agents, std::span<float> out) override;
   /// Forgets agent i's frame history (it was moved, or is new): its next
   /// observe() starts afresh, as after reset().
-  void forget(AgentId i);
+  void forget(AgentId i) override;
 
   /// One scan of agent i, in metres (before normalisation; noise included
   /// when configured, drawn from the stream of (seed, i, scan_index), the
