@@ -102,18 +102,18 @@ function(mnav_module name)
           DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/mnav/${name})
 endfunction()
 
-# Modules, in dependency order (core <- sensors, maps <- baselines, policies <- apps).
+# Modules, in dependency order (core <- render, sensors, maps <- baselines, policies <- apps).
 # Each installs its own headers and joins the mnavTargets export set.
 set(MNAV_SKIP_MODULES "" CACHE STRING "Modules not to build (developer use, e.g. sensors;maps)")
-foreach(module core sensors maps baselines policies)
+foreach(module core render sensors maps baselines policies)
   if(EXISTS ${PROJECT_SOURCE_DIR}/${module}/CMakeLists.txt AND NOT module IN_LIST MNAV_SKIP_MODULES)
     add_subdirectory(${module})
   endif()
 endforeach()
 
-# The tool needs the sensors, maps and baselines (observe, the defaults);
-# the learned policies are optional in it.
-if(MNAV_BUILD_APPS AND TARGET mnav_sensors AND TARGET mnav_maps AND TARGET mnav_baselines)
+# The tool needs the sensors, maps and baselines (observe, the defaults)
+# and the renderer (opened on demand); the learned policies are optional in it.
+if(MNAV_BUILD_APPS AND TARGET mnav_render AND TARGET mnav_sensors AND TARGET mnav_maps AND TARGET mnav_baselines)
   add_subdirectory(apps)
 elseif(MNAV_BUILD_APPS)
   message(STATUS "mnav: the mnav tool is not built (MNAV_SKIP_MODULES leaves out a module it needs)")
@@ -121,7 +121,7 @@ endif()
 # The built-in policy families as plugin modules (after apps/: their
 # manifests are written by the mnav tool).
 add_subdirectory(plugins/builtin)
-if(MNAV_BUILD_PYTHON AND TARGET mnav_policies AND TARGET mnav_baselines)
+if(MNAV_BUILD_PYTHON AND TARGET mnav_policies AND TARGET mnav_baselines AND TARGET mnav_render)
   add_subdirectory(python)
 endif()
 if(MNAV_BUILD_TESTS)

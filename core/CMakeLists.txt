@@ -1,5 +1,6 @@
 # mnav::core — scene, kinematics, collision (FCL), geometry (CGAL), registry,
-# plugin loader, scenario files, metrics, episode runner, trajectory output.
+# plugin loader, scenario files, metrics, episode runner, output files. Pictures
+# are mnav::render's (render/): the core does not link cairo.
 add_library(mnav_core SHARED
   src/collision_fcl.cpp
   src/error.cpp
@@ -13,7 +14,6 @@ add_library(mnav_core SHARED
   src/parallel.cpp
   src/params.cpp
   src/plugin_loader.cpp
-  src/render_cairo.cpp
   src/roadmap.cpp
   src/scenario_yaml.cpp
   src/scene.cpp
@@ -34,4 +34,4 @@ target_include_directories(mnav_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_D
 # plugins built with mnav_add_plugin: an embedder's flags are its own.
 target_link_libraries(mnav_core
   PUBLIC Threads::Threads
-  PRIVATE fcl CGAL::CGAL yaml-cpp nlohmann_json::nlohmann_json PkgConfig::CAIRO ${CMAKE_DL_LIBS})
+  PRIVATE fcl CGAL::CGAL yaml-cpp nlohmann_json::nlohmann_json ${CMAKE_DL_LIBS})

@@ -5,6 +5,11 @@
 # made of those objects, and the tests link the same objects directly, so
 # they can reach the module's private classes (network, weights) without
 # exporting them.
+# The trainer draws its reward curve with mnav::render.
+if(NOT TARGET mnav_render)
+  message(STATUS "mnav: the policies module is not built (it needs render, left out by MNAV_SKIP_MODULES)")
+  return()
+endif()
 find_package(Torch REQUIRED)
 add_library(mnav_policies_objects OBJECT
   src/learned_policy.cpp
@@ -19,7 +24,7 @@ add_library(mnav_policies_objects OBJECT
 target_include_directories(mnav_policies_objects PUBLIC
   ${CMAKE_CURRENT_SOURCE_DIR}/include ${CMAKE_CURRENT_SOURCE_DIR}/src ${PROJECT_BINARY_DIR}/include)
 target_link_libraries(mnav_policies_objects PUBLIC
-  mnav_core mnav_sensors mnav_maps ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json yaml-cpp PkgConfig::CAIRO)
+  mnav_core mnav_render mnav_sensors mnav_maps ${TORCH_LIBRARIES} nlohmann_json::nlohmann_json yaml-cpp)
 file(RELATIVE_PATH MNAV_LIB_TO_MODELS ${CMAKE_INSTALL_FULL_LIBDIR} ${CMAKE_INSTALL_FULL_DATADIR}/mnav/models)
 target_compile_definitions(mnav_policies_objects PRIVATE
   MNAV_LIB_TO_MODELS="${MNAV_LIB_TO_MODELS}"
@@ -34,5 +39,5 @@ add_library(mnav_policies SHARED $<TARGET_OBJECTS:mnav_policies_objects>)
 mnav_module(policies)
 target_link_libraries(mnav_policies
   PUBLIC mnav_core mnav_sensors mnav_maps
-  PRIVATE ${TORCH_LIBRARIES} yaml-cpp PkgConfig::CAIRO)
+  PRIVATE mnav_render ${TORCH_LIBRARIES} yaml-cpp)
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/mnav/models)

@@ -30,7 +30,7 @@ set_target_properties(mnav_python PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${MNAV_PY_DIR}
   # site-packages/mnav/_mnav.so -> lib/
   INSTALL_RPATH "$ORIGIN/../../..")
-target_link_libraries(mnav_python PRIVATE mnav_core mnav_sensors mnav_maps mnav_baselines mnav_policies)
+target_link_libraries(mnav_python PRIVATE mnav_core mnav_render mnav_sensors mnav_maps mnav_baselines mnav_policies)
 target_compile_options(mnav_python PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})
 
 # The pure-Python part, copied beside the extension (a change re-copies it).

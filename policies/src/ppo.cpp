@@ -33,6 +33,7 @@
 #include "mnav/core/scenario.hpp"
 #include "mnav/maps/maps.hpp"
 #include "mnav/policies/policies.hpp"
+#include "mnav/render/render.hpp"
 #include "observation.hpp"
 #include "train_config.hpp"
 #include "weights.hpp"

@@ -25,6 +25,7 @@
 #include "mnav/core/simulation.hpp"
 #include "mnav/maps/maps.hpp"
 #include "mnav/policies/policies.hpp"
+#include "mnav/render/render.hpp"
 #include "mnav/sensors/sensors.hpp"
 
 namespace mnav::python {

@@ -1,6 +1,6 @@
 mnav_add_test(test_core
   SOURCES test_geometry.cpp test_scene.cpp test_scenario.cpp test_training_families.cpp test_run.cpp test_roadmap.cpp test_live.cpp test_manifest.cpp
-  LIBS mnav_core mnav_baselines mnav_sensors)
+  LIBS mnav_core mnav_render mnav_baselines mnav_sensors)
 # The manifest tests load the built-in baselines module and the template plugin.
 foreach(t mnav_plugin_baselines mnav_template_seek)
   if(TARGET ${t})

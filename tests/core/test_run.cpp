@@ -18,6 +18,7 @@
 #include "mnav/core/plugin_loader.hpp"
 #include "mnav/core/policy.hpp"
 #include "mnav/core/simulation.hpp"
+#include "mnav/render/render.hpp"
 
 using namespace mnav;
 

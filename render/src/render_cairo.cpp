@@ -12,6 +12,7 @@
 
 #include "mnav/core/error.hpp"
 #include "mnav/core/io.hpp"
+#include "mnav/render/render.hpp"
 
 namespace mnav {
 
