@@ -2,7 +2,8 @@
 #
 # mnav links the core, the maps and the laser only: the policy families are
 # plugin modules (plugins/builtin/), declared from their manifests and opened
-# on first use, so that `mnav plugins` or an ORCA run never loads libtorch.
+# on first use, so that `mnav plugins` or an ORCA run never loads libtorch;
+# the renderer (mnav::render, cairo) is opened by the first picture drawn.
 # mnav-learned is the same tool with every family linked and registered in
 # process; mnav runs it for the commands that need the learned policies'
 # code itself (`mnav train`).
@@ -21,11 +22,16 @@ add_library(mnav_app_common OBJECT
   mnav/help.cpp
   mnav/cmd_info.cpp
   mnav/cmd_observe.cpp
+  mnav/renderer.cpp
   mnav/replay.cpp
   mnav/video.cpp)
 target_include_directories(mnav_app_common PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen ${CMAKE_CURRENT_SOURCE_DIR}/mnav)
 target_compile_options(mnav_app_common PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})
-target_link_libraries(mnav_app_common PRIVATE mnav_core mnav_sensors mnav_maps PkgConfig::CAIRO)
+target_link_libraries(mnav_app_common PRIVATE mnav_core mnav_sensors mnav_maps)
+# The renderer is opened on demand (mnav/renderer.cpp), not linked: only its
+# headers, and the file name to open beside libmnav_core.
+target_include_directories(mnav_app_common PRIVATE $<TARGET_PROPERTY:mnav_render,INTERFACE_INCLUDE_DIRECTORIES>)
+target_compile_definitions(mnav_app_common PRIVATE MNAV_RENDER_SONAME="$<TARGET_SONAME_FILE_NAME:mnav_render>")
 
 # main.cpp, cli.cpp (the registries), cmd_train.cpp and replay_record.cpp
 # (the learned policies' observations) differ between the two.
@@ -35,7 +41,9 @@ function(mnav_tool target full)
   target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen ${CMAKE_CURRENT_SOURCE_DIR}/mnav)
   target_compile_options(${target} PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})
   target_compile_definitions(${target} PRIVATE MNAV_FULL_TOOL=${full})
-  target_link_libraries(${target} PRIVATE mnav_core mnav_sensors mnav_maps PkgConfig::CAIRO)
+  target_include_directories(${target} PRIVATE $<TARGET_PROPERTY:mnav_render,INTERFACE_INCLUDE_DIRECTORIES>)
+  target_link_libraries(${target} PRIVATE mnav_core mnav_sensors mnav_maps ${CMAKE_DL_LIBS})
+  add_dependencies(${target} mnav_render)
   set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endfunction()
 

@@ -9,6 +9,7 @@
 #include "mnav/core/metrics.hpp"
 #include "mnav/core/registry.hpp"
 #include "mnav/core/simulation.hpp"
+#include "mnav/render/table.hpp"
 
 namespace mnav::app {
 
@@ -87,23 +88,13 @@ void write_video(const std::string& path, const Scene& scene, const Trajectory& 
 /// The checks write_video makes before encoding, for a command to make
 /// before its run.
 void check_video_args(const std::string& path, double fps, int size);
-/// What saliency.png shows (mnav saliency): the map's codes (cells x cells,
-/// channel 0) with the action's and the value's saliency at the mask
-/// centres (rows x cols, every `stride` cells), and the newest laser frame
-/// (angle rad, range m per beam) with the action's saliency per beam.
-struct SaliencyFigure {
-  std::string title;
-  std::uint32_t cells = 0;  ///< 0: no map (local-drl)
-  bool local = true;        ///< the map in the agent's frame (heading to the right)
-  std::vector<int> codes;
-  std::vector<std::uint32_t> rows, cols;
-  std::uint32_t stride = 1;
-  std::vector<double> action, value;  // (rows x cols)
-  std::vector<double> beam_angle, beam_range, beam_action;
-  double range = 4.0;
-};
-/// The figure as PNG bytes (cmd_observe.cpp, beside observe.png's drawing).
-std::string saliency_png(const SaliencyFigure& fig);
+/// The renderer (libmnav_render, whose functions draw every picture the
+/// tool writes), opened on first use: commands that draw nothing never load
+/// cairo. Found beside libmnav_core (the build's lib/, an install's
+/// <libdir>), or at $MNAV_RENDER_LIBRARY. Throws mnav::Error naming the file
+/// when it is missing or is not the renderer of this mnav; a command that
+/// will draw calls it before its work, so the error costs no episode.
+const RenderTable& renderer();
 int cmd_saliency(const std::vector<std::string>& argv);
 int cmd_run(const std::vector<std::string>& argv);
 int cmd_compare(const std::vector<std::string>& argv);

@@ -150,6 +150,7 @@ int cmd_bench(const std::vector<std::string>& argv) {
   // every run's runs/POLICY/TABLE-N/seed-S/{replay.html,metrics.json}: all, or none.
   OutputFiles files;
   if (out) files.make_dir(*out, "--out");  // refused now, not after the run
+  if (out) renderer();                     // time_per_step.png: likewise
   std::vector<std::string> ref_methods;
   Reference ref;
   if (const auto r = a.get("--reference")) ref = load_reference(*r, ref_methods);
@@ -334,7 +335,7 @@ int cmd_bench(const std::vector<std::string>& argv) {
       curves.push_back(std::move(c));
     }
     files.add(*out + "/time_per_step.png",
-              curve_png("wall time per step (ms), " + std::to_string(threads) + " episode(s) at a time", "agents",
+              renderer().curve_png("wall time per step (ms), " + std::to_string(threads) + " episode(s) at a time", "agents",
                         curves));
     std::vector<BenchRunLink> links;
     for (const auto& j : jobs) links.push_back({j.policy, j.family, run_dir(j), j.agents, j.seed, j.m});

@@ -30,8 +30,8 @@ void stage_outputs(OutputFiles& files, const std::string& dir, const Simulation&
   char title[256];
   std::snprintf(title, sizeof title, "%s | %s | success %.2f  collision %.2f  stuck %.2f", sc.name.c_str(),
                 label.c_str(), m.success_rate, m.collision_rate, m.stuck_rate);
-  files.add(dir + "/trajectories.png", trajectory_png(sim.scene(), sim.trajectory(), title));
-  files.add(dir + "/trajectories.svg", trajectory_svg(sim.scene(), sim.trajectory(), title));
+  files.add(dir + "/trajectories.png", renderer().trajectory_png(sim.scene(), sim.trajectory(), title));
+  files.add(dir + "/trajectories.svg", renderer().trajectory_svg(sim.scene(), sim.trajectory(), title));
   files.add(dir + "/replay.html", replay_html(sim.scene(), sim.trajectory(), m, sc.name, label, sim.seed(), obs));
 }
 
@@ -98,6 +98,7 @@ int cmd_run(const std::vector<std::string>& argv) {
   const bool record_obs = a.has("--record-observations");
   if (record_obs && !out) throw Error("", "--record-observations", "only with --out DIR (it goes into DIR/replay.html)");
   opt.record = out.has_value() || video.has_value();
+  if (out) renderer();  // the pictures' library, opened before the run (the video's: check_video_args)
   if (record_obs && static_cast<double>(sc.agents.size()) * (sc.config.time_limit / sc.config.dt + 1) > 2e6)
     throw Error("", "--record-observations",
                 "at most 2e6 robot-samples (robots x time_limit / dt), got " + std::to_string(sc.agents.size()) +
@@ -150,6 +151,7 @@ int cmd_compare(const std::vector<std::string>& argv) {
   if (a.has("--seed") || seeds > 1) base.seed = first;
   base.threads = static_cast<std::size_t>(a.get_int("--threads", 1, 1, 256));
   base.record = out.has_value();
+  if (out) renderer();  // trajectories.png and .svg: the renderer opens before any run
   std::vector<std::vector<std::unique_ptr<Simulation>>> sims(variants.size());
   std::vector<std::string> skipped(variants.size());
   OutputFiles files;  // every policy's outputs, or none

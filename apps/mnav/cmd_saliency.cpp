@@ -341,7 +341,7 @@ int cmd_saliency(const std::vector<std::string>& argv) {
   if (cells > 0) files.add(dir + "/map_saliency.csv", map_csv);
   files.add(dir + "/laser_saliency.csv", laser_csv);
   files.add(dir + "/saliency.json", j.dump(2) + "\n");
-  files.add(dir + "/saliency.png", saliency_png(fig));
+  files.add(dir + "/saliency.png", renderer().saliency_png(fig));
   files.commit();
   if (!replaced.empty())
     std::printf("the scenario's policy '%s' is not learned: deepmnavigate drives every agent\n", replaced.c_str());

@@ -1,5 +1,5 @@
 // mnav run --video FILE: the recorded run as a video, frames drawn by
-// mnav::render_frame and encoded by ffmpeg (Debian's), fed raw RGB through
+// mnav::render_frame (through renderer(): opened on demand) and encoded by ffmpeg (Debian's), fed raw RGB through
 // a pipe. Written to a temporary file beside FILE and renamed.
 #include <fcntl.h>
 #include <signal.h>
@@ -67,6 +67,7 @@ void check_video_args(const std::string& path, double fps, int size) {
   if (fs::is_directory(path, ec)) throw Error(path, "--video", "is a directory");
   const fs::path dir = fs::path(path).parent_path();
   if (!dir.empty() && !fs::is_directory(dir, ec)) throw Error(path, "--video", "its directory does not exist");
+  renderer();  // the frames' library
 }
 
 void write_video(const std::string& path, const Scene& scene, const Trajectory& tr, double fps, int size) {
@@ -119,7 +120,7 @@ void write_video(const std::string& path, const Scene& scene, const Trajectory& 
   {
     IgnorePipe guard;
     for (std::size_t k = 0; k < tr.samples() && !write_failed; ++k) {
-      const auto rgb = render_frame(scene, tr, k, size, size);
+      const auto rgb = renderer().render_frame(scene, tr, k, size, size);
       const std::uint8_t* p = rgb.data();
       std::size_t left = rgb.size();
       while (left > 0) {
