@@ -23,6 +23,14 @@ if(MNAV_PYTHON)
   set_tests_properties(installed_package PROPERTIES ENVIRONMENT "MNAV_PYTHON=${MNAV_PYTHON}")
 endif()
 
+# The core and the light tool need no cairo (issue 11 item 3): neither
+# libmnav_core nor bin/mnav has libcairo among the libraries it loads
+# (ldd: the whole tree of DT_NEEDED), while libmnav_render does.
+add_test(NAME core_without_cairo
+  COMMAND bash -c "set -e; for f in \"$1\" \"$2\"; do if ldd \"$f\" | grep -q libcairo; then echo \"$f needs cairo\"; exit 1; fi; done; ldd \"$3\" | grep -q libcairo || { echo \"$3 does not link cairo\"; exit 1; }; echo OK"
+          _ $<TARGET_FILE:mnav_core> $<TARGET_FILE:mnav> $<TARGET_FILE:mnav_render>)
+set_tests_properties(core_without_cairo PROPERTIES LABELS "export")
+
 # The replay page (issue 15): the file (self-contained, size, determinism,
 # bench's index.html) and the page in headless Chromium (./dev setup
 # installs it; missing, the test fails unless MNAV_SKIP_BROWSER_TESTS=1).

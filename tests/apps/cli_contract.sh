@@ -241,6 +241,18 @@ LD_DEBUG=libs "$MNAV" run circle.yaml --policy orca >/dev/null 2>bo.libs && ! gr
   || bad "an orca run loaded libtorch"
 LD_DEBUG=libs "$MNAV" run circle.yaml --policy local-drl >/dev/null 2>bd.libs && grep -q "libtorch" bd.libs && ok \
   || bad "a local-drl run did not open the learned module"
+# The renderer (mnav::render: cairo and its X11/font stack) is opened only
+# by a command that draws: not by listing, not by a run without --out.
+! grep -q "libcairo" bl.libs && ! grep -q "libmnav_render" bl.libs && ok || bad "mnav plugins loaded the renderer (cairo)"
+! grep -q "libcairo" bo.libs && ! grep -q "libmnav_render" bo.libs && ok || bad "an orca run without --out loaded cairo"
+LD_DEBUG=libs "$MNAV" run circle.yaml --policy orca --out rend >/dev/null 2>br.libs && grep -q "libmnav_render" br.libs \
+  && grep -q "libcairo" br.libs && [ -s rend/trajectories.png ] && [ -s rend/trajectories.svg ] && ok \
+  || bad "a run with --out did not open the renderer"
+# A missing or broken renderer: one line naming the file, exit 2, nothing written, before the run.
+MNAV_RENDER_LIBRARY=$T/norender.so expect_bad norender "norender.so: cannot open the renderer" -- "$MNAV" run circle.yaml
+echo "not a library" >brokenrender.so
+MNAV_RENDER_LIBRARY=$T/brokenrender.so expect_bad brokenrender "brokenrender.so: cannot open the renderer" -- "$MNAV" observe circle.yaml --agent 0
+MNAV_RENDER_LIBRARY=$T/norender.so "$MNAV" run circle.yaml >/dev/null 2>&1 && ok || bad "a run without --out needs the renderer"
 # A bad value of a declared entry is refused from the manifest, nothing opened.
 LD_DEBUG=libs "$MNAV" run circle.yaml --policy deepmnavigate:noise=9 >/dev/null 2>bn.libs; [ $? -eq 2 ] && ! grep -q "libtorch" bn.libs \
   && ok || bad "deepmnavigate:noise=9 should be refused before libtorch: $(grep -v "^ *[0-9]*:" bn.libs)"

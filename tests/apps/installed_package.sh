@@ -2,7 +2,8 @@
 # Installs mnav into a temporary prefix, then (1) builds the template plugin
 # out of tree with find_package(mnav) and runs a scenario with it through
 # MNAV_PLUGIN_PATH using the installed mnav, and (2) builds and runs a
-# consumer program linking mnav::core and mnav::baselines, and (3) the
+# consumer program linking mnav::core and mnav::baselines (and one linking
+# mnav::render), and (3) the
 # waypoint-planner example of examples/waypoints.
 # usage: installed_package.sh BUILD_DIR SOURCE_DIR
 set -eu
@@ -65,6 +66,15 @@ echo "installed built-in modules and mnav-learned: found"
 cmake -S "$SRC/tests/cmake_export" -B "$T/consumer" -DCMAKE_PREFIX_PATH="$T/prefix" >"$T/ccfg.log"
 cmake --build "$T/consumer" -j2 >"$T/cbuild.log"
 "$T/consumer/consumer"
+"$T/consumer/render_consumer"
+# The installed tool finds the installed renderer beside its library and
+# opens it only to draw.
+LD_DEBUG=libs "$T/prefix/bin/mnav" run "$T/c.yaml" --policy orca >/dev/null 2>"$T/nr.libs"
+! grep -q libcairo "$T/nr.libs" || { echo "installed mnav run without --out loaded cairo"; exit 1; }
+LD_DEBUG=libs "$T/prefix/bin/mnav" run "$T/c.yaml" --policy orca --out "$T/rout" >/dev/null 2>"$T/r.libs"
+grep -q "$T/prefix/lib/libmnav_render" "$T/r.libs" && [ -s "$T/rout/trajectories.png" ] \
+  || { echo "installed mnav run --out: no renderer from the prefix"; exit 1; }
+echo "render component and the installed renderer: OK"
 # A component that is not installed is refused at configure time.
 mkdir -p "$T/nocomp"
 printf 'cmake_minimum_required(VERSION 3.21)\nproject(x LANGUAGES CXX)\nfind_package(mnav REQUIRED COMPONENTS core bogus)\n' >"$T/nocomp/CMakeLists.txt"
