@@ -24,7 +24,7 @@ std::string renderer_path() {
   if (const char* env = std::getenv("MNAV_RENDER_LIBRARY"); env && *env) return env;
   Dl_info info{};
   if (dladdr(reinterpret_cast<void*>(&builtin_plugin_dir), &info) && info.dli_fname)
-    return (std::filesystem::path(info.dli_fname).parent_path() / MNAV_RENDER_SONAME).string();
+    return (std::filesystem::path(info.dli_fname).parent_path() / MNAV_RENDER_SONAME).lexically_normal().string();
   return MNAV_RENDER_SONAME;  // the dynamic loader's search path
 }
 
