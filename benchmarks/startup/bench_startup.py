@@ -39,6 +39,8 @@ commands = [
     ("mnav --help", [mnav, "--help"]),
     ("mnav plugins", [mnav, "plugins"]),
     ("mnav run (one step) --policy orca", [mnav, "run", tiny, "--policy", "orca"]),
+    # --out draws (trajectories.png/.svg): the renderer, cairo, is opened.
+    ("mnav run (one step) --policy orca --out DIR", [mnav, "run", tiny, "--policy", "orca", "--out", "/tmp/mnav-bench-startup-out"]),
     ("mnav run (one step) --policy local-drl", [mnav, "run", tiny, "--policy", "local-drl"]),
     ("mnav run default.yaml --policy orca", [mnav, "run", os.path.join(src, "scenarios", "default.yaml"), "--policy", "orca"]),
 ]
@@ -80,6 +82,10 @@ for name, cmd in commands:
     v = res[name]
     print(f"| {name} | {statistics.median(x[0] for x in v) * 1e3:.1f} | "
           f"{statistics.median(x[1] for x in v) * 1e3:.1f} | {peak_rss_mb(cmd):.1f} | {len(v)} |")
+true = statistics.median(x[0] for x in res["/bin/true (any process)"])
+print()
+for name in ("mnav --help", "mnav plugins", "mnav run (one step) --policy orca"):
+    print(f"{name}: {statistics.median(x[0] for x in res[name]) / true:.1f}x /bin/true's wall time")
 if "RVO2 Circle (reference)" in res:
     ref = statistics.median(x[0] for x in res["RVO2 Circle (reference)"])
     for name in ("mnav run orca_circle_250.yaml", "mnav run orca_circle_250.yaml --threads 2"):
