@@ -335,8 +335,8 @@ int cmd_bench(const std::vector<std::string>& argv) {
       curves.push_back(std::move(c));
     }
     files.add(*out + "/time_per_step.png",
-              renderer().curve_png("wall time per step (ms), " + std::to_string(threads) + " episode(s) at a time", "agents",
-                        curves));
+              renderer().curve_png(
+                  "wall time per step (ms), " + std::to_string(threads) + " episode(s) at a time", "agents", curves));
     std::vector<BenchRunLink> links;
     for (const auto& j : jobs) links.push_back({j.policy, j.family, run_dir(j), j.agents, j.seed, j.m});
     files.add(*out + "/index.html", bench_index_html(links));

@@ -1,6 +1,7 @@
 // mnav run --video FILE: the recorded run as a video, frames drawn by
-// mnav::render_frame (through renderer(): opened on demand) and encoded by ffmpeg (Debian's), fed raw RGB through
-// a pipe. Written to a temporary file beside FILE and renamed.
+// mnav::render_frame (through renderer(): opened on demand) and encoded by
+// ffmpeg (Debian's), fed raw RGB through a pipe. Written to a temporary
+// file beside FILE and renamed.
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
