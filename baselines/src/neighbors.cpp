@@ -10,19 +10,6 @@ namespace {
 
 constexpr std::uint32_t kLeaf = 8;  // points per leaf
 
-// Keeps `out` sorted and at most k long; returns the new query radius^2
-// (the k-th distance once full).
-void insert_hit(std::vector<Hit>& out, Hit h, std::size_t k, double& range2) {
-  auto it = std::upper_bound(out.begin(), out.end(), h);
-  if (out.size() < k) {
-    out.insert(it, h);
-  } else if (it != out.end()) {
-    out.insert(it, h);
-    out.pop_back();
-  }
-  if (out.size() == k) range2 = std::min(range2, out.back().first);
-}
-
 }  // namespace
 
 void AgentTree::build(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status) {
@@ -35,6 +22,13 @@ void AgentTree::build(std::span<const double> x, std::span<const double> y, std:
   nodes_.clear();
   nodes_.reserve(2 * (n / kLeaf + 1));
   if (n > 0) build_node(0, n);
+  // The centres again in leaf order: a leaf's points are then contiguous.
+  lx_.resize(n);
+  ly_.resize(n);
+  for (std::uint32_t k = 0; k < n; ++k) {
+    lx_[k] = x_[ids_[k]];
+    ly_[k] = y_[ids_[k]];
+  }
 }
 
 std::uint32_t AgentTree::build_node(std::uint32_t begin, std::uint32_t end) {
@@ -71,35 +65,74 @@ std::uint32_t AgentTree::build_node(std::uint32_t begin, std::uint32_t end) {
 void AgentTree::nearest(Vec2 p, double range2, std::size_t k, std::uint32_t self, std::vector<Hit>& out) const {
   out.clear();
   if (nodes_.empty() || k == 0) return;
-  query(0, p, range2, k, self, out);
-}
-
-void AgentTree::query(std::uint32_t node, Vec2 p, double& range2, std::size_t k, std::uint32_t self,
-                      std::vector<Hit>& out) const {
-  const Node& nd = nodes_[node];
-  if (nd.left == 0) {
-    for (std::uint32_t j = nd.begin; j < nd.end; ++j) {
-      const std::uint32_t i = ids_[j];
-      if (i == self) continue;
-      const double dx = x_[i] - p.x, dy = y_[i] - p.y;
-      const double d2 = dx * dx + dy * dy;
-      if (d2 < range2) insert_hit(out, {d2, i}, k, range2);
-    }
-    return;
-  }
+  // The k smallest (squared distance, id) below range2. While fewer than k
+  // are found the bound is range2 (strict); once k are, it is the k-th hit
+  // itself, so a later point at the same distance but a smaller id still
+  // gets in and the answer does not depend on the traversal order.
+  Hit bound{range2, 0};
+  bool full = false;
+  auto below = [&](double d2, std::uint32_t id) {
+    return full ? (d2 < bound.first || (d2 == bound.first && id < bound.second)) : d2 < range2;
+  };
   auto box_d2 = [&](const Node& b) {
-    const double dx = std::max({b.x0 - p.x, 0.0, p.x - b.x1});
-    const double dy = std::max({b.y0 - p.y, 0.0, p.y - b.y1});
+    const double dx = p.x < b.x0 ? b.x0 - p.x : (p.x > b.x1 ? p.x - b.x1 : 0.0);
+    const double dy = p.y < b.y0 ? b.y0 - p.y : (p.y > b.y1 ? p.y - b.y1 : 0.0);
     return dx * dx + dy * dy;
   };
-  const double dl = box_d2(nodes_[nd.left]);
-  const double dr = box_d2(nodes_[nd.right]);
-  // Nearer child first so that the range shrinks early.
-  const std::uint32_t first = dl <= dr ? nd.left : nd.right;
-  const std::uint32_t second = dl <= dr ? nd.right : nd.left;
-  const double d_first = std::min(dl, dr), d_second = std::max(dl, dr);
-  if (d_first < range2) query(first, p, range2, k, self, out);
-  if (d_second < range2) query(second, p, range2, k, self, out);
+  // A box can hold a hit when its distance is below the bound (or equals
+  // the k-th distance: a smaller id may tie).
+  auto open = [&](double d2) { return full ? d2 <= bound.first : d2 < range2; };
+
+  // Depth-first, nearer child first, with an explicit stack of (box
+  // distance, node); the tree's depth is log2(n / kLeaf) + 1.
+  // (Plain arrays: an array of pairs would be zeroed on every query.)
+  double stack_d2[64];
+  std::uint32_t stack_node[64];
+  std::size_t top = 0;
+  auto push = [&](double d2, std::uint32_t node) {
+    stack_d2[top] = d2;
+    stack_node[top++] = node;
+  };
+  push(0.0, 0);
+  while (top > 0) {
+    --top;
+    const double d_node = stack_d2[top];
+    const std::uint32_t node = stack_node[top];
+    if (!open(d_node)) continue;
+    const Node& nd = nodes_[node];
+    if (nd.left == 0) {
+      for (std::uint32_t j = nd.begin; j < nd.end; ++j) {
+        const double dx = lx_[j] - p.x, dy = ly_[j] - p.y;
+        const double d2 = dx * dx + dy * dy;
+        const std::uint32_t id = ids_[j];
+        if (!below(d2, id) || id == self) continue;
+        // Insertion into the sorted hits, at most k long.
+        if (out.size() < k) out.emplace_back();
+        std::size_t at = out.size() - 1;
+        while (at > 0 && (d2 < out[at - 1].first || (d2 == out[at - 1].first && id < out[at - 1].second))) {
+          out[at] = out[at - 1];
+          --at;
+        }
+        out[at] = {d2, id};
+        if (out.size() == k) {
+          full = true;
+          bound = out.back();
+        }
+      }
+      continue;
+    }
+    const double dl = box_d2(nodes_[nd.left]);
+    const double dr = box_d2(nodes_[nd.right]);
+    // The farther child is pushed first, so the nearer one is searched
+    // first and the bound shrinks early.
+    if (dl <= dr) {
+      if (open(dr)) push(dr, nd.right);
+      if (open(dl)) push(dl, nd.left);
+    } else {
+      if (open(dl)) push(dl, nd.left);
+      if (open(dr)) push(dr, nd.right);
+    }
+  }
 }
 
 void EdgeGrid::build(std::span<const ObstacleVertex> verts, double cell) {

@@ -33,11 +33,10 @@ class AgentTree {
     std::uint32_t left, right;  // children; 0 = leaf (the root is never a child)
   };
   std::uint32_t build_node(std::uint32_t begin, std::uint32_t end);
-  void query(std::uint32_t node, Vec2 p, double& range2, std::size_t k, std::uint32_t self,
-             std::vector<Hit>& out) const;
 
   std::vector<double> x_, y_;       // (n) copies of the centres
   std::vector<std::uint32_t> ids_;  // (n) permutation, leaves own contiguous ranges
+  std::vector<double> lx_, ly_;     // (n) the centres in the order of ids_
   std::vector<Node> nodes_;
 };
 
