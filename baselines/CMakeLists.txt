@@ -11,3 +11,8 @@ add_library(mnav_baselines SHARED
   src/nh_orca.cpp)
 mnav_module(baselines)
 target_link_libraries(mnav_baselines PUBLIC mnav_core PRIVATE NLopt::nlopt)
+# GCC's SLP vectoriser packs a Vec2 that arrives in two registers by
+# storing both halves and loading them as one: a store-forwarding stall per
+# call of agent_half_plane, 15 % of an ORCA step of RVO2's circle. Off for
+# this library; the results are the same either way (no reassociation).
+target_compile_options(mnav_baselines PRIVATE -fno-tree-slp-vectorize)
