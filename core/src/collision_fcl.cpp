@@ -31,13 +31,13 @@ bool is_obstacle(void* p) { return (reinterpret_cast<std::uintptr_t>(p) & kObsta
 
 struct CallbackData {
   Scene::Contacts* out;
+  const Scene* scene;
+  double depth_tolerance;
   fcl::CollisionRequestd request{1, false};
 };
 
 bool on_pair(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* cdata) {
   auto* data = static_cast<CallbackData*>(cdata);
-  fcl::CollisionResultd result;
-  if (fcl::collide(o1, o2, data->request, result) == 0) return false;
   void* u1 = o1->getUserData();
   void* u2 = o2->getUserData();
   const bool ob1 = is_obstacle(u1), ob2 = is_obstacle(u2);
@@ -45,8 +45,22 @@ bool on_pair(fcl::CollisionObjectd* o1, fcl::CollisionObjectd* o2, void* cdata) 
   if (!ob1 && !ob2) {
     auto a = static_cast<AgentId>(untag(u1)), b = static_cast<AgentId>(untag(u2));
     if (a > b) std::swap(a, b);
+    if (data->depth_tolerance > 0.0) {
+      // Deeper than the tolerance: the very test Scene::filter_by_depth
+      // applies afterwards. It implies FCL's (centre distance <= sum of the
+      // radii), so skipping the narrowphase changes no result.
+      const Scene& s = *data->scene;
+      const double r = s.radius(a) + s.radius(b) - data->depth_tolerance;
+      const double dx = s.px()[a] - s.px()[b], dy = s.py()[a] - s.py()[b];
+      if (r > 0.0 && dx * dx + dy * dy < r * r) data->out->agent_agent.emplace_back(a, b);
+      return false;
+    }
+    fcl::CollisionResultd result;
+    if (fcl::collide(o1, o2, data->request, result) == 0) return false;
     data->out->agent_agent.emplace_back(a, b);
   } else {
+    fcl::CollisionResultd result;
+    if (fcl::collide(o1, o2, data->request, result) == 0) return false;
     const auto agent = static_cast<AgentId>(untag(ob1 ? u2 : u1));
     const auto obst = static_cast<std::uint32_t>(untag(ob1 ? u1 : u2));
     data->out->agent_obstacle.emplace_back(agent, obst);
@@ -114,8 +128,8 @@ void Scene::CollisionWorld::update(const Scene& scene) {
   impl->agent_tree.update();
 }
 
-void Scene::CollisionWorld::find(Scene::Contacts& out) const {
-  CallbackData data{&out};
+void Scene::CollisionWorld::find(Scene::Contacts& out, const Scene& scene, double depth_tolerance) const {
+  CallbackData data{&out, &scene, depth_tolerance};
   impl->agent_tree.collide(&data, on_pair);
   if (!impl->obstacles.empty())
     impl->agent_tree.collide(&impl->obstacle_tree, &data, on_pair);

@@ -152,11 +152,13 @@ void Scene::ensure_collision_world() const {
   if (!collision_) collision_ = std::make_unique<CollisionWorld>(*this);
 }
 
-Scene::Contacts Scene::contacts() const {
+Scene::Contacts Scene::contacts() const { return find_contacts(0.0); }
+
+Scene::Contacts Scene::find_contacts(double depth_tolerance) const {
   ensure_collision_world();
   Contacts c;
   collision_->update(*this);
-  collision_->find(c);
+  collision_->find(c, *this, depth_tolerance);
   if (removed_ > 0) {
     std::erase_if(c.agent_agent, [&](const auto& p) { return !present(p.first) || !present(p.second); });
     std::erase_if(c.agent_obstacle, [&](const auto& p) { return !present(p.first); });
@@ -253,7 +255,7 @@ StepReport Scene::step(std::span<const Action> actions) {
 
   // Collisions first: an agent that touches something in the step it would
   // arrive has collided.
-  Contacts c = contacts();
+  Contacts c = find_contacts(config_.collision_tolerance);
   if (config_.collision_tolerance > 0.0) filter_by_depth(c);
   auto collide = [&](std::size_t i) {
     if (status_[i] != AgentStatus::Active) return;

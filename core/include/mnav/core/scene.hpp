@@ -180,6 +180,10 @@ class MNAV_CORE_API Scene {
   void ensure_collision_world() const;
   void check_id(AgentId i) const;  // mnav::Error for an index out of range
   void filter_by_depth(Contacts& c) const;
+  // contacts(); with depth_tolerance > 0 the agent pairs not deeper than it
+  // are dropped already in the broadphase's callback (what
+  // filter_by_depth would drop), which skips FCL's narrowphase for them.
+  Contacts find_contacts(double depth_tolerance) const;
 
   SceneConfig config_;
   double time_ = 0.0;
