@@ -13,22 +13,13 @@ constexpr std::uint32_t kLeaf = 8;  // points per leaf
 }  // namespace
 
 void AgentTree::build(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status) {
-  x_.assign(x.begin(), x.end());
-  y_.assign(y.begin(), y.end());
-  ids_.clear();
-  for (std::uint32_t i = 0; i < x_.size(); ++i)
-    if (status.empty() || status[i] != AgentStatus::Removed) ids_.push_back(i);
-  const auto n = static_cast<std::uint32_t>(ids_.size());
+  pts_.clear();
+  for (std::uint32_t i = 0; i < x.size(); ++i)
+    if (status.empty() || status[i] != AgentStatus::Removed) pts_.push_back({x[i], y[i], i});
+  const auto n = static_cast<std::uint32_t>(pts_.size());
   nodes_.clear();
   nodes_.reserve(2 * (n / kLeaf + 1));
   if (n > 0) build_node(0, n);
-  // The centres again in leaf order: a leaf's points are then contiguous.
-  lx_.resize(n);
-  ly_.resize(n);
-  for (std::uint32_t k = 0; k < n; ++k) {
-    lx_[k] = x_[ids_[k]];
-    ly_[k] = y_[ids_[k]];
-  }
 }
 
 std::uint32_t AgentTree::build_node(std::uint32_t begin, std::uint32_t end) {
@@ -38,11 +29,10 @@ std::uint32_t AgentTree::build_node(std::uint32_t begin, std::uint32_t end) {
   nd.x0 = nd.y0 = std::numeric_limits<double>::infinity();
   nd.x1 = nd.y1 = -std::numeric_limits<double>::infinity();
   for (std::uint32_t k = begin; k < end; ++k) {
-    const std::uint32_t i = ids_[k];
-    nd.x0 = std::min(nd.x0, x_[i]);
-    nd.x1 = std::max(nd.x1, x_[i]);
-    nd.y0 = std::min(nd.y0, y_[i]);
-    nd.y1 = std::max(nd.y1, y_[i]);
+    nd.x0 = std::min(nd.x0, pts_[k].x);
+    nd.x1 = std::max(nd.x1, pts_[k].x);
+    nd.y0 = std::min(nd.y0, pts_[k].y);
+    nd.y1 = std::max(nd.y1, pts_[k].y);
   }
   nd.begin = begin;
   nd.end = end;
@@ -50,11 +40,14 @@ std::uint32_t AgentTree::build_node(std::uint32_t begin, std::uint32_t end) {
   if (end - begin > kLeaf) {
     // Median split on the wider side; (coordinate, id) is a total order, so
     // the tree is a function of the positions alone.
-    const bool by_x = nd.x1 - nd.x0 >= nd.y1 - nd.y0;
-    const std::vector<double>& c = by_x ? x_ : y_;
     const std::uint32_t mid = begin + (end - begin) / 2;
-    std::nth_element(ids_.begin() + begin, ids_.begin() + mid, ids_.begin() + end,
-                     [&c](std::uint32_t a, std::uint32_t b) { return c[a] < c[b] || (c[a] == c[b] && a < b); });
+    const auto first = pts_.begin() + begin, nth = pts_.begin() + mid, last = pts_.begin() + end;
+    if (nd.x1 - nd.x0 >= nd.y1 - nd.y0)
+      std::nth_element(first, nth, last,
+                       [](const Point& a, const Point& b) { return a.x < b.x || (a.x == b.x && a.id < b.id); });
+    else
+      std::nth_element(first, nth, last,
+                       [](const Point& a, const Point& b) { return a.y < b.y || (a.y == b.y && a.id < b.id); });
     nd.left = build_node(begin, mid);
     nd.right = build_node(mid, end);
   }
@@ -65,15 +58,15 @@ std::uint32_t AgentTree::build_node(std::uint32_t begin, std::uint32_t end) {
 void AgentTree::nearest(Vec2 p, double range2, std::size_t k, std::uint32_t self, std::vector<Hit>& out) const {
   out.clear();
   if (nodes_.empty() || k == 0) return;
-  // The k smallest (squared distance, id) below range2. While fewer than k
-  // are found the bound is range2 (strict); once k are, it is the k-th hit
-  // itself, so a later point at the same distance but a smaller id still
-  // gets in and the answer does not depend on the traversal order.
-  Hit bound{range2, 0};
-  bool full = false;
-  auto below = [&](double d2, std::uint32_t id) {
-    return full ? (d2 < bound.first || (d2 == bound.first && id < bound.second)) : d2 < range2;
-  };
+  // The k smallest (squared distance, id) below range2, kept sorted in
+  // best[0, m). While fewer than k are found the bound is range2 (strict);
+  // once k are, it is the k-th hit itself, so a later point at the same
+  // distance but a smaller id still gets in and the answer does not depend
+  // on the traversal order.
+  out.resize(k);
+  Hit* best = out.data();
+  std::size_t m = 0;
+  const Point* pts = pts_.data();
   auto box_d2 = [&](const Node& b) {
     const double dx = p.x < b.x0 ? b.x0 - p.x : (p.x > b.x1 ? p.x - b.x1 : 0.0);
     const double dy = p.y < b.y0 ? b.y0 - p.y : (p.y > b.y1 ? p.y - b.y1 : 0.0);
@@ -81,11 +74,11 @@ void AgentTree::nearest(Vec2 p, double range2, std::size_t k, std::uint32_t self
   };
   // A box can hold a hit when its distance is below the bound (or equals
   // the k-th distance: a smaller id may tie).
-  auto open = [&](double d2) { return full ? d2 <= bound.first : d2 < range2; };
+  auto open = [&](double d2) { return m == k ? d2 <= best[k - 1].first : d2 < range2; };
 
   // Depth-first, nearer child first, with an explicit stack of (box
-  // distance, node); the tree's depth is log2(n / kLeaf) + 1.
-  // (Plain arrays: an array of pairs would be zeroed on every query.)
+  // distance, node); the tree's depth is log2(n / kLeaf) + 1. (Plain
+  // arrays: an array of pairs would be zeroed on every query.)
   double stack_d2[64];
   std::uint32_t stack_node[64];
   std::size_t top = 0;
@@ -101,23 +94,37 @@ void AgentTree::nearest(Vec2 p, double range2, std::size_t k, std::uint32_t self
     if (!open(d_node)) continue;
     const Node& nd = nodes_[node];
     if (nd.left == 0) {
+      // First the leaf's distances and, without branching, which of them
+      // pass the bound as it stands; then those few, exactly, in order.
+      double cand_d2[kLeaf];
+      std::uint32_t cand_id[kLeaf];
+      std::uint32_t c = 0;
+      const bool full = m == k;
+      const double limit = full ? best[k - 1].first : range2;
       for (std::uint32_t j = nd.begin; j < nd.end; ++j) {
-        const double dx = lx_[j] - p.x, dy = ly_[j] - p.y;
+        const double dx = pts[j].x - p.x, dy = pts[j].y - p.y;
         const double d2 = dx * dx + dy * dy;
-        const std::uint32_t id = ids_[j];
-        if (!below(d2, id) || id == self) continue;
-        // Insertion into the sorted hits, at most k long.
-        if (out.size() < k) out.emplace_back();
-        std::size_t at = out.size() - 1;
-        while (at > 0 && (d2 < out[at - 1].first || (d2 == out[at - 1].first && id < out[at - 1].second))) {
-          out[at] = out[at - 1];
+        cand_d2[c] = d2;
+        cand_id[c] = pts[j].id;
+        c += static_cast<std::uint32_t>(d2 < limit) | static_cast<std::uint32_t>(full & (d2 == limit));
+      }
+      for (std::uint32_t q = 0; q < c; ++q) {
+        const double d2 = cand_d2[q];
+        const std::uint32_t id = cand_id[q];
+        if (id == self) continue;
+        if (m == k) {
+          const Hit& last = best[k - 1];
+          if (!(d2 < last.first || (d2 == last.first && id < last.second))) continue;
+        } else {
+          ++m;
+        }
+        // Insertion into the sorted hits (the k-th, if any, falls off).
+        std::size_t at = m - 1;
+        while (at > 0 && (d2 < best[at - 1].first || (d2 == best[at - 1].first && id < best[at - 1].second))) {
+          best[at] = best[at - 1];
           --at;
         }
-        out[at] = {d2, id};
-        if (out.size() == k) {
-          full = true;
-          bound = out.back();
-        }
+        best[at] = {d2, id};
       }
       continue;
     }
@@ -133,6 +140,7 @@ void AgentTree::nearest(Vec2 p, double range2, std::size_t k, std::uint32_t self
       if (open(dr)) push(dr, nd.right);
     }
   }
+  out.resize(m);
 }
 
 void EdgeGrid::build(std::span<const ObstacleVertex> verts, double cell) {

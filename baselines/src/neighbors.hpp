@@ -34,9 +34,11 @@ class AgentTree {
   };
   std::uint32_t build_node(std::uint32_t begin, std::uint32_t end);
 
-  std::vector<double> x_, y_;       // (n) copies of the centres
-  std::vector<std::uint32_t> ids_;  // (n) permutation, leaves own contiguous ranges
-  std::vector<double> lx_, ly_;     // (n) the centres in the order of ids_
+  struct Point {
+    double x, y;
+    std::uint32_t id;
+  };
+  std::vector<Point> pts_;  // (n) the centres, permuted so that each node owns a contiguous range
   std::vector<Node> nodes_;
 };
 
