@@ -8,7 +8,7 @@ namespace mnav::baselines::detail {
 
 namespace {
 
-constexpr std::uint32_t kLeaf = 8;  // points per leaf
+constexpr std::uint32_t kLeaf = 16;  // points per leaf
 
 }  // namespace
 
