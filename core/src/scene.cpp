@@ -236,7 +236,8 @@ StepReport Scene::step(std::span<const Action> actions) {
       }
       dx = ux * dt;
       dy = uy * dt;
-      const double sp = std::hypot(ux, uy);
+      // Unscaled, the speed is s itself (the same hypot of the same numbers).
+      const double sp = s > p.max_speed ? std::hypot(ux, uy) : s;
       const double th0 = theta_[i];
       if (sp > 0.0) theta_[i] = std::atan2(uy, ux);
       v_[i] = sp;
