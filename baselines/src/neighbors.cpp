@@ -8,7 +8,8 @@ namespace mnav::baselines::detail {
 
 namespace {
 
-constexpr std::uint32_t kLeaf = 16;  // points per leaf
+constexpr std::uint32_t kLeaf = 16;   // points per leaf
+constexpr unsigned kRebuild = 8;      // AgentTree::update builds afresh every kRebuild-th call
 
 }  // namespace
 
@@ -17,9 +18,45 @@ void AgentTree::build(std::span<const double> x, std::span<const double> y, std:
   for (std::uint32_t i = 0; i < x.size(); ++i)
     if (status.empty() || status[i] != AgentStatus::Removed) pts_.push_back({x[i], y[i], i});
   const auto n = static_cast<std::uint32_t>(pts_.size());
+  input_size_ = x.size();
+  age_ = 0;
   nodes_.clear();
   nodes_.reserve(2 * (n / kLeaf + 1));
   if (n > 0) build_node(0, n);
+}
+
+void AgentTree::update(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status) {
+  std::size_t live = 0;
+  for (const AgentStatus st : status) live += st != AgentStatus::Removed;
+  if (x.size() != input_size_ || live != pts_.size() || ++age_ >= kRebuild || nodes_.empty()) {
+    build(x, y, status);
+    return;
+  }
+  for (Point& q : pts_) {
+    q.x = x[q.id];
+    q.y = y[q.id];
+  }
+  // Children come after their parent, so one backward pass refits bottom-up.
+  for (std::size_t k = nodes_.size(); k-- > 0;) {
+    Node& nd = nodes_[k];
+    if (nd.left == 0) {
+      nd.x0 = nd.y0 = std::numeric_limits<double>::infinity();
+      nd.x1 = nd.y1 = -std::numeric_limits<double>::infinity();
+      for (std::uint32_t j = nd.begin; j < nd.end; ++j) {
+        nd.x0 = std::min(nd.x0, pts_[j].x);
+        nd.x1 = std::max(nd.x1, pts_[j].x);
+        nd.y0 = std::min(nd.y0, pts_[j].y);
+        nd.y1 = std::max(nd.y1, pts_[j].y);
+      }
+    } else {
+      const Node& l = nodes_[nd.left];
+      const Node& r = nodes_[nd.right];
+      nd.x0 = std::min(l.x0, r.x0);
+      nd.x1 = std::max(l.x1, r.x1);
+      nd.y0 = std::min(l.y0, r.y0);
+      nd.y1 = std::max(l.y1, r.y1);
+    }
+  }
 }
 
 std::uint32_t AgentTree::build_node(std::uint32_t begin, std::uint32_t end) {

@@ -21,6 +21,13 @@ class AgentTree {
   /// Builds over points (x[i], y[i]), i = 0..n-1, leaving out those whose
   /// `status` (if given) is Removed.
   void build(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status = {});
+  /// The same tree for moved points: when the points are the ones of the
+  /// last build (same n, nobody newly Removed), only the boxes are refitted
+  /// to the new positions, in O(n); every kRebuild-th call (and otherwise)
+  /// it builds afresh. Queries answer the same either way (a box only has
+  /// to contain its points); a refitted tree is only a little slower to
+  /// search while the boxes have grown.
+  void update(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status);
 
   /// The at most `k` nearest points with squared distance < range2, except
   /// `self`, nearest first, into `out` (cleared first).
@@ -39,7 +46,9 @@ class AgentTree {
     std::uint32_t id;
   };
   std::vector<Point> pts_;  // (n) the centres, permuted so that each node owns a contiguous range
-  std::vector<Node> nodes_;
+  std::vector<Node> nodes_;  // pre-order: children after their parent
+  std::size_t input_size_ = 0;  // x.size() at the last build
+  unsigned age_ = 0;            // updates since the last build
 };
 
 class EdgeGrid {

@@ -32,6 +32,7 @@ void OrcaEngine::reset(const Scene& s, std::span<const AgentId> group) {
   index_obstacles(s);
   in_group_.clear();  // a new episode may bring a new group
   field_.clear();
+  tree_.build(s.px(), s.py(), s.status());
   prepare(s, group);
 }
 
@@ -43,7 +44,7 @@ void OrcaEngine::prepare(const Scene& s, std::span<const AgentId> group) {
     for (AgentId i : group) in_group_[i] = 1;
   }
   if (opt_.roadmap && (new_obstacles || field_.size() != s.num_agents())) build_roadmap(s, group);
-  tree_.build(s.px(), s.py(), s.status());
+  tree_.update(s.px(), s.py(), s.status());
 }
 
 Vec2 OrcaEngine::preferred(const Scene& s, AgentId i, std::uint64_t seed, Scratch& w) const {
