@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "mnav/core/rng.hpp"
 
@@ -33,6 +34,7 @@ void OrcaEngine::reset(const Scene& s, std::span<const AgentId> group) {
   in_group_.clear();  // a new episode may bring a new group
   field_.clear();
   tree_.build(s.px(), s.py(), s.status());
+  last_kth_.clear();
   prepare(s, group);
 }
 
@@ -45,6 +47,10 @@ void OrcaEngine::prepare(const Scene& s, std::span<const AgentId> group) {
   }
   if (opt_.roadmap && (new_obstacles || field_.size() != s.num_agents())) build_roadmap(s, group);
   tree_.update(s.px(), s.py(), s.status());
+  if (last_kth_.size() != s.num_agents()) last_kth_.assign(s.num_agents(), std::numeric_limits<double>::infinity());
+  max_step_ = 0.0;
+  for (std::size_t i = 0; i < s.num_agents(); ++i)
+    max_step_ = std::max(max_step_, s.params(static_cast<AgentId>(i)).max_speed * s.config().dt);
 }
 
 Vec2 OrcaEngine::preferred(const Scene& s, AgentId i, std::uint64_t seed, Scratch& w) const {
@@ -89,8 +95,20 @@ LpResult OrcaEngine::solve(const Scene& s, AgentId i, Vec2 pref, double inflate,
   const std::size_t num_hard = w.lines.size();
 
   // Agents: the nearest max_neighbors within neighbor_dist.
-  tree_.nearest(p, opt_.neighbor_dist * opt_.neighbor_dist, static_cast<std::size_t>(opt_.max_neighbors), i,
-                w.hits);
+  const double range2 = opt_.neighbor_dist * opt_.neighbor_dist;
+  const auto k = static_cast<std::size_t>(opt_.max_neighbors);
+  // First within a guess: last step's k-th distance grown by what two
+  // agents can have moved since. Finding k below it proves them the k
+  // nearest (everything else is at the guess or beyond), so the guess only
+  // decides the speed; with fewer, the full range.
+  double guess = range2;
+  if (i < last_kth_.size() && last_kth_[i] < range2) {
+    const double g = std::sqrt(last_kth_[i]) + 2.0 * max_step_;
+    guess = std::min(range2, g * g * 1.01);
+  }
+  tree_.nearest(p, guess, k, i, w.hits);
+  if (w.hits.size() < k && guess < range2) tree_.nearest(p, range2, k, i, w.hits);
+  if (i < last_kth_.size()) last_kth_[i] = w.hits.size() == k && k > 0 ? w.hits.back().first : range2;
   const auto status = s.status();
   for (const Hit& h : w.hits) {
     const AgentId j = h.second;

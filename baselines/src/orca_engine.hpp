@@ -66,6 +66,10 @@ class OrcaEngine {
   std::vector<unsigned char> in_group_;  // (nagent) 1 if driven by this policy instance
   Roadmap roadmap_;                      // with opt_.roadmap
   std::vector<std::uint32_t> field_;     // (nagent) roadmap distance field of each group agent's goal
+  // (nagent) each agent's k-th neighbour distance^2 at its last query, a
+  // starting guess for the next (written by the agent's own worker only).
+  mutable std::vector<double> last_kth_;
+  double max_step_ = 0.0;  // m, the farthest any agent can move in one step
 };
 
 }  // namespace mnav::baselines::detail
