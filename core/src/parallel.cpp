@@ -1,9 +1,7 @@
 #include "mnav/core/parallel.hpp"
 
-#include <atomic>
 #include <chrono>
 #include <condition_variable>
-#include <cstdint>
 #include <exception>
 #include <mutex>
 #include <thread>
@@ -11,44 +9,15 @@
 
 namespace mnav {
 
-namespace {
-
-// How long a thread spins for the next piece of work (or for the workers to
-// finish) before it sleeps on a condition variable. A simulation step hands
-// out work every 0.1-1 ms with a serial phase in between (collisions,
-// integration); waking a sleeping thread costs tens of microseconds on a
-// loaded machine, about what one ORCA step of 250 agents costs in total.
-// Spinning yields the core between checks, so an oversubscribed machine
-// still runs the thread that has work.
-constexpr auto kSpin = std::chrono::microseconds(500);
-
-// Spins until done() or kSpin has passed; true when done().
-template <class Done>
-bool spin_until(Done&& done) {
-  const auto t0 = std::chrono::steady_clock::now();
-  for (unsigned k = 0;; ++k) {
-    if (done()) return true;
-    if ((k & 63) == 63) {
-      if (std::chrono::steady_clock::now() - t0 > kSpin) return false;
-      std::this_thread::yield();
-    }
-  }
-}
-
-}  // namespace
-
 // Workers wait for a generation counter; each generation hands every worker
 // one fixed contiguous chunk, so the partition depends only on (n, size()).
-// The counters are atomics so that a spinning thread sees them change
-// without the mutex; they change under the mutex, so that a thread that
-// checked them under it and went to sleep is always woken.
 struct ThreadPool::Impl {
   std::vector<std::thread> workers;
   std::mutex m;
   std::condition_variable cv_start, cv_done;
-  std::atomic<std::uint64_t> generation{0};
-  std::atomic<std::size_t> pending{0};
-  std::atomic<bool> stop{false};
+  std::uint64_t generation = 0;
+  std::size_t pending = 0;
+  bool stop = false;
   const std::function<void(std::size_t, std::size_t)>* fn = nullptr;
   std::size_t n = 0;
   std::exception_ptr error;
@@ -70,22 +39,17 @@ ThreadPool::ThreadPool(std::size_t threads) : impl_(std::make_unique<Impl>()) {
   if (threads < 1) threads = 1;
   for (std::size_t k = 1; k < threads; ++k) {
     impl_->workers.emplace_back([this, k] {
-      Impl& im = *impl_;
       std::uint64_t seen = 0;
       for (;;) {
-        auto ready = [&] { return im.stop.load(std::memory_order_acquire) ||
-                                  im.generation.load(std::memory_order_acquire) != seen; };
-        if (!spin_until(ready)) {
-          std::unique_lock<std::mutex> lk(im.m);
-          im.cv_start.wait(lk, ready);
+        {
+          std::unique_lock<std::mutex> lk(impl_->m);
+          impl_->cv_start.wait(lk, [&] { return impl_->stop || impl_->generation != seen; });
+          if (impl_->stop) return;
+          seen = impl_->generation;
         }
-        if (im.stop.load(std::memory_order_acquire)) return;
-        seen = im.generation.load(std::memory_order_acquire);
-        im.run_chunk(k);
-        if (im.pending.fetch_sub(1, std::memory_order_acq_rel) == 1) {
-          std::lock_guard<std::mutex> lk(im.m);
-          im.cv_done.notify_one();
-        }
+        impl_->run_chunk(k);
+        std::lock_guard<std::mutex> lk(impl_->m);
+        if (--impl_->pending == 0) impl_->cv_done.notify_one();
       }
     });
   }
@@ -94,7 +58,7 @@ ThreadPool::ThreadPool(std::size_t threads) : impl_(std::make_unique<Impl>()) {
 ThreadPool::~ThreadPool() {
   {
     std::lock_guard<std::mutex> lk(impl_->m);
-    impl_->stop.store(true, std::memory_order_release);
+    impl_->stop = true;
   }
   impl_->cv_start.notify_all();
   for (auto& w : impl_->workers) w.join();
@@ -108,24 +72,19 @@ void ThreadPool::parallel_for(std::size_t n, const std::function<void(std::size_
     fn(0, n);
     return;
   }
-  Impl& im = *impl_;
   {
-    std::lock_guard<std::mutex> lk(im.m);
-    im.fn = &fn;
-    im.n = n;
-    im.error = nullptr;
-    im.pending.store(im.workers.size(), std::memory_order_relaxed);
-    im.generation.fetch_add(1, std::memory_order_release);
+    std::lock_guard<std::mutex> lk(impl_->m);
+    impl_->fn = &fn;
+    impl_->n = n;
+    impl_->error = nullptr;
+    impl_->pending = impl_->workers.size();
+    ++impl_->generation;
   }
-  im.cv_start.notify_all();
-  im.run_chunk(0);
-  auto done = [&] { return im.pending.load(std::memory_order_acquire) == 0; };
-  if (!spin_until(done)) {
-    std::unique_lock<std::mutex> lk(im.m);
-    im.cv_done.wait(lk, done);
-  }
-  std::lock_guard<std::mutex> lk(im.m);
-  if (im.error) std::rethrow_exception(im.error);
+  impl_->cv_start.notify_all();
+  impl_->run_chunk(0);
+  std::unique_lock<std::mutex> lk(impl_->m);
+  impl_->cv_done.wait(lk, [&] { return impl_->pending == 0; });
+  if (impl_->error) std::rethrow_exception(impl_->error);
 }
 
 bool run_with_deadline(std::function<void()> f, double seconds, std::exception_ptr& error) {
