@@ -1,5 +1,6 @@
-// Spatial queries for ORCA (internal): a k-d tree over agent centres, rebuilt
-// every step in O(n log n), and a uniform grid over static obstacle edges.
+// Spatial queries for ORCA (internal): a k-d tree over agent centres, built
+// in O(n log n) and refitted in O(n) between builds, and a uniform grid over
+// static obstacle edges.
 #pragma once
 
 #include <cstdint>
