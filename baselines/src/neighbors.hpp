@@ -1,5 +1,6 @@
-// Spatial queries for ORCA (internal): a k-d tree over agent centres, rebuilt
-// every step in O(n log n), and a uniform grid over static obstacle edges.
+// Spatial queries for ORCA (internal): a k-d tree over agent centres, built
+// in O(n log n) and refitted in O(n) between builds, and a uniform grid over
+// static obstacle edges.
 #pragma once
 
 #include <cstdint>
@@ -21,6 +22,13 @@ class AgentTree {
   /// Builds over points (x[i], y[i]), i = 0..n-1, leaving out those whose
   /// `status` (if given) is Removed.
   void build(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status = {});
+  /// The same tree for moved points: when the points are the ones of the
+  /// last build (same n, nobody newly Removed), only the boxes are refitted
+  /// to the new positions, in O(n); every kRebuild-th call (and otherwise)
+  /// it builds afresh. Queries answer the same either way (a box only has
+  /// to contain its points); a refitted tree is only a little slower to
+  /// search while the boxes have grown.
+  void update(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status);
 
   /// The at most `k` nearest points with squared distance < range2, except
   /// `self`, nearest first, into `out` (cleared first).
@@ -33,12 +41,15 @@ class AgentTree {
     std::uint32_t left, right;  // children; 0 = leaf (the root is never a child)
   };
   std::uint32_t build_node(std::uint32_t begin, std::uint32_t end);
-  void query(std::uint32_t node, Vec2 p, double& range2, std::size_t k, std::uint32_t self,
-             std::vector<Hit>& out) const;
 
-  std::vector<double> x_, y_;       // (n) copies of the centres
-  std::vector<std::uint32_t> ids_;  // (n) permutation, leaves own contiguous ranges
-  std::vector<Node> nodes_;
+  struct Point {
+    double x, y;
+    std::uint32_t id;
+  };
+  std::vector<Point> pts_;  // (n) the centres, permuted so that each node owns a contiguous range
+  std::vector<Node> nodes_;  // pre-order: children after their parent
+  std::size_t input_size_ = 0;  // x.size() at the last build
+  unsigned age_ = 0;            // updates since the last build
 };
 
 class EdgeGrid {
