@@ -108,6 +108,17 @@ std::string observe_figure_png(const ObserveFigure& f) {
   return fig.png("observe.png");
 }
 
+// A saliency panel's black border and its caption below it.
+void panel_frame(cairo_t* cr, double x, double y, double size, const char* caption) {
+  cairo_set_source_rgb(cr, 0, 0, 0);
+  cairo_set_line_width(cr, 1);
+  cairo_rectangle(cr, x + 0.5, y + 0.5, size - 1, size - 1);
+  cairo_stroke(cr);
+  cairo_set_font_size(cr, 12);
+  cairo_move_to(cr, x, y + size + 16);
+  cairo_show_text(cr, caption);
+}
+
 // Saliency over a map panel: translucent yellow, opacity in proportion to
 // the value over the panel's largest (the paper's "yellow area").
 void draw_saliency_map(cairo_t* cr, const SaliencyFigure& f, const std::vector<double>& s, double x0, double y0,
@@ -141,15 +152,9 @@ void draw_saliency_map(cairo_t* cr, const SaliencyFigure& f, const std::vector<d
         cairo_rectangle(cr, x0 + f.cols[b] * cs, y0 + f.rows[a] * cs, w, h);
         cairo_fill(cr);
       }
-  cairo_set_source_rgb(cr, 0, 0, 0);
-  cairo_set_line_width(cr, 1);
-  cairo_rectangle(cr, x0 + 0.5, y0 + 0.5, size - 1, size - 1);
-  cairo_stroke(cr);
   char text[160];
   std::snprintf(text, sizeof text, "%s (max %.3g)%s", label, top, f.local ? ", heading to the right" : ", north up");
-  cairo_set_font_size(cr, 12);
-  cairo_move_to(cr, x0, y0 + size + 16);
-  cairo_show_text(cr, text);
+  panel_frame(cr, x0, y0, size, text);
 }
 
 }  // namespace
@@ -198,15 +203,9 @@ std::string saliency_png(const SaliencyFigure& f) {
   cairo_set_source_rgb(cr, 0.85, 0.10, 0.10);
   cairo_arc(cr, ox, oy, 4, 0, 2 * 3.14159265358979323846);
   cairo_fill(cr);
-  cairo_set_source_rgb(cr, 0, 0, 0);
-  cairo_set_line_width(cr, 1);
-  cairo_rectangle(cr, x + 0.5, top + 0.5, panel - 1, panel - 1);
-  cairo_stroke(cr);
   char text[160];
   std::snprintf(text, sizeof text, "laser (newest frame): action saliency, all frames (max %.3g)", best);
-  cairo_set_font_size(cr, 12);
-  cairo_move_to(cr, x, top + panel + 16);
-  cairo_show_text(cr, text);
+  panel_frame(cr, x, top, panel, text);
 
   return fig.png("saliency.png");
 }
