@@ -103,15 +103,8 @@ LoadedWeights load_plugin_weights(const std::string& network, const Params& p) {
                   "the model reads the map of encoder '" + o.map_encoder + "'; only a plugin encoder can replace it");
     if (!to_builtin) {
       // The model's map parameters, as text, for the encoder that declares them.
-      std::map<std::string, std::string> from = o.map_params;
-      if (o.builtin_map()) {
-        char ext[40];
-        std::snprintf(ext, sizeof ext, "%.17g", o.map.extent);
-        from = {{"cells", std::to_string(o.map.cells)},
-                {"extent", ext},
-                {"extra", o.map.extra == maps::MapExtra::Motion ? "motion" : "none"}};
-        o.plugin_channels = static_cast<std::uint32_t>(o.map_channels());
-      }
+      const std::map<std::string, std::string> from = o.builtin_map() ? builtin_map_params(o) : o.map_params;
+      if (o.builtin_map()) o.plugin_channels = static_cast<std::uint32_t>(o.map_channels());
       const Registries* given = p.registries();
       const Registries& reg = given && given->maps.contains(m) ? *given : builtin_sensing_registries();
       if (!reg.maps.contains(m) && given) given->maps.at(m, "params.map");  // the error lists the given ones

@@ -56,6 +56,12 @@ const Registries& builtin_sensing_registries() {
   return *reg;
 }
 
+std::map<std::string, std::string> builtin_map_params(const ObsSpec& s) {
+  return {{"cells", std::to_string(s.map.cells)},
+          {"extent", exact(s.map.extent)},
+          {"extra", s.map.extra == maps::MapExtra::Motion ? "motion" : "none"}};
+}
+
 std::unique_ptr<Sensor> make_laser(const ObsSpec& s, const Registries* registries, const std::string& file,
                                    const std::string& prefix) {
   const Registries& r = lookup(registries, &Registries::sensors, s.laser_sensor);
@@ -83,12 +89,7 @@ std::unique_ptr<MapEncoder> make_map_encoder(const ObsSpec& s, const Registries*
   const Registries& r = lookup(registries, &Registries::maps, s.map_encoder);
   const std::string field = prefix + "map.encoder";
   try {
-    std::map<std::string, std::string> given = s.map_params;
-    if (s.builtin_map()) {
-      given = {{"cells", std::to_string(s.map.cells)},
-               {"extent", exact(s.map.extent)},
-               {"extra", s.map.extra == maps::MapExtra::Motion ? "motion" : "none"}};
-    }
+    const std::map<std::string, std::string> given = s.builtin_map() ? builtin_map_params(s) : s.map_params;
     r.maps.at(s.map_encoder, field);
     auto enc = r.maps.create(s.map_encoder, given, prefix + "map");
     if (enc->cells() != s.map.cells || static_cast<int>(enc->channels()) != s.map_channels())

@@ -89,6 +89,9 @@ std::unique_ptr<Sensor> make_laser(const ObsSpec& spec, const Registries* regist
                                    const std::string& field_prefix = "obs.");
 std::unique_ptr<MapEncoder> make_map_encoder(const ObsSpec& spec, const Registries* registries,
                                              const std::string& file = "", const std::string& field_prefix = "obs.");
+/// A built-in encoder's registry parameters for spec.map (cells, extent
+/// with every digit, extra).
+std::map<std::string, std::string> builtin_map_params(const ObsSpec& spec);
 /// For an encoder other than the built-ins whose shape is not yet known
 /// (a training configuration): builds it and records its cells and
 /// channels in `spec`. Checks the laser too. Same errors as above.

@@ -13,6 +13,8 @@ for _ in $(seq 1 600); do
   [ -f "$T/killed/checkpoints/latest" ] && break
   sleep 0.1
 done
+# The trainer may have exited already (checked below: no model.pt), and
+# wait reports the kill's status 137: neither is a failure of this script.
 kill -9 $pid 2>/dev/null || true
 wait $pid 2>/dev/null || true
 if [ -f "$T/killed/model.pt" ]; then echo "the run finished before it could be killed; the test proves nothing"; exit 1; fi
