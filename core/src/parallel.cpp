@@ -1,26 +1,68 @@
 #include "mnav/core/parallel.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <condition_variable>
 #include <exception>
 #include <mutex>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace mnav {
 
 // Workers wait for a generation counter; each generation hands every worker
 // one fixed contiguous chunk, so the partition depends only on (n, size()).
+//
+// A simulation step calls parallel_for a few times, each for tens of
+// microseconds of work, and waking a thread blocked on a condition variable
+// costs about as much (a futex system call on each side, more under a
+// hypervisor). So a worker that finished spins for a while on the counter
+// before it blocks, and the caller spins on the pending count before it
+// blocks; only then do they use the condition variables. The spin is
+// bounded in time (kSpin), so an idle pool sleeps, and it yields the core
+// now and then, so an oversubscribed machine keeps making progress. The
+// results do not depend on any of this: only the partition decides them.
+namespace {
+
+constexpr auto kSpin = std::chrono::microseconds(200);
+
+inline void cpu_relax() {
+#if defined(__x86_64__) || defined(__i386__)
+  __builtin_ia32_pause();
+#elif defined(__aarch64__)
+  asm volatile("yield");
+#endif
+}
+
+// Spins until done() or kSpin has passed; true when done() held.
+template <class Done>
+bool spin_until(Done&& done) {
+  const auto t0 = std::chrono::steady_clock::now();
+  for (unsigned k = 1;; ++k) {
+    if (done()) return true;
+    cpu_relax();
+    if ((k & 63) == 0) {
+      if (std::chrono::steady_clock::now() - t0 > kSpin) return false;
+      if ((k & 1023) == 0) std::this_thread::yield();
+    }
+  }
+}
+
+}  // namespace
+
 struct ThreadPool::Impl {
   std::vector<std::thread> workers;
   std::mutex m;
   std::condition_variable cv_start, cv_done;
-  std::uint64_t generation = 0;
-  std::size_t pending = 0;
-  bool stop = false;
+  std::atomic<std::uint64_t> generation{0};
+  std::atomic<std::size_t> pending{0};
+  std::atomic<bool> stop{false};
+  // Written by the caller before it bumps `generation` (release), read by
+  // the workers after they see it (acquire).
   const std::function<void(std::size_t, std::size_t)>* fn = nullptr;
   std::size_t n = 0;
-  std::exception_ptr error;
+  std::exception_ptr error;  // guarded by m
 
   void run_chunk(std::size_t worker) {
     const std::size_t t = workers.size() + 1;
@@ -33,32 +75,39 @@ struct ThreadPool::Impl {
       if (!error) error = std::current_exception();
     }
   }
+
+  void work(std::size_t k) {
+    std::uint64_t seen = 0;
+    const auto news = [&] {
+      return stop.load(std::memory_order_acquire) || generation.load(std::memory_order_acquire) != seen;
+    };
+    for (;;) {
+      if (!spin_until(news)) {
+        std::unique_lock<std::mutex> lk(m);
+        cv_start.wait(lk, news);
+      }
+      if (stop.load(std::memory_order_acquire)) return;
+      seen = generation.load(std::memory_order_acquire);
+      run_chunk(k);
+      if (pending.fetch_sub(1, std::memory_order_acq_rel) == 1) {
+        // Under the lock, so a caller between its check and its wait
+        // cannot miss it.
+        std::lock_guard<std::mutex> lk(m);
+        cv_done.notify_one();
+      }
+    }
+  }
 };
 
 ThreadPool::ThreadPool(std::size_t threads) : impl_(std::make_unique<Impl>()) {
   if (threads < 1) threads = 1;
-  for (std::size_t k = 1; k < threads; ++k) {
-    impl_->workers.emplace_back([this, k] {
-      std::uint64_t seen = 0;
-      for (;;) {
-        {
-          std::unique_lock<std::mutex> lk(impl_->m);
-          impl_->cv_start.wait(lk, [&] { return impl_->stop || impl_->generation != seen; });
-          if (impl_->stop) return;
-          seen = impl_->generation;
-        }
-        impl_->run_chunk(k);
-        std::lock_guard<std::mutex> lk(impl_->m);
-        if (--impl_->pending == 0) impl_->cv_done.notify_one();
-      }
-    });
-  }
+  for (std::size_t k = 1; k < threads; ++k) impl_->workers.emplace_back([this, k] { impl_->work(k); });
 }
 
 ThreadPool::~ThreadPool() {
   {
     std::lock_guard<std::mutex> lk(impl_->m);
-    impl_->stop = true;
+    impl_->stop.store(true, std::memory_order_release);
   }
   impl_->cv_start.notify_all();
   for (auto& w : impl_->workers) w.join();
@@ -68,23 +117,29 @@ std::size_t ThreadPool::size() const { return impl_->workers.size() + 1; }
 
 void ThreadPool::parallel_for(std::size_t n, const std::function<void(std::size_t, std::size_t)>& fn) {
   if (n == 0) return;
-  if (impl_->workers.empty() || n == 1) {
+  Impl& p = *impl_;
+  if (p.workers.empty() || n == 1) {
     fn(0, n);
     return;
   }
+  p.fn = &fn;
+  p.n = n;
+  p.error = nullptr;  // no worker runs now: the last generation is done
+  p.pending.store(p.workers.size(), std::memory_order_relaxed);
   {
-    std::lock_guard<std::mutex> lk(impl_->m);
-    impl_->fn = &fn;
-    impl_->n = n;
-    impl_->error = nullptr;
-    impl_->pending = impl_->workers.size();
-    ++impl_->generation;
+    // Under the lock, so a worker between its check and its wait cannot
+    // miss it.
+    std::lock_guard<std::mutex> lk(p.m);
+    p.generation.fetch_add(1, std::memory_order_release);
   }
-  impl_->cv_start.notify_all();
-  impl_->run_chunk(0);
-  std::unique_lock<std::mutex> lk(impl_->m);
-  impl_->cv_done.wait(lk, [&] { return impl_->pending == 0; });
-  if (impl_->error) std::rethrow_exception(impl_->error);
+  p.cv_start.notify_all();
+  p.run_chunk(0);
+  const auto done = [&] { return p.pending.load(std::memory_order_acquire) == 0; };
+  if (!spin_until(done)) {
+    std::unique_lock<std::mutex> lk(p.m);
+    p.cv_done.wait(lk, done);
+  }
+  if (p.error) std::rethrow_exception(std::exchange(p.error, nullptr));
 }
 
 bool run_with_deadline(std::function<void()> f, double seconds, std::exception_ptr& error) {

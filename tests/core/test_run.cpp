@@ -171,6 +171,31 @@ TEST(ThreadPool, CoversTheRangeOnceAndRethrows) {
                std::runtime_error);
 }
 
+// The workers spin for a while after each call and then block: calls in
+// quick succession (spinning workers), calls after a pause longer than the
+// spin (blocked workers), an exception in between, and destruction in both
+// states must all cover every index exactly once and lose no wake-up.
+TEST(ThreadPool, SpinsThenBlocksWithoutLosingCalls) {
+  for (int destroy_after_pause = 0; destroy_after_pause < 2; ++destroy_after_pause) {
+    ThreadPool pool(2);
+    std::vector<int> hits(257, 0);
+    for (int round = 0; round < 300; ++round) {
+      if (round % 50 == 49) std::this_thread::sleep_for(std::chrono::milliseconds(3));  // past the spin
+      if (round == 120)
+        EXPECT_THROW(pool.parallel_for(hits.size(),
+                                       [](std::size_t b, std::size_t) {
+                                         if (b > 0) throw std::runtime_error("worker");
+                                       }),
+                     std::runtime_error);
+      pool.parallel_for(hits.size(), [&](std::size_t b, std::size_t e) {
+        for (std::size_t k = b; k < e; ++k) ++hits[k];
+      });
+    }
+    for (int h : hits) EXPECT_EQ(h, 300);
+    if (destroy_after_pause) std::this_thread::sleep_for(std::chrono::milliseconds(3));
+  }
+}
+
 // Golden determinism test (Box2D habit): the same episode with 1 and 2
 // worker threads, and twice, gives the same final state hash.
 TEST(Determinism, SameHashAtAnyThreadCount) {
