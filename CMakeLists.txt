@@ -48,6 +48,12 @@ include(CMakePackageConfigHelpers)
 set(CMAKE_LIBRARY_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/lib)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+# The build tree has the install's layout (bin/, lib/, lib/mnav/plugins/,
+# libexec/mnav/), so it is linked with the install RPATH itself. A separate
+# build RPATH would be padded with ':' to the install RPATH's length for
+# the rewrite at install, and the loader reads each empty entry as the
+# current directory (issue 11: a hundred failed opens at every start).
+set(CMAKE_BUILD_WITH_INSTALL_RPATH ON)
 
 # Same seed, same binary -> same bits: no contraction of a*b+c into FMA,
 # never -ffast-math.

@@ -60,5 +60,9 @@ if(TARGET mnav_policies)
   target_link_libraries(mnav-learned PRIVATE mnav_policies nlohmann_json::nlohmann_json)
   target_compile_definitions(mnav-learned PRIVATE MNAV_HAVE_POLICIES=1)
 endif()
-set_target_properties(mnav-learned PROPERTIES INSTALL_RPATH "$ORIGIN/../../${CMAKE_INSTALL_LIBDIR}")
+# Where the install puts it (libexec/mnav/), in the build tree too: mnav
+# finds it there, and its RPATH is the install's.
+set_target_properties(mnav-learned PROPERTIES
+  INSTALL_RPATH "$ORIGIN/../../${CMAKE_INSTALL_LIBDIR}"
+  RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/${CMAKE_INSTALL_LIBEXECDIR}/mnav)
 install(TARGETS mnav-learned RUNTIME DESTINATION ${CMAKE_INSTALL_LIBEXECDIR}/mnav)

@@ -28,8 +28,11 @@ pybind11_add_module(mnav_python MODULE NO_EXTRAS src/module.cpp src/bind_env.cpp
 set_target_properties(mnav_python PROPERTIES
   OUTPUT_NAME _mnav
   LIBRARY_OUTPUT_DIRECTORY ${MNAV_PY_DIR}
-  # site-packages/mnav/_mnav.so -> lib/
-  INSTALL_RPATH "$ORIGIN/../../..")
+  # site-packages/mnav/_mnav.so -> lib/ when installed (the first entry);
+  # build/python/mnav/ -> build/lib/ in the build tree (the second), the one
+  # place whose layout is not the install's. Linked with it as it is (the
+  # build tree uses the install RPATH: see the top CMakeLists.txt).
+  INSTALL_RPATH "$ORIGIN/../../..:$ORIGIN/../../lib")
 target_link_libraries(mnav_python PRIVATE mnav_core mnav_render mnav_sensors mnav_maps mnav_baselines mnav_policies)
 target_compile_options(mnav_python PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})
 

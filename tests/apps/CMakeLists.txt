@@ -35,6 +35,11 @@ add_test(NAME core_without_cairo
           _ $<TARGET_FILE:mnav_core> $<TARGET_FILE:mnav> $<TARGET_FILE:mnav_render>)
 set_tests_properties(core_without_cairo PROPERTIES LABELS "export")
 
+# The build tree is linked with the install RPATH: no empty RUNPATH entry
+# (the current directory), nothing but $ORIGIN-relative entries.
+add_test(NAME runpath COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runpath.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(runpath PROPERTIES LABELS "export")
+
 # The replay page (issue 15): the file (self-contained, size, determinism,
 # bench's index.html) and the page in headless Chromium (./dev setup
 # installs it; missing, the test fails unless MNAV_SKIP_BROWSER_TESTS=1).
