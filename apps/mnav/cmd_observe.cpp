@@ -95,9 +95,8 @@ int cmd_observe(const std::vector<std::string>& argv) {
       for (AgentId j = 0; j < scene.num_agents(); ++j) cover(scene.position(j));
       mc.extent = 2.0 * (reach + 1.0);
     }
-    char ext[40];
-    std::snprintf(ext, sizeof ext, "%.17g", mc.extent);
-    map_params = {{"cells", std::to_string(mc.cells)}, {"extent", ext}, {"extra", extra}};
+    // The shortest text that reads back as the same double.
+    map_params = {{"cells", std::to_string(mc.cells)}, {"extent", to_string(ParamValue{mc.extent})}, {"extra", extra}};
   }
   // Through the registry: a plugin's encoder is opened here.
   std::unique_ptr<MapEncoder> encoder = registries().maps.create(map_name, map_params, "--map");
