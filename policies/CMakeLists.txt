@@ -19,6 +19,7 @@ add_library(mnav_policies_objects OBJECT
   src/observation.cpp
   src/saliency.cpp
   src/ppo.cpp
+  src/train_dir.cpp
   src/train_config.cpp
   src/weights.cpp)
 target_include_directories(mnav_policies_objects PUBLIC

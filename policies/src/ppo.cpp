@@ -8,22 +8,17 @@
 // state carried between iterations (network, optimiser, normalisation
 // statistics) is exactly what a checkpoint holds, so a resumed run computes
 // the same numbers as an uninterrupted one (at a fixed thread count).
+// The training directory itself (lock, log, checkpoints' names) is
+// train_dir.cpp's.
 #include <torch/torch.h>
 
 #include <algorithm>
 #include <chrono>
-#include <cerrno>
 #include <cstdlib>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
-#include <cstring>
 #include <sstream>
-
-#include <fcntl.h>
-#include <sys/file.h>
-#include <unistd.h>
 
 #include "mnav/core/error.hpp"
 #include "mnav/core/io.hpp"
@@ -33,9 +28,9 @@
 #include "mnav/core/scenario.hpp"
 #include "mnav/maps/maps.hpp"
 #include "mnav/policies/policies.hpp"
-#include "mnav/render/render.hpp"
 #include "observation.hpp"
 #include "train_config.hpp"
+#include "train_dir.hpp"
 #include "weights.hpp"
 
 namespace mnav::policies {
@@ -81,32 +76,6 @@ struct Env {
   std::uint64_t expert_seed = 0;
 };
 
-// An exclusive lock on DIR/.lock for the life of the object (flock: the
-// kernel drops it when the process dies, so a killed run never leaves a
-// stale lock). Two `mnav train` on one directory would overwrite each
-// other's checkpoints and log.
-class DirLock {
- public:
-  explicit DirLock(const std::string& dir) {
-    std::error_code ec;
-    fs::create_directories(dir, ec);
-    if (ec) throw Error(dir, "--out", "cannot create directory: " + ec.message());
-    const std::string path = (fs::path(dir) / ".lock").string();
-    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
-    if (fd_ < 0) throw Error(path, "", std::string("cannot open lock file: ") + std::strerror(errno));
-    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
-      ::close(fd_);
-      throw Error(dir, "--out", "another mnav train is using this directory (lock held on .lock)");
-    }
-  }
-  ~DirLock() { ::close(fd_); }
-  DirLock(const DirLock&) = delete;
-  DirLock& operator=(const DirLock&) = delete;
-
- private:
-  int fd_ = -1;
-};
-
 class Trainer {
  public:
   Trainer(TrainConfig cfg, std::string out, bool quiet, const Registries* reg)
@@ -135,29 +104,12 @@ class Trainer {
   }
 
   void resume() {
-    const fs::path root = fs::path(out_) / "checkpoints", latest = root / "latest";
-    std::string name;
-    {
-      std::ifstream in(latest);
-      if (in && !(in >> name)) throw Error(latest.string(), "", "empty (expected a checkpoint's name)");
-    }
+    const fs::path root = fs::path(out_) / "checkpoints";
+    const std::string name = detail::checkpoint_to_resume(root);
     if (name.empty()) {
-      // No `latest`: killed before or while writing it. The newest complete
-      // checkpoint, if any (a .tmp one is incomplete), else from the start:
-      // nothing is lost that a run from the start would not recompute
-      // exactly.
-      std::error_code ec;
-      for (const auto& e : fs::directory_iterator(root, ec)) {
-        const std::string f = e.path().filename().string();
-        if (e.is_directory() && f.rfind("ckpt-", 0) == 0 && e.path().extension() != ".tmp" && f > name) name = f;
-      }
-      if (name.empty()) {
-        if (!quiet_) std::printf("no checkpoint in %s yet: starting at iteration 0\n", root.string().c_str());
-        return;
-      }
+      if (!quiet_) std::printf("no checkpoint in %s yet: starting at iteration 0\n", root.string().c_str());
+      return;
     }
-    if (name.find('/') != std::string::npos || name.rfind("ckpt-", 0) != 0)
-      throw Error(latest.string(), "", "'" + name + "' is not a checkpoint name");
     const fs::path dir = root / name;
     LoadedWeights w = load_weights((dir / "model.pt").string(), cfg_.network);
     torch::NoGradGuard ng;
@@ -188,20 +140,7 @@ class Trainer {
       throw Error(side, "provenance.agent_steps", "must be a finite number >= 0");
     agent_steps_ = steps.get<double>();
     // Keep the log rows of the iterations the checkpoint covers.
-    const std::string log_path = (fs::path(out_) / "log.csv").string();
-    std::ifstream log(log_path);
-    std::string line;
-    std::getline(log, line);
-    for (int row = 2; std::getline(log, line); ++row) {
-      if (line.empty()) continue;
-      const std::string first = line.substr(0, line.find(','));
-      char* end = nullptr;
-      errno = 0;
-      const long long k = std::strtoll(first.c_str(), &end, 10);
-      if (first.empty() || *end != '\0' || errno != 0 || k < 0)
-        throw Error(log_path, "line " + std::to_string(row), "not a log row (its first field is not an iteration)");
-      if (k < start_) log_rows_.push_back(line);
-    }
+    log_rows_ = detail::log_rows_before((fs::path(out_) / "log.csv").string(), start_);
     if (!quiet_) std::printf("resuming %s at iteration %d\n", name.c_str(), start_);
   }
 
@@ -315,42 +254,11 @@ class Trainer {
     fs::remove_all(dir, ec);
     fs::rename(tmp, dir, ec);
     if (ec) throw Error(dir.string(), "", "cannot move checkpoint into place: " + ec.message());
-    write_file_atomic((root / "latest").string(), std::string(name) + "\n");
-    // Keep the two newest.
-    std::vector<fs::path> all;
-    for (const auto& e : fs::directory_iterator(root, ec))
-      if (e.is_directory() && e.path().filename().string().rfind("ckpt-", 0) == 0 &&
-          e.path().extension() != ".tmp")
-        all.push_back(e.path());
-    std::sort(all.begin(), all.end());
-    for (std::size_t k = 0; k + 2 < all.size(); ++k) fs::remove_all(all[k], ec);
+    detail::commit_checkpoint(root, name);
   }
 
-  void write_log() const {
-    std::string s =
-        "iteration,stage,agent_steps,agent_steps_per_s,mean_return,success_rate,collision_rate,episodes,"
-        "policy_loss,value_loss,entropy,approx_kl,seconds,imitation_loss\n";
-    for (const auto& r : log_rows_) s += r + "\n";
-    write_file_atomic((fs::path(out_) / "log.csv").string(), s);
-  }
-
-  void plot() const {
-    CurveSeries ret{"mean episode return", {}, {}}, succ{"success rate x 10", {}, {}};
-    for (const auto& r : log_rows_) {
-      std::vector<std::string> f;
-      std::stringstream ss(r);
-      std::string x;
-      while (std::getline(ss, x, ',')) f.push_back(x);
-      if (f.size() < 6) continue;
-      const double it = std::stod(f[0]);
-      ret.x.push_back(it);
-      ret.y.push_back(f[4] == "nan" ? NAN : std::stod(f[4]));
-      succ.x.push_back(it);
-      succ.y.push_back(f[5] == "nan" ? NAN : 10.0 * std::stod(f[5]));
-    }
-    write_curve_png((fs::path(out_) / "reward.png").string(), cfg_.network + " training (" + cfg_.source + ")",
-                    "iteration", {ret, succ});
-  }
+  void write_log() const { detail::write_log(out_, log_rows_); }
+  void plot() const { detail::plot_log(out_, cfg_.network + " training (" + cfg_.source + ")", log_rows_); }
 
   void new_episode(Env& e, int it, std::size_t env, int episode, const Stage& st) {
     Rng pick(mix(cfg_.seed, it, env, episode), 21);
@@ -703,7 +611,7 @@ void train(const TrainOptions& o) {
   if (o.threads > 0) cfg.threads = o.threads;
   torch::set_num_threads(cfg.threads);
   if (o.out_dir.empty()) throw Error("", "--out", "missing output directory");
-  const DirLock lock(o.out_dir);  // one trainer per directory
+  const detail::DirLock lock(o.out_dir);  // one trainer per directory
   Trainer t(cfg, o.out_dir, o.quiet, o.registries);
   if (o.resume) t.resume();
   t.run();
