@@ -7,6 +7,9 @@
 #                          (guard=0, guide=none, goal_approach=0)
 #   results/timing/        wall time per step against agents, one episode at a time
 #   results/figures/       trajectories, DeepMNavigate beside local-drl
+#   results/deepmnavigate-paper/  DeepMNavigate at the paper's global map
+#                          (models/deepmnavigate-paper/), the same tables, and
+#                          compare.md beside the shipped local-drl and deepmnavigate
 # Usage (from the repository root, after ./dev setup):
 #   results/reproduce.sh [path/to/mnav]   # default build/bin/mnav
 set -euo pipefail
@@ -19,6 +22,13 @@ POLICIES=straight,orca,nh-orca,local-drl,deepmnavigate
 # The learned policies' networks alone (the laser guard and the guide off).
 "$MNAV" bench --policies local-drl,deepmnavigate --param guard=0 --param guide=none --param goal_approach=0 --seeds 5 --reference results/paper/paper.csv \
   --out results/paper-tables-noguard >/dev/null
+
+# The paper-preset model (issue 12 item 4): the global map of Section IV-E.
+"$MNAV" bench --policies deepmnavigate:weights=models/deepmnavigate-paper/model.pt --seeds 5 \
+  --reference results/paper/paper.csv --out results/deepmnavigate-paper >/dev/null
+python3 results/compare_tables.py =results/paper-tables/summary.csv:local-drl \
+  =results/paper-tables/summary.csv:deepmnavigate deepmnavigate-paper=results/deepmnavigate-paper/summary.csv \
+  >results/deepmnavigate-paper/compare.md
 
 # One episode at a time so the clock measures the policy, not its neighbours.
 "$MNAV" bench --policies "$POLICIES" --families circle,random --seeds 1 --threads 1 \

@@ -26,22 +26,30 @@ std::string slurp(const fs::path& p) {
   return ss.str();
 }
 
-class Shipped : public ::testing::TestWithParam<std::string> {};
+// A model directory under models/, the network it holds, and whether the
+// plugin runs it by default (models/<network>/) or only when named
+// (weights=models/<dir>/model.pt: the paper-preset deepmnavigate).
+struct Model {
+  std::string dir, network;
+  bool is_default;
+};
+
+class Shipped : public ::testing::TestWithParam<Model> {};
 
 }  // namespace
 
 TEST_P(Shipped, ModelMatchesItsRecipe) {
-  const std::string net = GetParam();
-  const fs::path src = MNAV_SOURCE_DIR, dir = src / "models" / net;
-  const fs::path recipe = src / "configs" / "train" / (net + ".yaml");
+  const std::string net = GetParam().network, name = GetParam().dir;
+  const fs::path src = MNAV_SOURCE_DIR, dir = src / "models" / name;
+  const fs::path recipe = src / "configs" / "train" / (name + ".yaml");
   ASSERT_TRUE(fs::is_regular_file(dir / "model.pt")) << dir;
   const LoadedWeights w = load_weights((dir / "model.pt").string(), net);
   EXPECT_EQ(w.meta.net.network, net);
   // Provenance: the recipe by its repository path, run to its end.
-  EXPECT_EQ(w.meta.provenance.at("config").get<std::string>(), "configs/train/" + net + ".yaml");
+  EXPECT_EQ(w.meta.provenance.at("config").get<std::string>(), "configs/train/" + name + ".yaml");
   const TrainConfig cfg = load_train_config(recipe.string());
   EXPECT_EQ(w.meta.provenance.at("iteration").get<int>(), cfg.total_iterations());
-  EXPECT_EQ(slurp(dir / "config.yaml"), slurp(recipe)) << "models/" << net << "/config.yaml is not the recipe";
+  EXPECT_EQ(slurp(dir / "config.yaml"), slurp(recipe)) << "models/" << name << "/config.yaml is not the recipe";
   // The observation the weights expect is the recipe's.
   EXPECT_EQ(w.meta.obs.laser.beams, cfg.obs.laser.beams);
   EXPECT_EQ(w.meta.obs.laser.frames, cfg.obs.laser.frames);
@@ -66,8 +74,21 @@ TEST_P(Shipped, ModelMatchesItsRecipe) {
     }
   EXPECT_EQ(rows, cfg.total_iterations());
   EXPECT_TRUE(fs::is_regular_file(dir / "reward.png"));
-  // The plugin finds the model without being told where it is.
-  EXPECT_EQ(fs::canonical(default_weights(net)), fs::canonical(dir / "model.pt"));
+  // The plugin finds a default model without being told where it is.
+  if (GetParam().is_default) {
+    EXPECT_EQ(fs::canonical(default_weights(net)), fs::canonical(dir / "model.pt"));
+  } else {
+    EXPECT_NE(fs::canonical(default_weights(net)), fs::canonical(dir / "model.pt"));
+  }
 }
 
-INSTANTIATE_TEST_SUITE_P(Models, Shipped, ::testing::Values("local-drl", "deepmnavigate"));
+INSTANTIATE_TEST_SUITE_P(Models, Shipped,
+                         ::testing::Values(Model{"local-drl", "local-drl", true},
+                                           Model{"deepmnavigate", "deepmnavigate", true},
+                                           Model{"deepmnavigate-paper", "deepmnavigate", false}),
+                         [](const ::testing::TestParamInfo<Model>& i) {
+                           std::string n = i.param.dir;
+                           for (char& c : n)
+                             if (c == '-') c = '_';
+                           return n;
+                         });
