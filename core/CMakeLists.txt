@@ -10,6 +10,7 @@ add_library(mnav_core SHARED
   src/geometry_cgal.cpp
   src/interfaces.cpp
   src/io.cpp
+  src/limits.cpp
   src/metrics.cpp
   src/parallel.cpp
   src/params.cpp

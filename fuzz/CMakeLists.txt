@@ -12,7 +12,7 @@ target_compile_definitions(mnav_fuzz PRIVATE
   MNAV_FUZZ_WRONG_ABI_PLUGIN="$<TARGET_FILE:fixture_wrong_abi>")
 
 set(MNAV_FUZZ_SECONDS 10 CACHE STRING "Seconds of mutation per fuzz target in the test suite")
-foreach(target scenario train_config sidecar resume_log plugin_path)
+foreach(target scenario train_config sidecar resume_log plugin_path live_api)
   add_test(NAME fuzz_${target}
     COMMAND mnav_fuzz ${target} --corpus ${CMAKE_CURRENT_SOURCE_DIR}/corpus/${target}
             --seconds ${MNAV_FUZZ_SECONDS} --seed 1 --crashes ${CMAKE_CURRENT_BINARY_DIR})

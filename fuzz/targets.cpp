@@ -1,15 +1,23 @@
 #include "targets.hpp"
 
+#include <cmath>
+#include <cstring>
 #include <filesystem>
+#include <optional>
 #include <fstream>
 
 #include <unistd.h>
 
+#include "mnav/baselines/baselines.hpp"
 #include "mnav/core/error.hpp"
+#include "mnav/core/metrics.hpp"
 #include "mnav/core/plugin_loader.hpp"
 #include "mnav/core/registry.hpp"
 #include "mnav/core/scenario.hpp"
+#include "mnav/core/simulation.hpp"
+#include "mnav/maps/maps.hpp"
 #include "mnav/policies/policies.hpp"
+#include "mnav/sensors/sensors.hpp"
 #include "train_config.hpp"
 #include "weights.hpp"
 
@@ -127,6 +135,171 @@ bool run_plugin_path(Context& c, const std::string& in) {
   return refused_or([&] { load_plugin_path(list, reg); });
 }
 
+// The live API: the input is a program. Its first byte seeds a small
+// scene; then each operation is an opcode byte followed by argument bytes
+// that pick agent ids and numbers from the edges (0, +-1e6 and just past
+// it, +-1e300, NaN, +-inf, huge ids) or read raw doubles. Every call must
+// either work or be refused with mnav::Error, and the scene must stay
+// consistent for the queries and steps that follow.
+struct LiveInput {
+  const std::string& in;
+  std::size_t at = 0;
+  bool more() const { return at < in.size(); }
+  unsigned byte() { return at < in.size() ? static_cast<unsigned char>(in[at++]) : 0u; }
+  double number() {
+    static const double edge[] = {0.0, 1.0, -1.0, 0.5, 2.5, 1e6, -1e6, 1e6 + 1.0, -1e6 - 1.0, 1e300, -1e300,
+                                  1e-300, NAN, INFINITY, -INFINITY, 1e308, 3.14159, 0.12, 1e3, 1e3 + 1.0};
+    const unsigned b = byte();
+    if (b < 200) return edge[b % (sizeof edge / sizeof edge[0])];
+    double v = 0.0;
+    std::uint64_t bits = 0;
+    for (int k = 0; k < 8; ++k) bits = bits << 8 | byte();
+    std::memcpy(&v, &bits, sizeof v);
+    return v;
+  }
+  AgentId agent(std::size_t n) {
+    const unsigned b = byte();
+    switch (b % 8) {
+      case 0: return n ? static_cast<AgentId>(n - 1) : 0;
+      case 1: return static_cast<AgentId>(n);
+      case 2: return static_cast<AgentId>(n + 1);
+      case 3: return 0xFFFFFFFFu;
+      case 4: return 0x80000000u;
+      default: return static_cast<AgentId>(n ? (b / 8) % n : 0);
+    }
+  }
+};
+
+Registries& live_registries() {
+  static Registries* reg = [] {
+    auto* r = new Registries;
+    baselines::register_baselines(*r);
+    sensors::register_sensors(*r);
+    maps::register_maps(*r);
+    return r;
+  }();
+  return *reg;
+}
+
+void setup_live_api(Context& c) {
+  scratch(c, "live");
+  live_registries();
+}
+
+bool run_live_api(Context&, const std::string& in) {
+  LiveInput x{in};
+  static const char* kPolicies[] = {"straight", "orca", "nh-orca", "no-such-policy"};
+  const unsigned first = x.byte();
+  Scenario sc;
+  try {
+    sc = generate_scenario(first % 2 ? "circle" : "room", 4 + first % 5, first);
+  } catch (const Error&) {
+    return false;
+  }
+  RunOptions opt;
+  opt.policy = kPolicies[(first / 8) % 3];
+  Simulation sim(sc, live_registries(), opt);
+  bool accepted = true;
+  int steps = 0;
+  auto call = [&](auto&& f) {
+    try {
+      f();
+    } catch (const Error&) {
+      accepted = false;
+    }
+  };
+  while (x.more()) {
+    const std::size_t n = sim.scene().num_agents();
+    const unsigned op = x.byte() % 14;
+    switch (op) {
+      case 0: {
+        AgentSpec a;
+        a.start = {x.number(), x.number()};
+        a.goal = {x.number(), x.number()};
+        a.theta = x.number();
+        a.params = sc.robot;
+        if (x.byte() % 4 == 0) a.params.radius = x.number();
+        if (x.byte() % 4 == 0) a.policy = PolicySpec{kPolicies[x.byte() % 4], {}};
+        call([&] { sim.add_agent(a); });
+        break;
+      }
+      case 1: call([&] { sim.remove_agent(x.agent(n)); }); break;
+      case 2: {
+        const AgentId i = x.agent(n);
+        const Vec2 p{x.number(), x.number()};
+        const double th = x.number();
+        call([&] { sim.set_pose(i, p, th); });
+        break;
+      }
+      case 3: {
+        const AgentId i = x.agent(n);
+        const Vec2 g{x.number(), x.number()};
+        call([&] { sim.set_goal(i, g); });
+        break;
+      }
+      case 4: {
+        const AgentId i = x.agent(n);
+        const double v = x.number(), w = x.number();
+        call([&] { sim.set_velocity(i, v, w); });
+        break;
+      }
+      case 5: {
+        const AgentId i = x.agent(n);
+        AgentParams p = sc.robot;
+        p.radius = x.number();
+        p.max_speed = x.number();
+        p.max_angular = x.number();
+        if (x.byte() % 2) p.kinematics = Kinematics::Holonomic;
+        call([&] { sim.set_params(i, p); });
+        break;
+      }
+      case 6: {
+        const AgentId i = x.agent(n);
+        PolicySpec spec{kPolicies[x.byte() % 4], {}};
+        if (x.byte() % 3 == 0) spec.params["time_horizon"] = std::to_string(x.number());
+        call([&] { sim.set_policy(i, spec); });
+        break;
+      }
+      case 7:
+      case 8:
+        if (steps < 40) {
+          ++steps;
+          call([&] { sim.step(); });
+        }
+        break;
+      case 9: call([&] { sim.scene().contacts(); }); break;
+      case 10: {
+        const Vec2 p{x.number(), x.number()};
+        const double r = x.number();
+        call([&] { sim.scene().agents_within(p, r, std::nullopt); });
+        break;
+      }
+      case 11: {
+        const Vec2 p{x.number(), x.number()};
+        const std::size_t k = x.byte();
+        call([&] { sim.scene().nearest_agents(p, k, std::nullopt); });
+        break;
+      }
+      case 12: {
+        const Vec2 o{x.number(), x.number()}, d{x.number(), x.number()};
+        const double range = x.number();
+        call([&] { sim.scene().ray_cast(o, d, range, std::nullopt); });
+        break;
+      }
+      default:
+        call([&] {
+          compute_metrics(sim.scene());
+          sim.scene().state_hash();
+        });
+        break;
+    }
+  }
+  // Whatever was accepted, the scene still steps and is measured.
+  call([&] { sim.step(); });
+  compute_metrics(sim.scene());
+  return accepted;
+}
+
 }  // namespace
 
 const std::vector<Target>& targets() {
@@ -149,6 +322,9 @@ const std::vector<Target>& targets() {
       {"resume_log", setup_resume, run_resume,
        {"ckpt-0000001", "ckpt-", "../", "\n", ",", "0,", "1,", "-1,", "x,", "iteration,stage", "nan", "1e12"}},
       {"plugin_path", setup_plugin_path, run_plugin_path, {"good", "bad", "mixed", "empty", ":", "nosuch", "."}},
+      {"live_api", setup_live_api, run_live_api,
+       {std::string("\x00", 1), "\x07", "\x08", "\x09", "\x0a", "\x0d", "\xc8", "\xff", "\x0c", "\x0b",
+        "\x10", "\x1b"}},
   };
   return all;
 }

@@ -231,4 +231,13 @@ void load_plugins(const std::vector<std::string>& files) {
   for (const auto& f : files) load_plugin(f, registries());
 }
 
+double step_timeout_option(const Args& a) {
+  const auto v = a.get("--step-timeout");
+  if (!v) return 0.0;
+  double x = 0.0;
+  if (!parse_number(*v, x) || !(x > 0.0 && x <= 1e6))
+    throw Error("", "--step-timeout", "expected seconds in (0, 1e6], got '" + *v + "'");
+  return x;
+}
+
 }  // namespace mnav::app

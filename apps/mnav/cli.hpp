@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "mnav/core/io.hpp"
 #include "mnav/core/metrics.hpp"
 #include "mnav/core/registry.hpp"
 #include "mnav/core/simulation.hpp"
@@ -80,12 +81,18 @@ std::string metrics_table(const Metrics& m, const std::string& scenario, const s
 Registries& registries();
 void load_plugins(const std::vector<std::string>& files);
 
+/// --step-timeout S (seconds a policy's act() may take; RunOptions::step_timeout), 0 when absent.
+double step_timeout_option(const Args& a);
 /// The recorded run as a video (.mp4 or .webm, `size` x `size` pixels,
-/// one frame per recorded step at `fps`), encoded by ffmpeg; written to a
-/// temporary file and renamed. mnav::Error naming --video, --fps or
-/// --video-size for bad values, a missing ffmpeg or a failed encode.
-void write_video(const std::string& path, const Scene& scene, const Trajectory& trajectory, double fps, int size);
-/// The checks write_video makes before encoding, for a command to make
+/// one frame per recorded step at `fps`), encoded by ffmpeg into a
+/// temporary file beside `path` and checked (ffmpeg's exit status, its
+/// error log, and the container itself: a complete MP4 or WebM); staged
+/// in `files`, which renames it into place with the run's other outputs.
+/// mnav::Error naming the file and --video, --fps or --video-size for bad
+/// values, a missing ffmpeg or a failed encode; nothing is left behind.
+void stage_video(OutputFiles& files, const std::string& path, const Scene& scene, const Trajectory& trajectory,
+                 double fps, int size);
+/// The checks stage_video makes before encoding, for a command to make
 /// before its run.
 void check_video_args(const std::string& path, double fps, int size);
 /// The renderer (libmnav_render, whose functions draw every picture the

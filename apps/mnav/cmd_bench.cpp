@@ -105,7 +105,7 @@ Reference load_reference(const std::string& path, std::vector<std::string>& meth
 }  // namespace
 
 int cmd_bench(const std::vector<std::string>& argv) {
-  Args a(argv, {"--no-progress"}, {"--seeds", "--first-seed", "--threads", "--out", "--reference"},
+  Args a(argv, {"--no-progress"}, {"--seeds", "--first-seed", "--threads", "--out", "--reference", "--step-timeout"},
          {"--policies", "--families", "--agents", "--param", "--scenarios"});
   if (!a.positional().empty()) throw Error("", a.positional()[0], "unexpected argument");
   const auto common = a.params();
@@ -146,6 +146,7 @@ int cmd_bench(const std::vector<std::string>& argv) {
   const auto threads = static_cast<std::size_t>(
       a.get_int("--threads", std::max(1u, std::thread::hardware_concurrency()), 1, 256));
   const auto out = a.get("--out");
+  const double step_timeout = step_timeout_option(a);
   // episodes.csv, summary.csv, tables.md, time_per_step.png, index.html and
   // every run's runs/POLICY/TABLE-N/seed-S/{replay.html,metrics.json}: all, or none.
   OutputFiles files;
@@ -202,6 +203,7 @@ int cmd_bench(const std::vector<std::string>& argv) {
         opt.params = variants[j.variant].params;
         opt.seed = j.seed;
         opt.record = out.has_value();  // for the run's replay.html
+        opt.step_timeout = step_timeout;
         const auto s0 = std::chrono::steady_clock::now();
         const Scenario& sc = scenes.at({j.family, j.agents, j.seed});
         Simulation sim(sc, registries(), opt);

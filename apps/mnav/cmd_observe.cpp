@@ -1,5 +1,6 @@
 // mnav observe: what one agent sees (laser scan and motion-information map).
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -60,11 +61,12 @@ int cmd_observe(const std::vector<std::string>& argv) {
     throw Error("", "--extra", "unknown extra channels '" + extra + "' (available: none, motion)");
 
   Scenario sc = load_scenario(a.positional()[0]);
-  const long long agent = a.get_int("--agent", 0, 0, (1LL << 31));
-  if (agent >= static_cast<long long>(sc.agents.size()))
+  // The scenario's own range, not the integer type's.
+  const long long agent = a.get_int("--agent", 0, LLONG_MIN, LLONG_MAX);
+  if (agent < 0 || agent >= static_cast<long long>(sc.agents.size()))
     throw Error(sc.source, "--agent",
-                "index " + std::to_string(agent) + " out of range (the scenario has " +
-                    std::to_string(sc.agents.size()) + " agents)");
+                "no agent " + std::to_string(agent) + " (the scenario's agents are 0 to " +
+                    std::to_string(sc.agents.size() - 1) + ")");
 
   RunOptions opt;
   opt.policy = a.get("--policy");

@@ -79,13 +79,14 @@ std::string dir_name(const std::string& label) {
 
 int cmd_run(const std::vector<std::string>& argv) {
   Args a(argv, {"--record-observations"},
-         {"--policy", "--seed", "--out", "--threads", "--video", "--fps", "--video-size"}, {"--param"});
+         {"--policy", "--seed", "--out", "--threads", "--video", "--fps", "--video-size", "--step-timeout"}, {"--param"});
   if (a.positional().empty()) throw Error("", "SCENARIO", "mnav run needs a scenario file");
   Scenario sc = load_or_default(a);
   RunOptions opt;
   apply_policy_flags(a, sc, opt, "--policy");
   if (a.has("--seed")) opt.seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, (1LL << 62)));
   opt.threads = static_cast<std::size_t>(a.get_int("--threads", 1, 1, 256));
+  opt.step_timeout = step_timeout_option(a);
   const auto out = a.get("--out");
   const auto video = a.get("--video");
   if (!video && (a.has("--fps") || a.has("--video-size")))
@@ -119,17 +120,17 @@ int cmd_run(const std::vector<std::string>& argv) {
   for (const auto& w : sim.warnings()) std::fprintf(stderr, "mnav: warning: %s\n", one_line(w).c_str());
   const Metrics m = compute_metrics(sim.scene());
   std::fputs(metrics_table(m, sc.name, sim.policy_label(), sim.seed()).c_str(), stdout);
-  if (out) {
-    OutputFiles files;
-    stage_outputs(files, *out, sim, sc, m, rec ? &rec->data() : nullptr);
-    files.commit();
-  }
-  if (video) write_video(*video, sim.scene(), sim.trajectory(), fps, vsize);
+  // All or nothing: the video is encoded and checked first, then every
+  // output is renamed into place together.
+  OutputFiles files;
+  if (video) stage_video(files, *video, sim.scene(), sim.trajectory(), fps, vsize);
+  if (out) stage_outputs(files, *out, sim, sc, m, rec ? &rec->data() : nullptr);
+  files.commit();
   return 0;
 }
 
 int cmd_compare(const std::vector<std::string>& argv) {
-  Args a(argv, {}, {"--seed", "--seeds", "--out", "--threads"}, {"--policies", "--param"});
+  Args a(argv, {}, {"--seed", "--seeds", "--out", "--threads", "--step-timeout"}, {"--policies", "--param"});
   Scenario sc = load_or_default(a);
   const auto common = a.params();
   std::vector<PolicyVariant> variants = policy_variants(a.list("--policies"), "--policies");
@@ -150,6 +151,7 @@ int cmd_compare(const std::vector<std::string>& argv) {
   const int seeds = static_cast<int>(a.get_int("--seeds", 1, 1, 100000));
   if (a.has("--seed") || seeds > 1) base.seed = first;
   base.threads = static_cast<std::size_t>(a.get_int("--threads", 1, 1, 256));
+  base.step_timeout = step_timeout_option(a);
   base.record = out.has_value();
   if (out) renderer();  // trajectories.png and .svg: the renderer opens before any run
   std::vector<std::vector<std::unique_ptr<Simulation>>> sims(variants.size());

@@ -2,6 +2,7 @@
 // learned policy's action and value over agent I's map and laser at time T
 // (docs/saliency.md).
 #include <algorithm>
+#include <climits>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -75,11 +76,12 @@ int cmd_saliency(const std::vector<std::string>& argv) {
   const double lsigma_opt = positive_flag(a, "--laser-sigma", 0.0), lblur_opt = positive_flag(a, "--laser-blur", 0.0);
   const auto stride = static_cast<std::uint32_t>(a.get_int("--stride", 1, 1, 4096));
   const Scenario sc = load_scenario(a.positional()[0]);
-  const long long agent = a.get_int("--agent", 0, 0, (1LL << 31));
-  if (agent >= static_cast<long long>(sc.agents.size()))
+  // The scenario's own range, not the integer type's.
+  const long long agent = a.get_int("--agent", 0, LLONG_MIN, LLONG_MAX);
+  if (agent < 0 || agent >= static_cast<long long>(sc.agents.size()))
     throw Error(sc.source, "--agent",
-                "index " + std::to_string(agent) + " out of range (the scenario has " +
-                    std::to_string(sc.agents.size()) + " agents)");
+                "no agent " + std::to_string(agent) + " (the scenario's agents are 0 to " +
+                    std::to_string(sc.agents.size() - 1) + ")");
   const auto id = static_cast<AgentId>(agent);
   const double dt = sc.config.dt;
   const long long steps = std::llround(t_req / dt);

@@ -17,7 +17,7 @@ struct Help {
 const Help kHelp[] = {
     {"run",
      "  run SCENARIO.yaml [--policy NAME[:K=V,...]] [--param K=V]... [--seed N] [--threads N] [--out DIR]\n"
-     "          [--record-observations] [--video FILE.mp4 [--fps N] [--video-size PX]]\n"
+     "          [--record-observations] [--video FILE.mp4 [--fps N] [--video-size PX]] [--step-timeout S]\n"
      "      run one episode, print the metrics; with --out write metrics.json,\n"
      "      trajectories.csv, trajectories.png and .svg and replay.html (a page that plays\n"
      "      the run in a browser); with --video a video of the run\n",
@@ -33,10 +33,12 @@ const Help kHelp[] = {
      "                           (about 0.1-0.5 kB per robot per step)\n"
      "  --video FILE             the run as a video, .mp4 or .webm (needs ffmpeg), one frame per step\n"
      "  --fps N                  its frames per second (default: real time, 1 / dt)\n"
-     "  --video-size PX          its width = height in pixels, even (default 720)\n"},
+     "  --video-size PX          its width = height in pixels, even (default 720)\n"
+     "  --step-timeout S         end the run (exit 2, one line naming the policy and the step)\n"
+     "                           when a policy's act() takes longer than S seconds\n"},
     {"compare",
      "  compare [SCENARIO.yaml] [--policies A,B:K=V,...] [--param K=V]... [--seed N] [--seeds K]\n"
-     "          [--threads N] [--out DIR]\n"
+     "          [--threads N] [--step-timeout S] [--out DIR]\n"
      "      run several policies on one scenario (default: the embedded one)\n",
      "  --policies LIST          policies or variants NAME:K=V[:K=V] (default: every registered\n"
      "                           policy that can be built); each variant is a row, labelled as written\n"
@@ -45,11 +47,12 @@ const Help kHelp[] = {
      "  --seeds K                run K seeds from --seed on; the table shows means (default 1)\n"
      "  --threads N              threads of the policies' act phase (default 1)\n"
      "  --out DIR                per policy (and per seed when K > 1) the outputs of mnav run,\n"
-     "                           replay.html included\n"},
+     "                           replay.html included\n"
+     "  --step-timeout S         as mnav run's\n"},
     {"bench",
      "  bench [--policies A,B:K=V,...] [--families F,G] [--agents N,M] [--scenarios FILE,...]\n"
      "        [--seeds K] [--first-seed S] [--param K=V]... [--threads N] [--reference CSV]\n"
-     "        [--no-progress] [--out DIR]\n"
+     "        [--no-progress] [--step-timeout S] [--out DIR]\n"
      "      policies x scenes x seeds; tables like the paper's II and III\n",
      "  --policies LIST          policies or variants NAME:K=V[:K=V] (default: straight); each a row\n"
      "  --families LIST          benchmark families (default: all; none when --scenarios is given)\n"
@@ -62,6 +65,7 @@ const Help kHelp[] = {
      "  --threads N              episodes at a time (default: the machine's cores)\n"
      "  --reference CSV          published numbers to print beside ours (results/paper/paper.csv)\n"
      "  --no-progress            no progress line on stderr\n"
+     "  --step-timeout S         as mnav run's\n"
      "  --out DIR                episodes.csv, summary.csv, tables.md, time_per_step.png, and\n"
      "                           index.html linking runs/POLICY/TABLE-N/seed-S/{replay.html,metrics.json}\n"},
     {"scenario",

@@ -113,6 +113,9 @@ int main(int argc, char** argv) {
     if (cmd == "run" && std::find(rest.begin(), rest.end(), "--record-observations") != rest.end())
       exec_learned_tool(argv, "--record-observations");
 #endif
+    // From here on (after any exec of mnav-learned, which installs its own):
+    // SIGINT, SIGTERM and SIGHUP remove the temporaries and stop the encoder.
+    mnav::cleanup::handle_termination_signals("mnav");
     mnav::app::load_plugins(plugins);
     if (cmd == "run") return mnav::app::cmd_run(rest);
     if (cmd == "compare") return mnav::app::cmd_compare(rest);

@@ -71,19 +71,92 @@ void check_video_args(const std::string& path, double fps, int size) {
   renderer();  // the frames' library
 }
 
-void write_video(const std::string& path, const Scene& scene, const Trajectory& tr, double fps, int size) {
+namespace {
+
+// Whether `file` is a complete container of the kind `ext` names: an MP4
+// whose top-level boxes tile the file and include 'moov' (the index ffmpeg
+// writes last, missing when the trailer could not be written), or a
+// non-empty WebM that starts with the EBML magic.
+bool complete_container(const std::string& file, const std::string& ext, std::string& why) {
+  std::ifstream in(file, std::ios::binary);
+  in.seekg(0, std::ios::end);
+  const std::uint64_t total = in ? static_cast<std::uint64_t>(in.tellg()) : 0;
+  if (total == 0) {
+    why = "empty";
+    return false;
+  }
+  auto read_at = [&](std::uint64_t at, unsigned char* b, std::size_t n) {
+    in.clear();
+    in.seekg(static_cast<std::streamoff>(at));
+    in.read(reinterpret_cast<char*>(b), static_cast<std::streamsize>(n));
+    return static_cast<std::size_t>(in.gcount()) == n;
+  };
+  unsigned char h[16];
+  if (ext == ".webm") {
+    const bool magic = read_at(0, h, 4) && h[0] == 0x1A && h[1] == 0x45 && h[2] == 0xDF && h[3] == 0xA3;
+    if (!magic) why = "not a WebM file (no EBML header)";
+    return magic;
+  }
+  bool moov = false;
+  std::uint64_t at = 0;
+  while (at + 8 <= total) {
+    read_at(at, h, 8);
+    std::uint64_t size = std::uint64_t{h[0]} << 24 | std::uint64_t{h[1]} << 16 | std::uint64_t{h[2]} << 8 | h[3];
+    const std::string type(reinterpret_cast<const char*>(h + 4), 4);
+    if (size == 1) {  // a 64-bit size follows
+      if (!read_at(at + 8, h + 8, 8)) break;
+      size = 0;
+      for (int k = 8; k < 16; ++k) size = size << 8 | h[k];
+    } else if (size == 0) {
+      size = total - at;  // to the end of the file
+    }
+    if (size < 8 || size > total - at) {
+      why = "truncated (box '" + one_line(type) + "' runs past the end of the file)";
+      return false;
+    }
+    moov = moov || type == "moov";
+    at += size;
+  }
+  if (at != total) why = "truncated (a partial box at the end)";
+  else if (!moov) why = "incomplete: no 'moov' index (the encoder could not finish the file)";
+  return at == total && moov;
+}
+
+}  // namespace
+
+void stage_video(OutputFiles& files, const std::string& path, const Scene& scene, const Trajectory& tr, double fps,
+                 int size) {
   namespace fs = std::filesystem;
   check_video_args(path, fps, size);
   const std::string ext = fs::path(path).extension().string();
   const std::vector<std::string> codec = ext == ".mp4"
       ? std::vector<std::string>{"-c:v", "libx264", "-pix_fmt", "yuv420p", "-f", "mp4"}
       : std::vector<std::string>{"-c:v", "libvpx-vp9", "-pix_fmt", "yuv420p", "-f", "webm"};
-  if (tr.samples() == 0) throw Error("", "--video", "nothing was recorded");
+  if (tr.samples() == 0) throw Error(path, "--video", "nothing was recorded");
   const std::string ffmpeg = find_on_path("ffmpeg");
   std::error_code ec;
 
   const std::string tmp = path + ".tmp-" + std::to_string(::getpid()) + ext;
   const std::string log = path + ".tmp-" + std::to_string(::getpid()) + ".log";
+  cleanup::add_file(tmp);
+  cleanup::add_file(log);
+  auto remove_temporaries = [&] {
+    fs::remove(tmp, ec);
+    fs::remove(log, ec);
+    cleanup::remove_file(tmp);
+    cleanup::remove_file(log);
+  };
+  // Both temporaries are made here first, so that a directory we cannot
+  // write to is reported as such, naming the file.
+  for (const std::string& f : {tmp, log}) {
+    const int fd = ::open(f.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) {
+      const std::string why = std::strerror(errno);
+      remove_temporaries();
+      throw Error(f, "--video", "cannot create the video's temporary file: " + why);
+    }
+    ::close(fd);
+  }
   char fps_text[32], size_text[32];
   std::snprintf(fps_text, sizeof fps_text, "%.6g", fps);
   std::snprintf(size_text, sizeof size_text, "%dx%d", size, size);
@@ -97,26 +170,40 @@ void write_video(const std::string& path, const Scene& scene, const Trajectory& 
   argv.push_back(nullptr);
 
   int fds[2];
-  if (::pipe(fds) != 0) throw Error("", "--video", std::string("pipe: ") + std::strerror(errno));
+  if (::pipe2(fds, O_CLOEXEC) != 0) {
+    const std::string why = std::strerror(errno);
+    remove_temporaries();
+    throw Error(path, "--video", "pipe: " + why);
+  }
   posix_spawn_file_actions_t fa;
   posix_spawn_file_actions_init(&fa);
   posix_spawn_file_actions_adddup2(&fa, fds[0], 0);
-  posix_spawn_file_actions_addclose(&fa, fds[1]);
-  posix_spawn_file_actions_addopen(&fa, 2, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&fa, 2, log.c_str(), O_WRONLY | O_TRUNC, 0644);
   posix_spawn_file_actions_addopen(&fa, 1, "/dev/null", O_WRONLY, 0);
+  // The encoder gets the default signal mask and dispositions: the tool
+  // blocks SIGINT and SIGTERM in its threads (cleanup::handle_termination_signals).
+  posix_spawnattr_t attr;
+  posix_spawnattr_init(&attr);
+  sigset_t none, defaults;
+  sigemptyset(&none);
+  sigemptyset(&defaults);
+  sigaddset(&defaults, SIGPIPE);
+  sigaddset(&defaults, SIGINT);
+  sigaddset(&defaults, SIGTERM);
+  posix_spawnattr_setsigmask(&attr, &none);
+  posix_spawnattr_setsigdefault(&attr, &defaults);
+  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
   pid_t pid = 0;
-  const int rc = posix_spawn(&pid, ffmpeg.c_str(), &fa, nullptr, argv.data(), environ);
+  const int rc = posix_spawn(&pid, ffmpeg.c_str(), &fa, &attr, argv.data(), environ);
   posix_spawn_file_actions_destroy(&fa);
+  posix_spawnattr_destroy(&attr);
   ::close(fds[0]);
-  auto cleanup = [&] {
-    fs::remove(tmp, ec);
-    fs::remove(log, ec);
-  };
   if (rc != 0) {
     ::close(fds[1]);
-    cleanup();
-    throw Error("", "--video", "cannot start " + ffmpeg + ": " + std::strerror(rc));
+    remove_temporaries();
+    throw Error(path, "--video", "cannot start " + ffmpeg + ": " + std::strerror(rc));
   }
+  cleanup::add_child(pid);
   bool write_failed = false;
   {
     IgnorePipe guard;
@@ -140,19 +227,28 @@ void write_video(const std::string& path, const Scene& scene, const Trajectory& 
   int status = 0;
   while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
   }
-  if (write_failed || !WIFEXITED(status) || WEXITSTATUS(status) != 0) {
-    std::string first;
+  cleanup::remove_child(pid);
+  // ffmpeg can exit 0 after failing to write its trailer (a full disk): its
+  // error log and the file itself are checked as well as its status.
+  std::string first;
+  {
     std::ifstream in(log);
     std::getline(in, first);
-    cleanup();
-    throw Error("", "--video", "ffmpeg failed" + (first.empty() ? std::string() : ": " + one_line(first)));
+  }
+  std::string why;
+  const bool exited_ok = !write_failed && WIFEXITED(status) && WEXITSTATUS(status) == 0;
+  if (!exited_ok || !first.empty() || !complete_container(tmp, ext, why)) {
+    remove_temporaries();
+    std::string msg = exited_ok ? "ffmpeg reported an error" : "ffmpeg failed";
+    if (!first.empty()) msg += ": " + one_line(first);
+    else if (!why.empty()) msg += ": " + why;
+    if (exited_ok && first.empty()) msg = "the encoded video is " + why;
+    throw Error(path, "--video", msg);
   }
   fs::remove(log, ec);
-  fs::rename(tmp, path, ec);
-  if (ec) {
-    cleanup();
-    throw Error(path, "--video", "cannot write: " + ec.message());
-  }
+  cleanup::remove_file(log);
+  cleanup::remove_file(tmp);  // adopt() registers it again
+  files.adopt(path, tmp);
 }
 
 }  // namespace mnav::app

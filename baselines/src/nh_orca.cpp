@@ -73,7 +73,8 @@ double max_unit_error(double phi, double w_max, double T) {
   opt.set_maxeval(200);
   opt.set_max_objective(
       [](const std::vector<double>& x, std::vector<double>&, void* data) {
-        return static_cast<const ArcModel*>(data)->error(x[0]);
+        const double e = static_cast<const ArcModel*>(data)->error(x[0]);
+        return std::isfinite(e) ? e : 0.0;  // COBYLA does not stop on NaN
       },
       const_cast<ArcModel*>(&m));
   opt.set_initial_step(std::vector<double>{t_eff / kGrid});

@@ -6,7 +6,14 @@
 #include <fstream>
 #include <random>
 
+#include <signal.h>
+#include <sys/wait.h>
 #include <unistd.h>
+
+#include <cerrno>
+#include <mutex>
+#include <set>
+#include <thread>
 
 #include "mnav/core/error.hpp"
 
@@ -34,16 +41,119 @@ void write_temp(const std::string& tmp, const std::string& path, const std::stri
   }
 }
 
+struct Registry {
+  std::mutex m;
+  std::set<std::string> files;
+  std::set<int> children;
+  std::vector<std::string> dirs;  // in the order made
+};
+Registry& registry() {
+  static Registry* r = new Registry;  // never destroyed: used until _exit
+  return *r;
+}
+
 }  // namespace
+
+namespace cleanup {
+
+void add_file(const std::string& path) {
+  auto& r = registry();
+  std::lock_guard<std::mutex> lock(r.m);
+  r.files.insert(path);
+}
+
+void remove_file(const std::string& path) {
+  auto& r = registry();
+  std::lock_guard<std::mutex> lock(r.m);
+  r.files.erase(path);
+}
+
+void add_dir(const std::string& path) {
+  auto& r = registry();
+  std::lock_guard<std::mutex> lock(r.m);
+  r.dirs.push_back(path);
+}
+
+void remove_dir(const std::string& path) {
+  auto& r = registry();
+  std::lock_guard<std::mutex> lock(r.m);
+  for (auto it = r.dirs.rbegin(); it != r.dirs.rend(); ++it)
+    if (*it == path) {
+      r.dirs.erase(std::next(it).base());
+      break;
+    }
+}
+
+void add_child(int pid) {
+  auto& r = registry();
+  std::lock_guard<std::mutex> lock(r.m);
+  r.children.insert(pid);
+}
+
+void remove_child(int pid) {
+  auto& r = registry();
+  std::lock_guard<std::mutex> lock(r.m);
+  r.children.erase(pid);
+}
+
+void run_now() noexcept {
+  auto& r = registry();
+  std::lock_guard<std::mutex> lock(r.m);
+  for (int pid : r.children) {
+    ::kill(pid, SIGKILL);
+    while (::waitpid(pid, nullptr, 0) < 0 && errno == EINTR) {
+    }
+  }
+  r.children.clear();
+  for (const auto& f : r.files) ::unlink(f.c_str());
+  r.files.clear();
+  for (auto it = r.dirs.rbegin(); it != r.dirs.rend(); ++it) ::rmdir(it->c_str());  // only if empty
+  r.dirs.clear();
+}
+
+void handle_termination_signals(const char* program) {
+  static const char* name = program;
+  sigset_t set;
+  sigemptyset(&set);
+  sigaddset(&set, SIGINT);
+  sigaddset(&set, SIGTERM);
+  sigaddset(&set, SIGHUP);
+  pthread_sigmask(SIG_BLOCK, &set, nullptr);
+  std::thread([set] {
+    int sig = 0;
+    while (sigwait(&set, &sig) != 0) {
+    }
+    run_now();
+    std::fprintf(stderr, "%s: stopped by %s; its temporary files were removed\n", name,
+                 sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "SIGHUP");
+    std::fflush(stderr);
+    ::_exit(128 + sig);
+  }).detach();
+}
+
+void abort_run(const std::string& line, int status) noexcept {
+  std::fprintf(stderr, "%s\n", line.c_str());
+  std::fflush(stderr);
+  std::fflush(stdout);
+  run_now();
+  ::_exit(status);
+}
+
+}  // namespace cleanup
 
 OutputFiles::~OutputFiles() { discard(); }
 
 void OutputFiles::discard() noexcept {
-  for (const auto& [target, tmp] : staged_) std::remove(tmp.c_str());
+  for (const auto& [target, tmp] : staged_) {
+    std::remove(tmp.c_str());
+    cleanup::remove_file(tmp);
+  }
   staged_.clear();
   std::error_code ec;
-  for (auto it = made_dirs_.rbegin(); it != made_dirs_.rend(); ++it)
+  for (auto it = made_dirs_.rbegin(); it != made_dirs_.rend(); ++it) {
     if (std::filesystem::is_empty(*it, ec)) std::filesystem::remove(*it, ec);
+    cleanup::remove_dir(*it);
+  }
   made_dirs_.clear();
 }
 
@@ -60,16 +170,24 @@ void OutputFiles::make_dir(const std::string& dir, const std::string& field) {
   fs::create_directories(dir, ec);
   if (ec) throw Error(dir, field, "cannot create directory: " + ec.message());
   made_dirs_.insert(made_dirs_.end(), missing.rbegin(), missing.rend());
+  for (auto it = missing.rbegin(); it != missing.rend(); ++it) cleanup::add_dir(*it);
 }
 
 void OutputFiles::add(const std::string& path, const std::string& content) {
   const std::string tmp = temp_path_for(path);
+  cleanup::add_file(tmp);  // before it exists: a signal while writing removes it too
   try {
     write_temp(tmp, path, content);
   } catch (...) {
+    cleanup::remove_file(tmp);
     discard();
     throw;
   }
+  staged_.emplace_back(path, tmp);
+}
+
+void OutputFiles::adopt(const std::string& path, const std::string& tmp) {
+  cleanup::add_file(tmp);
   staged_.emplace_back(path, tmp);
 }
 
@@ -84,6 +202,7 @@ void OutputFiles::commit() {
     }
   for (std::size_t k = 0; k < staged_.size(); ++k) {
     fs::rename(staged_[k].second, staged_[k].first, ec);
+    if (!ec) cleanup::remove_file(staged_[k].second);
     if (ec) {
       const std::string t = staged_[k].first, why = ec.message();
       staged_.erase(staged_.begin(), staged_.begin() + static_cast<std::ptrdiff_t>(k));
@@ -92,6 +211,7 @@ void OutputFiles::commit() {
     }
   }
   staged_.clear();
+  for (const auto& d : made_dirs_) cleanup::remove_dir(d);
   made_dirs_.clear();
 }
 

@@ -306,10 +306,11 @@ void validate_scenario(const Scenario& s, const ScenarioLimits& lim) {
     for (double v : {a.start.x, a.start.y, a.goal.x, a.goal.y, a.theta})
       if (!std::isfinite(v) || std::abs(v) > lim.max_coordinate)
         fail(agent_name(i), "start, heading and goal must be finite and not absurdly far");
-    if (!(p.radius > 0.0) || !std::isfinite(p.radius)) fail(agent_name(i) + ".radius", "must be > 0");
-    if (!(p.max_speed > 0.0) || !std::isfinite(p.max_speed)) fail(agent_name(i) + ".max_speed", "must be > 0");
-    if (!(p.max_angular > 0.0) || !std::isfinite(p.max_angular))
-      fail(agent_name(i) + ".max_angular", "must be > 0");
+    try {
+      limits::check_agent_params(p, agent_name(i));
+    } catch (const Error& e) {
+      throw e.in_file(src);
+    }
   }
 
   // Overlapping starts and starts in obstacles: FCL on the initial scene;

@@ -8,6 +8,7 @@
 #include "collision_world.hpp"
 #include "mnav/core/error.hpp"
 #include "mnav/core/geometry.hpp"
+#include "mnav/core/limits.hpp"
 
 namespace mnav {
 
@@ -33,14 +34,6 @@ Scene& Scene::operator=(Scene&&) noexcept = default;
 
 namespace {
 std::string agent_field(std::size_t i, const char* what) { return "agents[" + std::to_string(i) + "]." + what; }
-bool finite(Vec2 p) { return std::isfinite(p.x) && std::isfinite(p.y); }
-void check_params(const AgentParams& p, const std::string& field) {
-  if (!(p.radius > 0.0) || !std::isfinite(p.radius)) throw Error("", field + ".radius", "must be a finite number > 0");
-  if (!(p.max_speed > 0.0) || !std::isfinite(p.max_speed))
-    throw Error("", field + ".max_speed", "must be a finite number > 0");
-  if (!(p.max_angular > 0.0) || !std::isfinite(p.max_angular))
-    throw Error("", field + ".max_angular", "must be a finite number > 0");
-}
 }  // namespace
 
 void Scene::check_id(AgentId i) const {
@@ -48,7 +41,7 @@ void Scene::check_id(AgentId i) const {
 }
 
 void Scene::check_placement(std::size_t i, Vec2 p, double radius, const std::string& field) const {
-  if (!finite(p)) throw Error("", field, "must be finite");
+  limits::check_point(p, field);
   const double tol = config_.collision_tolerance;
   for (std::size_t k = 0; k < obstacles_.size(); ++k)
     if (disc_meets_polygon(p, std::max(radius - tol, 0.0), obstacles_[k]))
@@ -62,11 +55,16 @@ void Scene::check_placement(std::size_t i, Vec2 p, double radius, const std::str
 }
 
 AgentId Scene::add_agent(const AgentParams& p, Vec2 start, double theta, Vec2 goal) {
-  if (steps_ != 0) {
-    check_params(p, agent_field(px_.size(), "params"));
-    check_placement(px_.size(), start, p.radius, agent_field(px_.size(), "start"));
-    if (!finite(goal) || !std::isfinite(theta)) throw Error("", agent_field(px_.size(), "goal"), "must be finite");
-  }
+  // The limits of every way in hold always; whether the disc is clear is
+  // checked here only after the first step (before it, scenarios are
+  // validated as a whole, and Simulation::add_agent checks each one).
+  const std::size_t n = px_.size();
+  limits::check_room_for_agent(n, agent_field(n, "start"));
+  limits::check_agent_params(p, agent_field(n, "params"));
+  limits::check_point(start, agent_field(n, "start"));
+  limits::check_point(goal, agent_field(n, "goal"));
+  limits::check_angle(theta, agent_field(n, "theta"));
+  if (steps_ != 0) check_placement(n, start, p.radius, agent_field(n, "start"));
   const auto id = static_cast<AgentId>(px_.size());
   px_.push_back(start.x);
   py_.push_back(start.y);
@@ -90,7 +88,7 @@ AgentId Scene::add_agent(const AgentParams& p, Vec2 start, double theta, Vec2 go
 
 void Scene::set_goal(AgentId i, Vec2 goal) {
   check_id(i);
-  if (!finite(goal)) throw Error("", agent_field(i, "goal"), "must be finite");
+  limits::check_point(goal, agent_field(i, "goal"));
   gx_[i] = goal.x;
   gy_[i] = goal.y;
   if (status_[i] == AgentStatus::Arrived) {
@@ -102,7 +100,7 @@ void Scene::set_goal(AgentId i, Vec2 goal) {
 
 void Scene::set_pose(AgentId i, Vec2 position, double theta) {
   check_id(i);
-  if (!std::isfinite(theta)) throw Error("", agent_field(i, "theta"), "must be finite");
+  limits::check_angle(theta, agent_field(i, "theta"));
   check_placement(i, position, params_[i].radius, agent_field(i, "position"));
   px_[i] = position.x;
   py_[i] = position.y;
@@ -126,7 +124,7 @@ void Scene::set_velocity(AgentId i, double v, double w) {
 
 void Scene::set_params(AgentId i, const AgentParams& p) {
   check_id(i);
-  check_params(p, agent_field(i, "params"));
+  limits::check_agent_params(p, agent_field(i, "params"));
   check_placement(i, position(i), p.radius, agent_field(i, "params.radius"));
   params_[i] = p;
   collision_.reset();  // the discs' shapes live in the collision world

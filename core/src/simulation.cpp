@@ -5,10 +5,14 @@
 #include <cmath>
 #include <cstdio>
 #include <deque>
+#include <condition_variable>
 #include <exception>
 #include <map>
+#include <mutex>
+#include <thread>
 
 #include "mnav/core/error.hpp"
+#include "mnav/core/io.hpp"
 #include "mnav/core/parallel.hpp"
 #include "mnav/core/policy.hpp"
 #include "mnav/core/rng.hpp"
@@ -29,7 +33,8 @@ void guarded(const std::string& type, W&& what, F&& f) {
   } catch (const Error& e) {
     throw Error(e.file(), e.field().empty() ? field() : e.field(), what() + ": " + e.message());
   } catch (const std::bad_alloc&) {
-    throw;
+    // Named like any other failure: which policy, which call, which step.
+    throw Error("", field(), what() + ": out of memory (std::bad_alloc)");
   } catch (const std::exception& e) {
     throw Error("", field(), what() + ": " + e.what());
   } catch (...) {
@@ -39,7 +44,60 @@ void guarded(const std::string& type, W&& what, F&& f) {
 
 }  // namespace
 
+// The step deadline (RunOptions::step_timeout): a thread that watches the
+// act() in progress and ends the process when one overruns.
+class ActWatchdog {
+ public:
+  explicit ActWatchdog(double timeout) : timeout_(timeout), thread_([this] { watch(); }) {}
+  ~ActWatchdog() {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  void begin(const std::string& policy, std::uint64_t step) {
+    std::lock_guard<std::mutex> lock(m_);
+    policy_ = policy;
+    step_ = step;
+    since_ = std::chrono::steady_clock::now();
+    acting_ = true;
+  }
+  void end() {
+    std::lock_guard<std::mutex> lock(m_);
+    acting_ = false;
+  }
+
+ private:
+  void watch() {
+    const auto tick = std::chrono::duration<double>(std::min(0.05, timeout_ / 4.0));
+    std::unique_lock<std::mutex> lock(m_);
+    while (!stop_) {
+      cv_.wait_for(lock, tick);
+      if (stop_ || !acting_) continue;
+      const double took = std::chrono::duration<double>(std::chrono::steady_clock::now() - since_).count();
+      if (took > timeout_) {
+        char b[96];
+        std::snprintf(b, sizeof b, "%g", timeout_);
+        cleanup::abort_run("mnav: error: policy '" + one_line(policy_) + "': act() did not return within " + b +
+                               " s at step " + std::to_string(step_) + " (step_timeout); the run was stopped",
+                           2);
+      }
+    }
+  }
+  const double timeout_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  bool stop_ = false, acting_ = false;
+  std::string policy_;
+  std::uint64_t step_ = 0;
+  std::chrono::steady_clock::time_point since_;
+  std::thread thread_;  // last: started once the rest is built
+};
+
 struct Simulation::Impl {
+  std::unique_ptr<ActWatchdog> watchdog;  // with a step_timeout
   Scene scene;
   ThreadPool pool;
   std::uint64_t seed = 0;
@@ -159,7 +217,10 @@ Simulation::Simulation(const Scenario& sc, const Registries& reg, const RunOptio
       throw Error(sc.source.empty() ? sc.name : sc.source, "time_limit", b);
     }
   }
+  if (!(opt.step_timeout >= 0.0 && opt.step_timeout <= 1e6))
+    throw Error("", "step_timeout", "must be a number of seconds in [0, 1e6] (0: no limit)");
   impl_ = std::make_unique<Impl>(make_scene(sc), opt.threads);
+  if (opt.step_timeout > 0.0) impl_->watchdog = std::make_unique<ActWatchdog>(opt.step_timeout);
   impl_->seed = opt.seed.value_or(sc.seed);
   impl_->record = opt.record;
   impl_->traj.agents = sc.agents.size();
@@ -208,8 +269,17 @@ StepReport Simulation::step() {
   for (auto& g : s.groups) {
     if (g.agents.empty()) continue;  // every agent left it (the live simulation)
     StepContext ctx{s.scene, s.pool, g.seed};
+    if (s.watchdog) s.watchdog->begin(g.spec.type, s.scene.steps() + 1);
     guarded(g.spec.type, [&] { return "act() failed at step " + std::to_string(s.scene.steps() + 1); },
-            [&] { g.policy->act(ctx, g.agents, g.actions); });
+            [&] {
+              try {
+                g.policy->act(ctx, g.agents, g.actions);
+              } catch (...) {
+                if (s.watchdog) s.watchdog->end();
+                throw;
+              }
+              if (s.watchdog) s.watchdog->end();
+            });
     for (std::size_t k = 0; k < g.agents.size(); ++k) {
       const Action& a = g.actions[k];
       if (!g.warned && s.scene.status(g.agents[k]) == AgentStatus::Active &&

@@ -135,6 +135,23 @@ class Trainer {
       throw Error(side, "provenance.iteration",
                   std::to_string(iter) + " is outside the configuration's 0.." + std::to_string(cfg_.total_iterations()));
     start_ = static_cast<int>(iter);
+    // The run goes on exactly only under the configuration it ran with.
+    if (w.meta.provenance.contains("resume_key")) {
+      detail::check_resume_key(w.meta.provenance["resume_key"], cfg_, start_, to_json(cfg_.obs), side);
+    } else {
+      // Written before checkpoints recorded their configuration: its seed at least.
+      const auto& seed = w.meta.provenance.contains("seed") ? w.meta.provenance["seed"] : nlohmann::json();
+      if (seed.is_number_unsigned() && seed.get<std::uint64_t>() != cfg_.seed)
+        throw Error(cfg_.source, "seed",
+                    "differs from the run being resumed (" + side + ": " + seed.dump() + ", now " +
+                        std::to_string(cfg_.seed) + "), so it would not continue exactly; restore it, or train into "
+                        "a new directory");
+    }
+    if (const auto& th = w.meta.provenance.contains("threads") ? w.meta.provenance["threads"] : nlohmann::json();
+        th.is_number_integer() && th.get<int>() != cfg_.threads && !quiet_)
+      std::printf("note: the run being resumed used %d libtorch threads, this one %d: it continues, but not "
+                  "bit-identically to an uninterrupted run\n",
+                  th.get<int>(), cfg_.threads);
     const auto& steps = w.meta.provenance.contains("agent_steps") ? w.meta.provenance["agent_steps"] : nlohmann::json(0.0);
     if (!steps.is_number() || !(steps.get<double>() >= 0.0) || !std::isfinite(steps.get<double>()))
       throw Error(side, "provenance.agent_steps", "must be a finite number >= 0");
@@ -228,7 +245,8 @@ class Trainer {
     m.obs = cfg_.obs;
     m.norm = norm_;
     m.provenance = {{"config", cfg_.source}, {"iteration", iteration}, {"agent_steps", agent_steps_},
-                    {"seed", cfg_.seed}, {"init", cfg_.init}};
+                    {"seed", cfg_.seed}, {"init", cfg_.init}, {"threads", cfg_.threads},
+                    {"resume_key", detail::resume_key(cfg_, iteration, to_json(cfg_.obs))}};
     return m;
   }
 
@@ -612,6 +630,7 @@ void train(const TrainOptions& o) {
   torch::set_num_threads(cfg.threads);
   if (o.out_dir.empty()) throw Error("", "--out", "missing output directory");
   const detail::DirLock lock(o.out_dir);  // one trainer per directory
+  if (!o.resume) detail::check_fresh_directory(o.out_dir);
   Trainer t(cfg, o.out_dir, o.quiet, o.registries);
   if (o.resume) t.resume();
   t.run();

@@ -12,6 +12,12 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
+namespace mnav::policies {
+struct TrainConfig;
+}
+
 namespace mnav::policies::detail {
 
 // An exclusive lock on DIR/.lock for the life of the object (flock: the
@@ -36,8 +42,24 @@ class DirLock {
 std::string checkpoint_to_resume(const std::filesystem::path& root);
 
 /// After checkpoint `name` was moved into place under `root`: `latest`
-/// names it (atomically), and only the two newest checkpoints are kept.
+/// names it (atomically); of the checkpoints older than it, the newest is
+/// kept and the rest removed. Nothing newer than `name` is touched.
 void commit_checkpoint(const std::filesystem::path& root, const std::string& name);
+
+/// A run that does not resume starts in a directory without another run's
+/// checkpoints or log: mnav::Error naming `out` and what it holds otherwise.
+void check_fresh_directory(const std::string& out);
+
+/// What a resumed run must share with the run it continues for the resume
+/// to be exact: every setting the finished `iteration`s depended on (the
+/// top level, `obs` as the weights record it, and the stages they ran in;
+/// not threads, checkpoint_every or the stages still to come).
+nlohmann::json resume_key(const TrainConfig& c, int iteration, const nlohmann::json& obs);
+/// mnav::Error naming the configuration file and the first field that
+/// differs from `saved` (the checkpoint's resume_key), or a last stage cut
+/// below what the run has done in it.
+void check_resume_key(const nlohmann::json& saved, const TrainConfig& c, int iteration, const nlohmann::json& obs,
+                      const std::string& checkpoint);
 
 /// The rows of `log_path` (OUT/log.csv) for the iterations before `start`,
 /// each checked to begin with an iteration number (mnav::Error naming the

@@ -307,7 +307,7 @@ void bind_env(py::module_& m) {
         for (std::size_t i = 0; i < n; ++i) a[i] = {p[2 * i], p[2 * i + 1]};
         StepReport rep;
         {
-          BusyScope busy(e.busy);
+          BusyScope busy(e.busy, &e.env.scene());
           py::gil_scoped_release nogil;
           rep = ro ? e.env.step(a, {r, n}, {ro, n * vs}, {mo, mo ? n * ms : 0}) : e.env.step(a, {r, n});
         }
@@ -364,7 +364,7 @@ void bind_env(py::module_& m) {
         std::vector<Action> a(n);
         const Registries& reg = registries();  // first use may load plugins: with the GIL
         {
-          BusyScope busy(e.busy);
+          BusyScope busy(e.busy, &e.env.scene());
           py::gil_scoped_release nogil;
           e.env.expert_actions(spec, reg, a);
         }

@@ -48,20 +48,33 @@ py::dict state_views(const Scene& scene, const py::object& token);
 /// Marks an object busy while one of its calls runs with the GIL released
 /// (declare it before the py::gil_scoped_release: the flag is set and
 /// cleared with the GIL held), so that another thread's call is refused.
+/// With `scene`, that scene is marked busy too: the Scene objects Python
+/// holds (`Simulation.scene`, `Environment.scene`) refuse every call from
+/// another thread while their owner runs (scene_idle()); the running
+/// thread itself (an event handler) may still read it.
 class BusyScope {
  public:
-  explicit BusyScope(bool& flag) : flag_(flag) { flag_ = true; }
-  ~BusyScope() { flag_ = false; }
+  explicit BusyScope(bool& flag, const Scene* scene = nullptr);
+  ~BusyScope();
   BusyScope(const BusyScope&) = delete;
   BusyScope& operator=(const BusyScope&) = delete;
 
  private:
   bool& flag_;
+  bool was_;
+  const Scene* scene_;
+  bool inserted_;
 };
+/// Throws mnav::Error (ValueError) when `s` belongs to an owner whose call
+/// is running in another thread. Call with the GIL held.
+const Scene& scene_idle(const Scene& s);
 
 /// (x, y) from any sequence of two numbers; mnav::Error naming `field` else.
 Vec2 to_vec2(const py::handle& h, const std::string& field);
 py::tuple from_vec2(Vec2 v);
+/// An agent id from a Python integer (numpy integers too); mnav::Error
+/// (ValueError) naming `field` for a negative, huge or non-integer value.
+AgentId agent_id(const py::handle& h, const std::string& field);
 
 void bind_env(py::module_& m);
 void bind_scene(py::module_& m);

@@ -10,6 +10,8 @@
 #include <optional>
 #include <string>
 #include <vector>
+#include <limits>
+#include <unordered_map>
 
 #include <pybind11/functional.h>
 #include <pybind11/stl.h>
@@ -99,6 +101,32 @@ PolicySpec policy_spec(const py::object& policy, const py::object& params, const
   return spec;
 }
 
+namespace {
+// Scenes whose owner is running a call, and the thread running it; read and
+// written only with the GIL held.
+std::unordered_map<const Scene*, unsigned long>& busy_scenes() {
+  static std::unordered_map<const Scene*, unsigned long> s;
+  return s;
+}
+}  // namespace
+
+BusyScope::BusyScope(bool& flag, const Scene* scene)
+    : flag_(flag), was_(flag), scene_(scene), inserted_(false) {
+  if (scene_) inserted_ = busy_scenes().emplace(scene_, PyThread_get_thread_ident()).second;
+  flag_ = true;
+}
+BusyScope::~BusyScope() {
+  flag_ = was_;
+  if (inserted_) busy_scenes().erase(scene_);
+}
+
+const Scene& scene_idle(const Scene& s) {
+  const auto it = busy_scenes().find(&s);
+  if (it != busy_scenes().end() && it->second != PyThread_get_thread_ident())
+    throw Error("", "Scene", "in use by another thread (its simulation or environment is running; one call at a time)");
+  return s;
+}
+
 py::object ViewGuard::token(const py::object& owner) {
   if (views_alive()) return token_ref();
   py::object t = py::cast(ViewToken{owner});
@@ -150,12 +178,32 @@ Vec2 to_vec2(const py::handle& h, const std::string& field) {
 
 py::tuple from_vec2(Vec2 v) { return py::make_tuple(v.x, v.y); }
 
+AgentId agent_id(const py::handle& h, const std::string& field) {
+  // Python ints and anything with __index__ (numpy integers), not bool or float.
+  if (!py::isinstance<py::bool_>(h) && PyIndex_Check(h.ptr())) {
+    const py::int_ v = py::reinterpret_steal<py::int_>(PyNumber_Index(h.ptr()));
+    if (v && v >= py::int_(0) && v < py::int_(std::numeric_limits<AgentId>::max()))
+      return static_cast<AgentId>(v.cast<unsigned long long>());
+    PyErr_Clear();
+    throw Error("", field, "no agent " + py::repr(h).cast<std::string>() + " (an id is an integer >= 0)");
+  }
+  throw Error("", field, "expected an agent id (an integer >= 0), got " +
+                             py::str(py::type::handle_of(h).attr("__name__")).cast<std::string>());
+}
+
 namespace {
 
-AgentId checked(const Scene& s, AgentId i) {
+AgentId checked(const Scene& s, const py::handle& h) {
+  scene_idle(s);
+  const AgentId i = agent_id(h, "agent");
   if (i >= s.num_agents())
     throw Error("", "agent", "no agent " + std::to_string(i) + " (the scene has " + std::to_string(s.num_agents()) + ")");
   return i;
+}
+
+std::optional<AgentId> optional_agent(const Scene& s, const py::handle& h) {
+  if (h.is_none()) return std::nullopt;
+  return checked(s, h);
 }
 
 std::vector<Vec2> to_points(const py::handle& h, const std::string& field) {
@@ -222,18 +270,20 @@ py::list entries(const Registry<T>& r) {
 }  // namespace
 
 void bind_scene(py::module_& m) {
+  // Every call first checks that the scene's owner is not running in another
+  // thread (scene_idle): a read during a step would race with its writes.
   py::class_<Scene>(m, "Scene",
                     "A scene's state (owned by a Simulation or Environment; valid while its owner lives).")
-      .def_property_readonly("num_agents", &Scene::num_agents)
-      .def_property_readonly("time", &Scene::time)
-      .def_property_readonly("steps", &Scene::steps)
-      .def_property_readonly("done", &Scene::done)
-      .def_property_readonly("active_count", &Scene::active_count)
-      .def_property_readonly("dt", [](const Scene& s) { return s.config().dt; })
-      .def_property_readonly("time_limit", [](const Scene& s) { return s.config().time_limit; })
+      .def_property_readonly("num_agents", [](const Scene& s) { return scene_idle(s).num_agents(); })
+      .def_property_readonly("time", [](const Scene& s) { return scene_idle(s).time(); })
+      .def_property_readonly("steps", [](const Scene& s) { return scene_idle(s).steps(); })
+      .def_property_readonly("done", [](const Scene& s) { return scene_idle(s).done(); })
+      .def_property_readonly("active_count", [](const Scene& s) { return scene_idle(s).active_count(); })
+      .def_property_readonly("dt", [](const Scene& s) { return scene_idle(s).config().dt; })
+      .def_property_readonly("time_limit", [](const Scene& s) { return scene_idle(s).config().time_limit; })
       .def_property_readonly("obstacles", [](const Scene& s) {
         py::list out;
-        for (const auto& o : s.obstacles()) {
+        for (const auto& o : scene_idle(s).obstacles()) {
           py::list poly;
           for (const auto& v : o) poly.append(from_vec2(v));
           out.append(poly);
@@ -241,36 +291,38 @@ void bind_scene(py::module_& m) {
         return out;
       })
       .def("positions", [](const Scene& s) {
+        scene_idle(s);
         py::array_t<double> a({static_cast<py::ssize_t>(s.num_agents()), py::ssize_t{2}});
         auto r = a.mutable_unchecked<2>();
         for (AgentId i = 0; i < s.num_agents(); ++i) { r(i, 0) = s.px()[i]; r(i, 1) = s.py()[i]; }
         return a;
       }, "(n, 2) positions, m (a copy: x and y are stored apart)")
-      .def("radius", [](const Scene& s, AgentId i) { return s.radius(checked(s, i)); }, py::arg("agent"))
-      .def("params", [](const Scene& s, AgentId i) { return s.params(checked(s, i)); }, py::arg("agent"))
-      .def("status_name", [](const Scene& s, AgentId i) { return std::string(to_string(s.status(checked(s, i)))); },
-           py::arg("agent"))
-      .def("path_length", [](const Scene& s, AgentId i) { return s.path_length(checked(s, i)); }, py::arg("agent"))
-      .def("end_time", [](const Scene& s, AgentId i) { return s.end_time(checked(s, i)); }, py::arg("agent"))
-      .def("state_hash", &Scene::state_hash)
+      .def("radius", [](const Scene& s, py::object i) { return s.radius(checked(s, i)); }, py::arg("agent"))
+      .def("params", [](const Scene& s, py::object i) { return s.params(checked(s, i)); }, py::arg("agent"))
+      .def("status_name", [](const Scene& s, py::object i) {
+        return std::string(to_string(s.status(checked(s, i))));
+      }, py::arg("agent"))
+      .def("path_length", [](const Scene& s, py::object i) { return s.path_length(checked(s, i)); }, py::arg("agent"))
+      .def("end_time", [](const Scene& s, py::object i) { return s.end_time(checked(s, i)); }, py::arg("agent"))
+      .def("state_hash", [](const Scene& s) { return scene_idle(s).state_hash(); })
       .def("contacts", [](const Scene& s) {
-        const auto c = s.contacts();
+        const auto c = scene_idle(s).contacts();
         return py::make_tuple(c.agent_agent, c.agent_obstacle);
       }, "(agent-agent pairs, agent-obstacle pairs) touching now")
-      .def("agents_within", [](const Scene& s, py::object p, double r, std::optional<AgentId> ex) {
-        return s.agents_within(to_vec2(p, "point"), r, ex);
+      .def("agents_within", [](const Scene& s, py::object p, double r, py::object ex) {
+        return scene_idle(s).agents_within(to_vec2(p, "point"), r, optional_agent(s, ex));
       }, py::arg("point"), py::arg("radius"), py::arg("exclude") = py::none())
-      .def("nearest_agents", [](const Scene& s, py::object p, std::size_t k, std::optional<AgentId> ex) {
-        return s.nearest_agents(to_vec2(p, "point"), k, ex);
+      .def("nearest_agents", [](const Scene& s, py::object p, std::size_t k, py::object ex) {
+        return scene_idle(s).nearest_agents(to_vec2(p, "point"), k, optional_agent(s, ex));
       }, py::arg("point"), py::arg("k"), py::arg("exclude") = py::none())
-      .def("ray_cast", [](const Scene& s, py::object o, py::object d, double range, std::optional<AgentId> ex) {
-        const auto h = s.ray_cast(to_vec2(o, "origin"), to_vec2(d, "direction"), range, ex);
+      .def("ray_cast", [](const Scene& s, py::object o, py::object d, double range, py::object ex) {
+        const auto h = scene_idle(s).ray_cast(to_vec2(o, "origin"), to_vec2(d, "direction"), range, optional_agent(s, ex));
         const char* kind = h.kind == Scene::RayHit::Kind::Agent ? "agent"
                            : h.kind == Scene::RayHit::Kind::Obstacle ? "obstacle" : "none";
         return py::make_tuple(kind, h.index, h.distance);
       }, py::arg("origin"), py::arg("direction"), py::arg("max_range"), py::arg("exclude") = py::none(),
          "('agent' | 'obstacle' | 'none', index, distance)")
-      .def("render", [](const Scene& s, int width, int height) { return frame_array(s, width, height); },
+      .def("render", [](const Scene& s, int width, int height) { return frame_array(scene_idle(s), width, height); },
            py::arg("width") = 600, py::arg("height") = 600, "the scene as an (h, w, 3) uint8 RGB image");
 }
 

@@ -40,6 +40,10 @@ set_tests_properties(core_without_cairo PROPERTIES LABELS "export")
 add_test(NAME runpath COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runpath.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(runpath PROPERTIES LABELS "export")
 
+# Signals and failed encodes leave nothing behind (docs/reliability.md).
+add_test(NAME interrupt COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh $<TARGET_FILE:mnav>)
+set_tests_properties(interrupt PROPERTIES LABELS "cli" TIMEOUT 600)
+
 # The replay page (issue 15): the file (self-contained, size, determinism,
 # bench's index.html) and the page in headless Chromium (./dev setup
 # installs it; missing, the test fails unless MNAV_SKIP_BROWSER_TESTS=1).

@@ -98,6 +98,12 @@ expect_bad throwint "policy 'fault-int': act() failed at step 4: threw an except
 expect_bad thrownewline "policy 'fault-newline': act() failed at step 1: first line second line third" -- "$MNAV" $FP run good.yaml --policy fault-newline
 expect_bad throwcreate "policy 'fault-create' could not be created: no way" -- "$MNAV" $FP run good.yaml --policy fault-create
 expect_bad throwreset "policy 'fault-reset': reset() failed: deliberate reset failure" -- "$MNAV" $FP run good.yaml --policy fault-reset
+expect_bad throwoom "policy 'fault-oom': act() failed at step 2: out of memory (std::bad_alloc)" -- "$MNAV" $FP run good.yaml --policy fault-oom
+# A policy that never returns: --step-timeout ends the run with one line
+# naming the policy and the step (without it the run would hang).
+expect_bad hang "policy 'fault-hang': act() did not return within 0.5 s at step 3" -- timeout 60 "$MNAV" $FP run good.yaml --policy fault-hang --step-timeout 0.5
+expect_bad hangcompare "policy 'fault-hang': act() did not return within 0.5 s at step 3" -- timeout 60 "$MNAV" $FP compare good.yaml --policies fault-hang --step-timeout 0.5
+expect_bad steptimeout "--step-timeout: expected seconds in (0, 1e6], got 'nan'" -- "$MNAV" run good.yaml --step-timeout nan
 expect_bad plugpathmissing "MNAV_PLUGIN_PATH: '$T/no-such-dir' is not a directory" -- env MNAV_PLUGIN_PATH="$T/no-such-dir" "$MNAV" run good.yaml
 printf '%s\ntime_limit: 1e7\n' "$A" >longrec.yaml
 expect_bad longrec "longrec.yaml: time_limit: recording 100000001 steps x 2 agents" -- "$MNAV" run longrec.yaml
@@ -119,7 +125,8 @@ expect_bad noweights "nosuch.pt: weights file not found" -- "$MNAV" run good.yam
 expect_bad badsidecar "w.json: not valid JSON" -- "$MNAV" run good.yaml --policy local-drl --param weights=w.pt
 expect_bad wrongnet "w2.json: network: these are deepmnavigate weights, not local-drl" -- "$MNAV" run good.yaml --policy local-drl --param weights=w2.pt
 expect_bad badtrain "badtrain.yaml: stages[0].iterations: must be in" -- "$MNAV" train badtrain.yaml
-expect_bad obsagent "--agent: index 5 out of range" -- "$MNAV" observe good.yaml --agent 5
+expect_bad obsagent "--agent: no agent 5 (the scenario's agents are 0 to 1)" -- "$MNAV" observe good.yaml --agent 5
+expect_bad obsagentneg "--agent: no agent -1 (the scenario's agents are 0 to 1)" -- "$MNAV" observe good.yaml --agent -1
 expect_bad obscells "--cells: must be in [1, 4096]" -- "$MNAV" observe good.yaml --agent 0 --cells 0
 expect_bad obsextent "--extent" -- "$MNAV" observe good.yaml --agent 0 --extent nan
 expect_bad obsmap "--map: unknown map encoder 'street-map'" -- "$MNAV" observe good.yaml --agent 0 --map street-map

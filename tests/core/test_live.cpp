@@ -7,6 +7,7 @@
 #include "mnav/baselines/baselines.hpp"
 #include "mnav/core/error.hpp"
 #include "mnav/core/geometry.hpp"
+#include "mnav/core/limits.hpp"
 #include "mnav/core/metrics.hpp"
 #include "mnav/core/policy.hpp"
 #include "mnav/core/simulation.hpp"
@@ -233,4 +234,86 @@ TEST(Live, HandlerRegisteringAHandler) {
   sim.run();
   EXPECT_EQ(first, (std::vector<AgentId>{0, 1}));
   EXPECT_EQ(second, std::vector<AgentId>{1});
+}
+
+// The live API holds the limits scenario files hold (mnav/core/limits.hpp),
+// before and after the first step, and a refused call changes nothing. Far
+// coordinates used to reach FCL's tree and crash it.
+TEST(Live, LimitsOfEveryWayIn) {
+  for (const bool stepped : {false, true}) {
+    Simulation sim(holonomic(3, "straight"), reg());
+    if (stepped) sim.step();
+    const std::uint64_t before = sim.scene().state_hash();
+    const std::size_t n = sim.scene().num_agents();
+    const double fars[] = {1e300, -1e300, limits::kMaxCoordinate * 1.5, HUGE_VAL, std::nan("")};
+    for (const double far : fars) {
+      EXPECT_THROW(sim.set_pose(0, {far, 0.0}, 0.0), Error) << far;
+      EXPECT_THROW(sim.set_pose(0, {0.0, far}, 0.0), Error) << far;
+      EXPECT_THROW(sim.set_goal(0, {far, 0.0}), Error) << far;
+      EXPECT_THROW(sim.set_goal(0, {1.0, far}), Error) << far;
+      AgentSpec a{{far, far}, 0.0, {0.0, 0.0}, holonomic(1, "straight").robot, {}};
+      EXPECT_THROW(sim.add_agent(a), Error) << far;
+      a = AgentSpec{{20.0, 20.0}, 0.0, {far, 0.0}, a.params, {}};
+      EXPECT_THROW(sim.add_agent(a), Error) << far;
+      a = AgentSpec{{20.0, 20.0}, far, {21.0, 20.0}, a.params, {}};
+      EXPECT_THROW(sim.add_agent(a), Error) << far;  // a heading of inf used to give the state NaN
+    }
+    AgentParams huge = holonomic(1, "straight").robot;
+    huge.radius = 1e300;
+    EXPECT_THROW(sim.add_agent(AgentSpec{{50.0, 50.0}, 0.0, {51.0, 50.0}, huge, {}}), Error);
+    EXPECT_THROW(sim.set_pose(0, {0.0, 0.0}, INFINITY), Error);
+    EXPECT_EQ(sim.scene().num_agents(), n);
+    EXPECT_EQ(sim.scene().state_hash(), before);
+    // At the edge itself: accepted, and the scene still steps and is measured.
+    sim.set_goal(0, {limits::kMaxCoordinate, -limits::kMaxCoordinate});
+    sim.set_pose(1, {limits::kMaxCoordinate, limits::kMaxCoordinate}, limits::kMaxAngle);
+    sim.step();
+    EXPECT_TRUE(std::isfinite(sim.scene().theta()[1]));
+    EXPECT_TRUE(sim.scene().contacts().agent_agent.empty());
+  }
+}
+
+// One agent limit for files and the live API: kMaxAgents, removed ones
+// counted (their ids stay).
+TEST(Live, AgentLimitHoldsForAddAgent) {
+  Scene scene;
+  AgentParams p;
+  for (std::size_t i = 0; i < limits::kMaxAgents; ++i)
+    scene.add_agent(p, {static_cast<double>(i % 1000), static_cast<double>(i / 1000)}, 0.0, {0.0, 0.0});
+  try {
+    scene.add_agent(p, {-5.0, -5.0}, 0.0, {0.0, 0.0});
+    FAIL() << "the agent past the limit was accepted";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("at most 100000"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(scene.num_agents(), limits::kMaxAgents);
+}
+
+namespace {
+struct Throws final : Policy {
+  void act(const StepContext&, std::span<const AgentId>, std::span<Action>) override { throw std::bad_alloc(); }
+};
+}  // namespace
+
+// Out of memory in a plugin's act() names the policy and the step, as every
+// other failure does.
+TEST(Live, BadAllocInActNamesPolicyAndStep) {
+  static Registries r;
+  static const bool once = [] {
+    r.policies.add({"oom", "throws bad_alloc", {}, [](const Params&) -> std::unique_ptr<Policy> {
+                      return std::make_unique<Throws>();
+                    }});
+    return true;
+  }();
+  (void)once;
+  Simulation sim(holonomic(2, "oom"), r);
+  try {
+    sim.step();
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("policy 'oom'"), std::string::npos) << w;
+    EXPECT_NE(w.find("step 1"), std::string::npos) << w;
+    EXPECT_NE(w.find("out of memory"), std::string::npos) << w;
+  }
 }

@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <thread>
 
+#include <unistd.h>
+
 #include <cmath>
 #include <cstdlib>
 
@@ -300,4 +302,33 @@ TEST(Render, FramesOfARecordedRunFollowTheTrajectory) {
   EXPECT_TRUE(o1.empty());
   EXPECT_GT(g1.front(), W / 2);
   EXPECT_THROW(mnav::render_frame(sim.scene(), tr, tr.samples(), W, W), mnav::Error);
+}
+
+// What a signal handler or a timed-out run does (cleanup::run_now): the
+// temporaries staged so far and the output directories made for them go;
+// files already committed stay. A commit after it fails cleanly.
+TEST(Outputs, CleanupRemovesStagedTemporariesAndTheirDirectories) {
+  namespace fs = std::filesystem;
+  const fs::path d = fs::temp_directory_path() / ("mnav-cleanup-" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  write_file_atomic((d / "kept.txt").string(), "committed before");
+  OutputFiles f;
+  f.make_dir((d / "a" / "b").string(), "--out");
+  f.add((d / "a" / "b" / "x.txt").string(), "staged");
+  f.add((d / "y.txt").string(), "staged too");
+  auto temporaries = [&] {
+    int n = 0;
+    for (const auto& e : fs::recursive_directory_iterator(d))
+      n += e.path().filename().string().find(".tmp-") != std::string::npos;
+    return n;
+  };
+  EXPECT_EQ(temporaries(), 2);
+  cleanup::run_now();
+  EXPECT_EQ(temporaries(), 0);
+  EXPECT_FALSE(fs::exists(d / "a"));
+  EXPECT_TRUE(fs::exists(d / "kept.txt"));
+  EXPECT_THROW(f.commit(), Error);
+  EXPECT_FALSE(fs::exists(d / "y.txt"));
+  fs::remove_all(d);
 }

@@ -3,6 +3,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -11,6 +12,7 @@
 #include "mnav/core/simulation.hpp"
 #include "mnav/policies/policies.hpp"
 #include "observation.hpp"
+#include "train_dir.hpp"
 #include "weights.hpp"
 
 using namespace mnav;
@@ -361,5 +363,90 @@ TEST(Training, DeepMNavigateWithMotionChannels) {
   Simulation sim(sc, reg, o);
   sim.run();
   EXPECT_EQ(sim.scene().steps(), 20u);
+  fs::remove_all(d);
+}
+
+// A run that does not resume is refused in a directory that holds another
+// run, before anything is written there; the other run's files are as
+// they were.
+TEST(Training, FreshRunRefusesAnotherRunsDirectory) {
+  const fs::path d = temp_dir("fresh");
+  const std::string cfg = write_config(d, "c.yaml", 3, 1);
+  train({cfg, (d / "o").string(), false, 1, true});
+  auto list = [&] {
+    std::vector<std::string> v;
+    for (const auto& e : fs::recursive_directory_iterator(d / "o")) v.push_back(e.path().string());
+    std::sort(v.begin(), v.end());
+    return v;
+  };
+  const auto before = list();
+  try {
+    train({cfg, (d / "o").string(), false, 1, true});
+    FAIL() << "a second fresh run was accepted";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.field(), "--out");
+    EXPECT_NE(e.message().find("holds another training run"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(list(), before);
+  fs::remove_all(d);
+}
+
+// Pruning never removes a checkpoint newer than the one just written (an
+// older run's, left in the directory by hand), nor the one just written;
+// of the older ones the newest stays.
+TEST(Training, CommitCheckpointPrunesOnlyOlderOnes) {
+  const fs::path d = temp_dir("prune");
+  for (const char* n : {"ckpt-0000100", "ckpt-0000200", "ckpt-0000001", "ckpt-0000002", "ckpt-0000004"})
+    fs::create_directories(d / n);
+  mnav::policies::detail::commit_checkpoint(d, "ckpt-0000004");
+  std::vector<std::string> left;
+  for (const auto& e : fs::directory_iterator(d))
+    if (e.is_directory()) left.push_back(e.path().filename().string());
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{"ckpt-0000002", "ckpt-0000004", "ckpt-0000100", "ckpt-0000200"}));
+  std::string latest;
+  std::ifstream(d / "latest") >> latest;
+  EXPECT_EQ(latest, "ckpt-0000004");
+  fs::remove_all(d);
+}
+
+// Resume refuses any change to what the finished iterations depended on,
+// naming the field; lengthening the last stage, or changing stages still
+// to come, is allowed and continues exactly.
+TEST(Training, ResumeRefusesAChangedConfiguration) {
+  const fs::path d = temp_dir("changed");
+  const std::string first = write_config(d, "first.yaml", 3, 3);  // stops in stage b after 1 of its iterations
+  train({first, (d / "o").string(), false, 1, true});
+  const fs::path keep = d / "keep";
+  fs::copy(d / "o", keep, fs::copy_options::recursive);
+  auto slurp = [](const std::string& p) { std::ifstream f(p); return std::string(std::istreambuf_iterator<char>(f), {}); };
+  const std::string full = slurp(write_config(d, "full.yaml", 5, 10));
+  auto field_of = [&](const std::string& from, const std::string& to) -> std::string {
+    std::string text = full;
+    if (!from.empty()) {
+      const auto at = text.find(from);
+      EXPECT_NE(at, std::string::npos) << from;
+      text.replace(at, from.size(), to);
+    }
+    std::ofstream(d / "edit.yaml") << text;
+    fs::remove_all(d / "o");
+    fs::copy(keep, d / "o", fs::copy_options::recursive);
+    try {
+      train({(d / "edit.yaml").string(), (d / "o").string(), true, 1, true});
+    } catch (const Error& e) {
+      EXPECT_EQ(std::string(e.what()).find('\n'), std::string::npos);
+      return e.field();
+    }
+    return "";
+  };
+  EXPECT_EQ(field_of("seed: 11", "seed: 12"), "seed");
+  EXPECT_EQ(field_of("horizon: 24", "horizon: 25"), "horizon");
+  EXPECT_EQ(field_of("minibatch: 32", "minibatch: 33"), "ppo.minibatch");
+  EXPECT_EQ(field_of("{name: a, iterations: 2,", "{name: a, iterations: 1,"), "stages[0].iterations");
+  EXPECT_EQ(field_of("scenes: [{family: passage, agents: 2}]", "scenes: [{family: passage, agents: 3}]"),
+            "stages[1].scenes[0].agents");
+  EXPECT_EQ(field_of("stages:", "reward: {proximity: -0.1}\nstages:"), "reward.proximity");
+  // Allowed: the recipe lengthened (5 iterations instead of 3), and the checkpoint interval.
+  EXPECT_EQ(field_of("", ""), "");
   fs::remove_all(d);
 }

@@ -34,6 +34,10 @@ class MNAV_CORE_API OutputFiles {
   /// "--out", in errors); refuses a path that exists and is not a directory.
   void make_dir(const std::string& dir, const std::string& field);
   void add(const std::string& path, const std::string& content);
+  /// A file already written under the temporary name `tmp` beside `path`
+  /// (by another program): committed and discarded like the others. It is
+  /// registered with cleanup:: until then.
+  void adopt(const std::string& path, const std::string& tmp);
   void commit();
 
  private:
@@ -45,6 +49,34 @@ class MNAV_CORE_API OutputFiles {
 /// trajectories.csv: header t,agent,x,y,theta,v,w,status, one row per agent
 /// per recorded sample.
 MNAV_CORE_API std::string trajectory_csv(const Trajectory& tr);
+
+/// What an interrupted or aborted run must not leave behind: the temporary
+/// files it is writing (OutputFiles registers its own) and the child
+/// processes it started (the video encoder). Thread-safe.
+namespace cleanup {
+MNAV_CORE_API void add_file(const std::string& path);
+MNAV_CORE_API void remove_file(const std::string& path);
+/// A directory made for outputs: removed by run_now() if it is empty then.
+MNAV_CORE_API void add_dir(const std::string& path);
+MNAV_CORE_API void remove_dir(const std::string& path);
+MNAV_CORE_API void add_child(int pid);
+MNAV_CORE_API void remove_child(int pid);
+/// Kills (SIGKILL, then reaps) every registered child, removes every
+/// registered file and then every registered directory left empty (the
+/// newest first); the registry is empty afterwards.
+MNAV_CORE_API void run_now() noexcept;
+/// For a program's main(), before it starts any thread: SIGINT, SIGTERM and
+/// SIGHUP are blocked in every thread and taken by one thread of their
+/// own, which runs run_now(), prints one line naming the signal and ends
+/// the process with status 128 + the signal's number. Children started
+/// with posix_spawn must be given an empty signal mask
+/// (POSIX_SPAWN_SETSIGMASK), or they inherit the blocked set.
+MNAV_CORE_API void handle_termination_signals(const char* program);
+/// Prints `line` to stderr, runs run_now() and ends the process with
+/// `status` at once (no destructors, no other thread waited for): for a
+/// thread that finds the run cannot go on (a policy that never returns).
+[[noreturn]] MNAV_CORE_API void abort_run(const std::string& line, int status) noexcept;
+}  // namespace cleanup
 
 // The pictures (trajectories.png / .svg, video frames, curves) are
 // mnav::render's: <mnav/render/render.hpp>, so the core needs no cairo.

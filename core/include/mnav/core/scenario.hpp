@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "mnav/core/export.hpp"
+#include "mnav/core/limits.hpp"
 #include "mnav/core/scene.hpp"
 #include "mnav/core/types.hpp"
 
@@ -43,12 +44,14 @@ struct Scenario {
 
 /// Limits that keep absurd files from exhausting the machine.
 struct ScenarioLimits {
-  std::size_t max_agents = 100000;
-  std::size_t max_obstacles = 100000;
-  std::size_t max_vertices = 1000000;  ///< summed over obstacles
-  double max_coordinate = 1.0e6;       ///< m
-  double max_steps = 1.0e8;            ///< time_limit / dt
-  std::size_t max_file_bytes = 64u << 20;
+  /// The defaults are the limits of every way in (mnav/core/limits.hpp): a
+  /// caller may lower them for one read; the scene itself refuses beyond them.
+  std::size_t max_agents = limits::kMaxAgents;
+  std::size_t max_obstacles = limits::kMaxObstacles;
+  std::size_t max_vertices = limits::kMaxVertices;  ///< summed over obstacles
+  double max_coordinate = limits::kMaxCoordinate;   ///< m
+  double max_steps = limits::kMaxSteps;             ///< time_limit / dt
+  std::size_t max_file_bytes = limits::kMaxFileBytes;
 };
 
 /// Parses YAML text. `source` names the file in error messages. Throws

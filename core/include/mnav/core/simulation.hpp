@@ -29,6 +29,12 @@ struct RunOptions {
   std::map<std::string, std::string> params{};
   std::optional<std::uint64_t> seed{};  ///< replaces the scenario's seed
   bool record = false;                ///< keep every step's state (trajectories.csv); see kMaxRecordedSamples
+  /// Seconds a policy's act() may take in one step (0: no limit). A policy
+  /// that has not returned by then cannot be stopped safely from outside,
+  /// so the process ends: one line on stderr naming the policy and the
+  /// step, the registered temporaries removed (cleanup::run_now), exit
+  /// status 2. For runs whose plugins are not trusted to return.
+  double step_timeout = 0.0;
 };
 
 /// Every agent's state after every step, step-major: sample (k, i) is
