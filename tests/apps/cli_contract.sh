@@ -60,7 +60,16 @@ expect_bad twovertices "twovertices.yaml: obstacles[0]: degenerate" -- "$MNAV" r
 expect_bad paramrange "paramrange.yaml: policy.params.speed" -- "$MNAV" run paramrange.yaml
 expect_bad deep "deep.yaml:" -- "$MNAV" run deep.yaml
 expect_bad huge "huge.yaml: file is absurdly large" -- "$MNAV" run huge.yaml
-expect_bad many "many.yaml: agents: 100001 agents is absurd" -- "$MNAV" run many.yaml
+expect_bad many "many.yaml: agents: more than 100000 agents is absurd (line 100002)" -- "$MNAV" run many.yaml
+# Large files are refused before yaml-cpp builds its nodes (about 470 bytes
+# each): an unknown field holding 4 M items, a known one holding them on
+# one line, or over many lines where one value belongs.
+{ printf '%s\n' "$A"; python3 -c "print('junk: [' + ',\\n'.join(['0'] * 4000000) + ']')"; } >junk.yaml
+{ printf '%s\n' "$A"; python3 -c "print('name: [' + ','.join(['0'] * 4000000) + ']')"; } >longline.yaml
+{ printf '%s\n' "$A"; python3 -c "print('name: [' + ',\\n'.join(['0'] * 4000000) + ']')"; } >manylines.yaml
+expect_bad junkfield "junk.yaml: junk: unknown field (line 4)" -- "$MNAV" run junk.yaml
+expect_bad longline "longline.yaml: line 4 holds more than 20000 flow items" -- "$MNAV" run longline.yaml
+expect_bad manylines "manylines.yaml: name: expected a single value, got a large collection" -- "$MNAV" run manylines.yaml
 expect_bad missing "nosuch.yaml: cannot open" -- "$MNAV" run nosuch.yaml
 expect_bad directory "plugdir: cannot read" -- "$MNAV" run plugdir
 expect_bad policy "unknown policy 'warp' (available:" -- "$MNAV" run good.yaml --policy warp

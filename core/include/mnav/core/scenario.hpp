@@ -63,8 +63,10 @@ MNAV_CORE_API Scenario parse_scenario(const std::string& yaml, const std::string
 /// Refuses YAML text that yaml-cpp 0.7 would loop on forever instead of
 /// reporting (found by fuzzing, docs/reliability.md): a ',' that begins a
 /// token outside any flow collection (",a", "[a]\n,'b'"), which YAML does
-/// not allow anyway (',' cannot start a plain scalar). Throws mnav::Error
-/// naming `source` and the line. Every mnav YAML reader calls it first.
+/// not allow anyway (',' cannot start a plain scalar), and lines holding
+/// more than 20 000 flow items (yaml-cpp keeps a whole line's tokens in
+/// memory, about 300 bytes each). Throws mnav::Error naming `source` and
+/// the line. Every mnav YAML reader calls it first.
 MNAV_CORE_API void check_yaml_text(const std::string& yaml, const std::string& source);
 /// Reads and parses a file.
 MNAV_CORE_API Scenario load_scenario(const std::string& path, const ScenarioLimits& limits = {});
