@@ -12,6 +12,7 @@ if(NOT TARGET mnav_render)
 endif()
 find_package(Torch REQUIRED)
 add_library(mnav_policies_objects OBJECT
+  src/assist.cpp
   src/learned_policy.cpp
   src/map_cnn.cpp
   src/network.cpp

@@ -18,6 +18,7 @@
 #include "mnav/policies/observer.hpp"
 #include "mnav/policies/policies.hpp"
 #include "mnav/policies/policy_network.hpp"
+#include "assist.hpp"
 #include "observation.hpp"
 #include "weights.hpp"
 
@@ -76,13 +77,9 @@ LoadedWeights load_plugin_weights(const std::string& network, const Params& p) {
     w = load_weights(file, network);
   }
   // The guide: as the network was trained (`model`: its sidecar's), on
-  // with this plugin's clearance and lane (`roadmap`), or off.
-  if (const std::string g = p.get_string("guide"); g != "model") {
-    w.meta.obs.guide = g == "roadmap";
-    w.meta.obs.guide_clearance = p.get_double("guide_clearance");
-    w.meta.obs.guide_lane = p.get_double("guide_lane");
-    w.meta.obs.guide_ahead = p.get_double("guide_ahead");
-  }
+  // with this plugin's clearance and lane (`roadmap`), or off (also with
+  // assist=none).
+  AssistConfig::from_params(p).apply_guide(w.meta.obs);
   // The sensor and the map encoder: as the network was trained (`model`:
   // its sidecar's) or another registry entry that gives the same shape.
   ObsSpec& o = w.meta.obs;
@@ -129,28 +126,24 @@ class LearnedPolicy final : public Policy {
   LearnedPolicy(const std::string& network, const Params& p)
       : stochastic_(p.get_bool("stochastic")),
         noise_(p.get_double("noise")),
-        guard_(p.get_double("guard")),
-        recovery_after_(p.get_double("recovery_after")),
-        recovery_time_(p.get_double("recovery_time")),
-        goal_approach_(p.get_double("goal_approach")),
+        assist_config_(AssistConfig::from_params(p)),
         torch_threads_(static_cast<int>(p.get_int("torch_threads"))),
         registries_(p.registries()) {
     w_ = load_plugin_weights(network, p);
-    laser_guard_.emplace(w_.meta.obs.laser);
+    assist_.emplace(assist_config_, w_.meta.obs.laser);
   }
 
   void reset(const Scene& scene, std::span<const AgentId> agents, std::uint64_t seed) override {
     obs_ = std::make_unique<ObservationBuilder>(w_.meta.obs, registries_);
     obs_->reset(scene, agents);
     rng_ = Rng(seed, 11);
-    rec_.assign(scene.num_agents(), {});
+    assist_->reset(scene.num_agents());
   }
 
   void on_change(const Scene& scene, std::span<const AgentId> agents, const SceneChange& c) override {
     if (!obs_) return;  // not reset yet
     obs_->on_change(scene, agents, c);
-    if (rec_.size() < scene.num_agents()) rec_.resize(scene.num_agents());
-    if (c.kind != SceneChange::Kind::Left) rec_[c.agent] = {};  // a fresh start: no recovery under way
+    if (c.kind != SceneChange::Kind::Left) assist_->forget(c.agent);
   }
 
   void act(const StepContext& ctx, std::span<const AgentId> agents, std::span<Action> actions) override {
@@ -169,7 +162,8 @@ class LearnedPolicy final : public Policy {
     vec_.resize(n * vs);
     obs_->build(s, active_, vec_, w_.meta.obs.use_map ? &maps_ : nullptr);
     const std::size_t beams = w_.meta.obs.laser.beams, newest = w_.meta.obs.scan_size() - beams;
-    if (guard_ > 0.0) {  // the newest raw frames, before normalisation
+    const bool frames = assist_->needs_frame();
+    if (frames) {  // the newest raw frames, before normalisation
       frames_.resize(n * beams);
       for (std::size_t k = 0; k < n; ++k) std::copy_n(vec_.data() + k * vs + newest, beams, frames_.data() + k * beams);
     }
@@ -202,70 +196,20 @@ class LearnedPolicy final : public Policy {
         w += noise_ * sd[1] * rng_.normal();
       }
       const AgentParams& p = s.params(active_[k]);
-      Action a = Action::unicycle(std::clamp(v, 0.0, 1.0) * p.max_speed, std::clamp(w, -1.0, 1.0) * p.max_angular);
-      const std::span<const float> frame{frames_.data() + k * beams, beams};
-      if (goal_approach_ > 0.0) {
-        const AgentId i = active_[k];
-        const Vec2 g = s.goal(i) - s.position(i);
-        a.a = std::min(a.a, approach_speed(norm(g), wrap_angle(std::atan2(g.y, g.x) - s.theta()[i]), goal_approach_,
-                                           p.max_speed, p.max_angular));
-      }
-      if (guard_ > 0.0 && recovery_after_ > 0.0) recover(s, active_[k], frame, a);
-      if (guard_ > 0.0) a.a *= laser_guard_->scale(frame, p.radius, a.a, a.b, s.config().dt, guard_);
-      if (guard_ > 0.0 && recovery_after_ > 0.0) rec_[active_[k]].blocked_steps = a.a < kMoving * p.max_speed
-                                                                                 ? rec_[active_[k]].blocked_steps + 1
-                                                                                 : 0;
-      actions[slot[k]] = a;
+      const Action a = Action::unicycle(std::clamp(v, 0.0, 1.0) * p.max_speed, std::clamp(w, -1.0, 1.0) * p.max_angular);
+      const std::span<const float> frame = frames ? std::span<const float>{frames_.data() + k * beams, beams}
+                                                  : std::span<const float>{};
+      actions[slot[k]] = assist_->apply(s, active_[k], frame, a);  // the run-time additions
     }
   }
 
  private:
-  // The recovery (with the guard): a robot that has driven slower than 5 %
-  // of its top speed for recovery_after seconds (held by the guard, or
-  // turning or waiting: a progress check, as navigation stacks have) turns
-  // toward the most open direction of its newest scan and drives there
-  // (guarded) for recovery_time seconds before the network drives again.
-  // The count goes on during a recovery, so a robot still held at its end
-  // starts the next at once.
-  static constexpr double kMoving = 0.05;  // below this fraction of max_speed a robot is "held"
-  struct Recovery {
-    int blocked_steps = 0;  // consecutive steps held by the guard
-    int left = 0;           // recovery steps left
-    double heading = 0.0;   // where to turn (world frame)
-    double sign = 1.0;      // the way to turn a half turn
-  };
-
-  void recover(const Scene& s, AgentId i, std::span<const float> frame, Action& a) {
-    Recovery& r = rec_[i];
-    const double dt = s.config().dt, th = s.theta()[i];
-    const AgentParams& p = s.params(i);
-    if (r.left == 0 && r.blocked_steps * dt >= recovery_after_) {
-      const double turn = laser_guard_->open_direction(frame, p.radius, kOpen);
-      r.heading = th + turn;
-      r.sign = turn >= 0.0 ? 1.0 : -1.0;
-      r.left = static_cast<int>(std::lround(recovery_time_ / dt));
-      r.blocked_steps = 0;
-    }
-    if (r.left == 0) return;
-    --r.left;
-    double err = wrap_angle(r.heading - th);
-    if (std::fabs(err) > 3.0) err = r.sign * std::fabs(err);  // a half turn: keep the chosen way
-    const double w = std::clamp(err / dt, -p.max_angular, p.max_angular);
-    a = Action::unicycle(p.max_speed * std::max(0.0, std::cos(err)), w);
-  }
-
-  static constexpr double kOpen = 0.6;  // m: less room than this in front: turn round
-
   LoadedWeights w_;
   bool stochastic_;
   double noise_;
-  double guard_;
-  double recovery_after_;
-  double recovery_time_;
-  double goal_approach_;
-  std::vector<Recovery> rec_;
+  AssistConfig assist_config_;
+  std::optional<Assist> assist_;
   int torch_threads_;
-  std::optional<LaserGuard> laser_guard_;
   const Registries* registries_;  // where the sensor and map encoder are looked up (outlives the policy)
   std::vector<float> frames_;
   std::unique_ptr<ObservationBuilder> obs_;
@@ -281,36 +225,12 @@ class LearnedPolicy final : public Policy {
 }  // namespace
 
 std::vector<ParamSpec> learned_params(const std::string& guide) {
-  return {ParamSpec::text("weights", "", {}, "weights file (model.pt with its model.json); default: the shipped model"),
+  std::vector<ParamSpec> out = {ParamSpec::text("weights", "", {}, "weights file (model.pt with its model.json); default: the shipped model"),
           ParamSpec::boolean("stochastic", true,
                              "sample actions from the trained Gaussian policy (seeded by the episode seed); "
                              "false: its mean"),
           ParamSpec::real("noise", 1.0, 0.0, 4.0, "",
                           "when sampling: multiple of the trained standard deviation (1 = the trained policy)"),
-          ParamSpec::real("guard", 0.25, 0.0, 1.0, "",
-                          "laser guard (our addition): scale the forward speed so that a step closes at most this "
-                          "fraction of the gap to anything the newest scan sees (< 0.5: two guarded robots never "
-                          "touch; the shipped models are trained with 0.25); 0: off, the network alone"),
-          ParamSpec::real("recovery_after", 1.0, 0.0, 60.0, "s",
-                          "with the guard (our addition): a robot slower than 5 % of its top speed this long turns "
-                          "toward the most open direction of its scan and drives there for recovery_time; 0: off"),
-          ParamSpec::real("recovery_time", 1.5, 0.1, 60.0, "s", "how long a recovery lasts"),
-          ParamSpec::real("goal_approach", 0.5, 0.0, 10.0, "m",
-                          "our addition: nearer its goal than this, a robot drives no faster than lets it reach the "
-                          "goal on an arc at its full turn rate (no circling round the goal); 0: off"),
-          ParamSpec::text("guide", guide, {"model", "none", "roadmap"},
-                          "global guide (our addition): the goal input is the shortest path around the static "
-                          "obstacles (its length, its first waypoint's bearing) instead of the straight line; "
-                          "model: as the weights were trained (their sidecar's guide, clearance and lane)"),
-          ParamSpec::real("guide_clearance", 0.2, 0.0, 10.0, "m",
-                          "with guide=roadmap: paths keep the group's largest radius plus this from obstacles"),
-          ParamSpec::real("guide_lane", 0.8, 0.0, 10.0, "m",
-                          "with guide=roadmap: passages narrower than this are one-way; a robot is routed round an "
-                          "oncoming robot that stands in one ahead of it (0: off)"),
-          ParamSpec::real("guide_ahead", 0.2, 0.0, 10.0, "m",
-                          "with guide=roadmap: when the path's first waypoint is nearer than this, aim where the path "
-                          "on from it is this far away (no circling round a corner's node; <= guide_clearance keeps "
-                          "the line to it a radius from walls); 0: the waypoint"),
           ParamSpec::text("laser", "model", {},
                           "sensor (registry name) for the scans; model: the one the weights were trained with; "
                           "another must give frames x beams ranges / max range, oldest frame first"),
@@ -320,6 +240,9 @@ std::vector<ParamSpec> learned_params(const std::string& guide) {
                           "map parameters it declares)"),
           ParamSpec::integer("torch_threads", 1, 1, 64,
                              "libtorch intra-op threads (results are bit-identical only at a fixed value)")};
+  const auto extra = assist_params(guide);  // the run-time additions
+  out.insert(out.begin() + 3, extra.begin(), extra.end());
+  return out;
 }
 
 void register_policies(Registries& r) {

@@ -241,60 +241,6 @@ double proximity_term(std::span<const float> frame, double max_range, double rad
   return coef * std::max(0.0, 1.0 - clear / distance);
 }
 
-namespace {
-constexpr double kGuardMargin = 0.01;  // m
-}  // namespace
-
-LaserGuard::LaserGuard(const sensors::LaserConfig& cfg) : range_(cfg.range) {
-  const sensors::Laser2D laser(cfg);
-  for (std::uint32_t k = 0; k < cfg.beams; ++k) {
-    angle_.push_back(laser.beam_angle(k));
-    cos_.push_back(std::cos(laser.beam_angle(k)));
-    sin_.push_back(std::sin(laser.beam_angle(k)));
-  }
-}
-
-double LaserGuard::scale(std::span<const float> frame, double radius, double v, double w, double dt,
-                         double fraction) const {
-  if (!(v > 0.0) || fraction <= 0.0) return 1.0;
-  // Displacement of the whole step in the robot frame (exact arc), scaled by s.
-  double dx, dy;
-  if (std::abs(w) < 1e-9) {
-    dx = v * dt;
-    dy = 0.0;
-  } else {
-    dx = v / w * std::sin(w * dt);
-    dy = v / w * (1.0 - std::cos(w * dt));
-  }
-  const double dd = dx * dx + dy * dy;
-  double s = 1.0;
-  for (std::size_t k = 0; k < frame.size() && k < cos_.size(); ++k) {
-    if (frame[k] >= 1.0f) continue;  // nothing within range
-    const double r = frame[k] * range_;
-    const double qx = r * cos_[k], qy = r * sin_[k];
-    const double qd = qx * dx + qy * dy;
-    if (qd <= 0.0) continue;  // the step moves away from this point
-    // Smallest t > 0 with |q - t d| = R, the distance allowed at the end.
-    // Half (fraction) of the gap may be closed, down to kGuardMargin; below
-    // that the gap may not shrink at all.
-    const double R = std::min(r, radius + std::max(kGuardMargin, (1.0 - fraction) * (r - radius)));
-    const double c = r * r - R * R;
-    if (c <= 0.0) return 0.0;  // already at (or within) the allowed distance
-    const double disc = qd * qd - dd * c;
-    if (disc < 0.0) continue;  // the chord passes farther than R
-    const double t = c / (qd + std::sqrt(disc));  // = (qd - sqrt(disc)) / dd, stably
-    s = std::min(s, t);
-  }
-  return std::max(0.0, s);
-}
-
-double approach_speed(double dist, double bearing, double within, double max_speed, double max_angular) {
-  if (!(dist < within)) return max_speed;
-  const double b = std::fabs(bearing), sb = b >= M_PI / 2 ? 1.0 : std::sin(b);
-  // v sin|b| = max_angular dist / 2 on the arc through the goal.
-  return sb * max_speed <= max_angular * dist / 2.0 ? max_speed : max_angular * dist / (2.0 * sb);
-}
-
 void RunningNorm::update(std::span<const float> rows, std::size_t width) {
   const std::size_t n = rows.size() / width;
   if (n == 0) return;
@@ -331,47 +277,6 @@ void RunningNorm::apply(std::span<float> rows, std::size_t width) const {
       float& x = rows[r * width + c];
       x = std::clamp((x - m[c]) * s[c], -5.0f, 5.0f);
     }
-}
-
-double LaserGuard::free_travel(std::span<const float> frame, double radius, std::size_t k) const {
-  // The guard's terms: the disc keeps kGuardMargin from every point, and a
-  // point already nearer than that may not be approached at all.
-  const double ux = cos_[k], uy = sin_[k], R = radius + kGuardMargin;
-  double best = range_;
-  for (std::size_t j = 0; j < frame.size() && j < cos_.size(); ++j) {
-    if (frame[j] >= 1.0f) continue;  // nothing within range
-    const double r = frame[j] * range_;
-    const double qx = r * cos_[j], qy = r * sin_[j];
-    const double along = qx * ux + qy * uy;
-    if (along <= 0.0) continue;  // behind the start: driving away from it
-    if (r < R) return 0.0;       // within the guard's floor and approached
-    const double across = qx * uy - qy * ux;
-    if (std::abs(across) >= R) continue;  // the disc passes it
-    best = std::min(best, along - std::sqrt(R * R - across * across));
-  }
-  return std::max(0.0, best);
-}
-
-double LaserGuard::open_direction(std::span<const float> frame, double radius, double open) const {
-  const std::size_t n = std::min(frame.size(), cos_.size());
-  if (n == 0) return 0.0;
-  double best = -1.0, best_angle = 0.0;
-  std::size_t best_off = n;  // |2k - (n - 1)|: twice the beam's index distance from the centre
-  for (std::size_t k = 0; k < n; ++k) {
-    const double room = free_travel(frame, radius, k);
-    // Ties go to the beam nearest the heading by index, then to the left
-    // one (the later k): exact, whatever the rounding of the angles.
-    const std::size_t off = 2 * k > n - 1 ? 2 * k - (n - 1) : (n - 1) - 2 * k;
-    if (room > best || (room == best && off <= best_off)) {
-      best = room;
-      best_angle = angle_[k];
-      best_off = off;
-    }
-  }
-  if (best >= open) return best_angle;
-  double left = 0.0, right = 0.0;
-  for (std::size_t k = 0; k < n; ++k) (angle_[k] > 0.0 ? left : right) += frame[k];
-  return left >= right ? M_PI : -M_PI;
 }
 
 }  // namespace mnav::policies

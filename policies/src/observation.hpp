@@ -154,55 +154,6 @@ class ObservationBuilder {
 /// frame of normalised ranges (range / max_range) measured from the centre.
 double proximity_term(std::span<const float> frame, double max_range, double radius, double coef, double distance);
 
-/// The learned policies' laser guard (our addition, not in the papers;
-/// docs/learning.md "Guard"). The forward speed v of a command (v, w) is
-/// scaled by the largest s in [0, 1] such that, along the step's arc
-/// (approximated by its chord, which it leaves by at most v w dt^2 / 2),
-/// the robot's surface comes at most `fraction` of the current gap closer to
-/// any point its newest laser frame sees, and below 1 cm a gap may not
-/// shrink at all. Two robots that see each other close at most 2 x fraction
-/// of their gap per step together, so for fraction < 0.5 the gap never
-/// reaches zero (with the 1 cm floor: it stays >= min((1 - 2f) g, 2 cm - g)
-/// for a gap g >= 1 cm, and does not shrink below 1 cm). A differential robot only moves forward (v >= 0) and turns
-/// by at most w_max dt per step, so with a 180 degree laser it never moves
-/// toward what it cannot see. It uses only the robot's own observation.
-class LaserGuard {
- public:
-  explicit LaserGuard(const sensors::LaserConfig& cfg);
-  /// `frame`: one frame of normalised ranges (range / max_range).
-  double scale(std::span<const float> frame, double radius, double v, double w, double dt, double fraction) const;
-
-  /// The recovery's turn (rad, relative to the heading, in [-pi, pi]): the
-  /// beam direction along which the robot's disc (`radius`) can drive
-  /// farthest before it comes within the guard's 1 cm of a point of the
-  /// newest frame (the swept disc, exact against the scan's points; a
-  /// direction that approaches a point already within 1 cm is worth 0, as
-  /// the guard would not move there), capped at the laser's range; on ties
-  /// the beam nearest the heading by index, then the left one. When even
-  /// that is below `open` m, a half turn, toward the side whose beams see
-  /// farther on average (behind is where the robot came from).
-  double open_direction(std::span<const float> frame, double radius, double open) const;
-  /// How far the disc can drive straight along beam k's direction (m).
-  double free_travel(std::span<const float> frame, double radius, std::size_t k) const;
-
- private:
-  std::vector<double> angle_;  // (beams) beam angles
-  double range_;
-  std::vector<double> cos_, sin_;  // (beams) beam directions in the robot frame
-};
-
-/// The learned policies' goal approach (our addition; docs/learning.md
-/// "Goal approach"): the largest forward speed with which a robot whose goal
-/// lies `dist` away at `bearing` (rad, from its heading) can still reach it
-/// on an arc at its full turn rate, when dist < `within` (else max_speed).
-/// The arc tangent to the heading through the goal has radius
-/// dist / (2 sin|bearing|), so v <= max_angular dist / (2 sin|bearing|); a
-/// faster robot has the goal inside its tightest turning circle and circles
-/// round it. With the goal abeam or behind (|bearing| >= 90 degrees),
-/// max_angular dist / 2: the robot turns toward the goal on a circle that
-/// stays within dist of it. Capped at max_speed.
-double approach_speed(double dist, double bearing, double within, double max_speed, double max_angular);
-
 /// Running mean and variance per feature (Chan et al. parallel update), the
 /// normalisation of Long et al.; x' = clip((x - mean) / sqrt(var + 1e-8), -5, 5).
 struct RunningNorm {

@@ -28,6 +28,7 @@
 #include "mnav/core/scenario.hpp"
 #include "mnav/maps/maps.hpp"
 #include "mnav/policies/policies.hpp"
+#include "assist.hpp"
 #include "observation.hpp"
 #include "train_config.hpp"
 #include "train_dir.hpp"

@@ -3,10 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 #include <random>
 
 #include "../common/tight_scenes.hpp"
+#include "mnav/core/scenario.hpp"
+#include "mnav/core/simulation.hpp"
 #include "mnav/policies/policies.hpp"
+#include "assist.hpp"
 #include "observation.hpp"
 
 using namespace mnav;
@@ -247,4 +251,32 @@ TEST(GoalApproach, ReachesTheGoalAgainstSimulation) {
       }
     }
   EXPECT_FALSE(run(0.2, M_PI / 2, false, 0.1));
+}
+
+// `assist=none` is the network alone: the same episode, step for step, as
+// each of the four additions switched off by its own parameter, whatever
+// those parameters say; and the default differs from it (the additions act).
+TEST(Assist, NoneIsTheNetworkAlone) {
+  ASSERT_FALSE(default_weights("deepmnavigate").empty()) << "no shipped deepmnavigate model";
+  Registries reg;
+  register_policies(reg);
+  const Scenario sc = generate_scenario("corridor", 8, 3);
+  auto hashes = [&](const std::map<std::string, std::string>& params) {
+    RunOptions opt;
+    opt.policy = "deepmnavigate";
+    opt.params = params;
+    opt.seed = 5;
+    Simulation sim(sc, reg, opt);
+    std::vector<std::uint64_t> h{sim.scene().state_hash()};
+    for (int k = 0; k < 150 && !sim.scene().done(); ++k) {
+      sim.step();
+      h.push_back(sim.scene().state_hash());
+    }
+    return h;
+  };
+  const auto off = hashes({{"guard", "0"}, {"recovery_after", "0"}, {"goal_approach", "0"}, {"guide", "none"}});
+  EXPECT_EQ(hashes({{"assist", "none"}}), off);
+  EXPECT_EQ(hashes({{"assist", "none"}, {"guard", "0.4"}, {"guide", "roadmap"}, {"goal_approach", "2"}}), off);
+  EXPECT_NE(hashes({}), off);
+  EXPECT_EQ(hashes({{"assist", "on"}}), hashes({}));
 }
