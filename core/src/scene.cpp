@@ -54,6 +54,14 @@ void Scene::check_placement(std::size_t i, Vec2 p, double radius, const std::str
   }
 }
 
+void Scene::check_goal(Vec2 goal, double radius, const std::string& field) const {
+  limits::check_point(goal, field);
+  const double tol = config_.collision_tolerance;
+  for (std::size_t k = 0; k < obstacles_.size(); ++k)
+    if (disc_meets_polygon(goal, std::max(radius - tol, 0.0), obstacles_[k]))
+      throw Error("", field, "the disc at the goal meets obstacles[" + std::to_string(k) + "]");
+}
+
 AgentId Scene::add_agent(const AgentParams& p, Vec2 start, double theta, Vec2 goal) {
   // The limits of every way in hold always; whether the disc is clear is
   // checked here only after the first step (before it, scenarios are
@@ -64,7 +72,10 @@ AgentId Scene::add_agent(const AgentParams& p, Vec2 start, double theta, Vec2 go
   limits::check_point(start, agent_field(n, "start"));
   limits::check_point(goal, agent_field(n, "goal"));
   limits::check_angle(theta, agent_field(n, "theta"));
-  if (steps_ != 0) check_placement(n, start, p.radius, agent_field(n, "start"));
+  if (steps_ != 0) {
+    check_placement(n, start, p.radius, agent_field(n, "start"));
+    check_goal(goal, p.radius, agent_field(n, "goal"));
+  }
   const auto id = static_cast<AgentId>(px_.size());
   px_.push_back(start.x);
   py_.push_back(start.y);
@@ -88,7 +99,7 @@ AgentId Scene::add_agent(const AgentParams& p, Vec2 start, double theta, Vec2 go
 
 void Scene::set_goal(AgentId i, Vec2 goal) {
   check_id(i);
-  limits::check_point(goal, agent_field(i, "goal"));
+  check_goal(goal, params_[i].radius, agent_field(i, "goal"));
   gx_[i] = goal.x;
   gy_[i] = goal.y;
   if (status_[i] == AgentStatus::Arrived) {

@@ -341,6 +341,7 @@ AgentId Simulation::add_agent(const AgentSpec& a) {
   // Checked like set_pose also before the first step (the scene checks a
   // placement only after it: before, scenarios are validated as a whole).
   s.scene.check_placement(s.scene.num_agents(), a.start, a.params.radius, field + ".start");
+  s.scene.check_goal(a.goal, a.params.radius, field + ".goal");
   const AgentId id = s.scene.add_agent(a.params, a.start, a.theta, a.goal);
   s.actions.resize(s.scene.num_agents());
   s.group_of.resize(s.scene.num_agents());

@@ -22,7 +22,7 @@ S="$MNAV saliency c8.yaml"
 
 expect_bad noagent "--agent: required" -- $S --time 1
 expect_bad notime "--time: required" -- $S --agent 0
-expect_bad agentrange "--agent: index 8 out of range (the scenario has 8 agents)" -- $S --agent 8 --time 1
+expect_bad agentrange "--agent: no agent 8 (the scenario's agents are 0 to 7)" -- $S --agent 8 --time 1
 expect_bad negtime "--time: must be a finite number of seconds >= 0" -- $S --agent 0 --time -1
 expect_bad nantime "--time: must be a finite number" -- $S --agent 0 --time nan
 expect_bad offgrid "--time: must be a multiple of the time step dt = 0.1 s" -- $S --agent 0 --time 0.05

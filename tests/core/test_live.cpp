@@ -317,3 +317,22 @@ TEST(Live, BadAllocInActNamesPolicyAndStep) {
     EXPECT_NE(w.find("out of memory"), std::string::npos) << w;
   }
 }
+
+// A goal a scenario file would refuse (its disc meets an obstacle) is
+// refused live too, by set_goal and add_agent, and changes nothing.
+TEST(Live, GoalInsideAnObstacleIsRefused) {
+  Scenario sc = holonomic(2, "straight");
+  sc.obstacles.push_back(normalize_polygon({{5, -1}, {6, -1}, {6, 1}, {5, 1}}, "t"));
+  for (const bool stepped : {false, true}) {
+    Simulation sim(sc, reg());
+    if (stepped) sim.step();
+    const std::uint64_t before = sim.scene().state_hash();
+    EXPECT_THROW(sim.set_goal(0, {5.5, 0.0}), Error);   // inside
+    EXPECT_THROW(sim.set_goal(0, {4.95, 0.0}), Error);  // the disc meets its side
+    EXPECT_THROW(sim.add_agent(AgentSpec{{0.0, -4.0}, 0.0, {5.5, 0.5}, sc.robot, {}}), Error);
+    EXPECT_EQ(sim.scene().state_hash(), before);
+    EXPECT_EQ(sim.scene().num_agents(), 2u);
+    sim.set_goal(0, {4.8, 0.0});  // clear by 8 cm
+    EXPECT_EQ(sim.scene().goal(0).x, 4.8);
+  }
+}

@@ -70,8 +70,9 @@ class MNAV_CORE_API Scene {
   // and changes nothing then. Policies are told through Simulation, which
   // wraps these; call them on a Scene directly only when no policy runs.
 
-  /// A new goal; an agent that had arrived is active again (its arrival time
-  /// is forgotten). Collided, stuck and removed agents keep their status.
+  /// A new goal (checked as check_goal checks it); an agent that had
+  /// arrived is active again (its arrival time is forgotten). Collided,
+  /// stuck and removed agents keep their status.
   void set_goal(AgentId i, Vec2 goal);
   /// Moves the agent (a teleport: its path length does not grow). The disc
   /// may not meet an obstacle nor overlap another agent's (beyond
@@ -91,6 +92,10 @@ class MNAV_CORE_API Scene {
   /// of every obstacle and of every present agent but `self` (overlaps up
   /// to collision_tolerance allowed). `self` = num_agents() for a new agent.
   void check_placement(std::size_t self, Vec2 p, double radius, const std::string& field) const;
+  /// Throws mnav::Error (`field`) unless `goal` is within the limits and a
+  /// disc of `radius` there is clear of every obstacle (as scenario files
+  /// require; overlaps up to collision_tolerance allowed).
+  void check_goal(Vec2 goal, double radius, const std::string& field) const;
   /// Whether agent i is in the scene (not removed).
   bool present(AgentId i) const { return status_[i] != AgentStatus::Removed; }
   /// Adds a static obstacle. The polygon must already be normalised
