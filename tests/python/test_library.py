@@ -302,3 +302,24 @@ def test_plugin_path_from_the_environment():
     env["MNAV_PLUGIN_PATH"] = os.path.join(os.path.dirname(PLUGIN_DIR), "fixtures")  # broken plugins
     r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
     assert r.returncode != 0 and "ValueError" in r.stderr and ".so" in r.stderr
+
+
+def test_live_calls_hold_the_file_limits():
+    """The probe's crashes: far coordinates reached FCL's tree through the
+    live API, a heading of inf gave the state NaN. Both are refused, and the
+    simulation steps on unchanged."""
+    import math
+    sim = mnav.Simulation(mnav.generate_scenario("circle", 10, seed=0), policy="straight")
+    h = sim.scene.state_hash()
+    for far in (1e300, -1e300, 2e6, math.inf, math.nan):
+        with pytest.raises(ValueError, match="position"):
+            sim.set_pose(0, (far, far), 0)
+        with pytest.raises(ValueError, match="start"):
+            sim.add_agent((far, far), (0, 0))
+        with pytest.raises(ValueError, match="goal"):
+            sim.set_goal(0, (far, 0.0))
+    with pytest.raises(ValueError, match="theta"):
+        sim.add_agent((20.0, 20.0), (21.0, 20.0), theta=math.inf)
+    assert sim.scene.state_hash() == h and sim.scene.num_agents == 10
+    sim.step()
+    assert not sim.warnings
