@@ -1,0 +1,60 @@
+# DeepMNavigate trained to navigate alone: no laser guard, guide, recovery or
+# goal approach in the loop, so a collision ends the robot's episode with the
+# paper's -15 (docs/learning.md, "The network alone").
+#
+# Starts from the shipped deepmnavigate. The expert is the shipped network
+# with the safety additions on (the laser guard 0.25, the recovery, the goal
+# approach) but not the guide, acting with its mean: it drives where the
+# network drives and never collides, so its commands say where to brake and
+# when to turn away, which the learner can read from its own laser. (With
+# the guide on too, the expert's turns towards the roadmap's path could not
+# be told from the learner's inputs, and 40 iterations of that made the
+# network worse: docs/learning.md, "Training changes".)
+#
+#   imitate:  DAgger (Ross et al. 2011). The executed command is the expert's
+#             with probability beta, 0.5 -> 0 over 10 iterations, then the
+#             learner's own: the labelled states are those the learner
+#             visits, near misses included.
+#   ppo:      PPO on the paper's reward (collision terminal, -15) with the
+#             imitation loss kept as a small regulariser (bc 0.05), the
+#             guard off.
+#
+# Training families only (no benchmark family, no scenarios/tight scene), the
+# tight ones (hallway, junction, doorway, passages) weighted up; four scenes
+# of 160 steps per iteration. Run from the repository root:
+#   mnav train training/deepmnavigate-alone/recipe.yaml --out training/deepmnavigate-alone --resume
+network: deepmnavigate
+init: training/init/deepmnavigate-expert/model.pt
+seed: 112
+threads: 1
+checkpoint_every: 2
+envs: 4
+horizon: 160
+laser: {beams: 512, frames: 3, range: 4.0}
+map: {encoder: local-map, cells: 32, extent: 16}
+ppo: {lr: 1.0e-4, epochs: 4, minibatch: 1024, entropy: 0.001}
+reward: {proximity: -0.2, proximity_distance: 0.15}
+guard: 0
+expert:
+  policy: deepmnavigate
+  params: {weights: training/init/deepmnavigate-expert/model.pt, stochastic: false, guide: none,
+           torch_threads: 1}
+stages:
+  - name: imitate
+    iterations: 20
+    imitation: {beta: 0.5, beta_end: 0.0, anneal: 10}
+    scenes: &mix
+      - {family: swap, agents: 24, weight: 2}
+      - {family: swap, agents: 40}
+      - {family: free, agents: 20}
+      - {family: passage, agents: 10}
+      - {family: passages, agents: 10, weight: 2}
+      - {family: hallway, agents: 12, weight: 3}
+      - {family: junction, agents: 12, weight: 2}
+      - {family: doorway, agents: 12, weight: 2}
+      - {family: clutter, agents: 20, weight: 2}
+  - name: ppo
+    iterations: 2000
+    lr: 5.0e-5
+    bc: 0.05
+    scenes: *mix

@@ -1,0 +1,38 @@
+# Training recipe for DeepMNavigate, session 3 (issue 10): guarded PPO from
+# the session-2 deepmnavigate (training/init/deepmnavigate-session2/, its
+# recipe and log beside it; that one started from the session-2 local-drl)
+# on the training families only: no benchmark family and no tight-space test
+# scene is trained on. Same map as session 2 (robot-centred, 32 x 32 cells
+# over 16 m, one channel; docs/learning.md "Shipped models"). The learned
+# plugins' laser guard (guard: 0.25, docs/learning.md "Tight spaces") is part
+# of the environment, and the reward has the proximity term (our departure
+# from the paper's). 30 iterations (0.2 M agent-steps) on one core shared
+# with other jobs; the run continues in training/deepmnavigate/ (resume is
+# exact; this recipe cut at 30 reproduces the shipped weights). Run from the
+# repository root:
+#   mnav train configs/train/deepmnavigate.yaml --out runs/deepmnavigate
+network: deepmnavigate
+init: training/init/deepmnavigate-session2/model.pt
+seed: 21
+threads: 1
+checkpoint_every: 5
+envs: 2
+horizon: 320
+laser: {beams: 512, frames: 3, range: 4.0}
+map: {encoder: local-map, cells: 32, extent: 16}
+ppo: {lr: 1.0e-4, epochs: 4, minibatch: 1024, entropy: 0.001}
+reward: {proximity: -0.2, proximity_distance: 0.15}
+guard: 0.25
+stages:
+  - name: guarded
+    iterations: 30
+    scenes:
+      - {family: swap, agents: 24, weight: 2}
+      - {family: swap, agents: 40}
+      - {family: free, agents: 20}
+      - {family: passage, agents: 10}
+      - {family: passages, agents: 10}
+      - {family: hallway, agents: 12, weight: 2}
+      - {family: junction, agents: 12}
+      - {family: doorway, agents: 12, weight: 2}
+      - {family: clutter, agents: 20, weight: 2}
