@@ -124,6 +124,12 @@ void handle_termination_signals(const char* program) {
     while (sigwait(&set, &sig) != 0) {
     }
     run_now();
+    // What the run printed so far, unless another thread holds stdout (a
+    // write blocked on a full pipe must not keep the process from ending).
+    if (ftrylockfile(stdout) == 0) {
+      fflush_unlocked(stdout);
+      funlockfile(stdout);
+    }
     std::fprintf(stderr, "%s: stopped by %s; its temporary files were removed\n", name,
                  sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "SIGHUP");
     std::fflush(stderr);
