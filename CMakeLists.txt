@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.21)
-project(mnav VERSION 0.1.0 LANGUAGES C CXX
+project(mnav VERSION 0.2.0 LANGUAGES C CXX
         DESCRIPTION "Multi-robot navigation: DeepMNavigate, local DRL, ORCA, NH-ORCA")
 
 # Options exist only for the top-level build, so an embedding project is not

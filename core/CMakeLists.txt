@@ -8,13 +8,16 @@ add_library(mnav_core SHARED
   src/generators_training.cpp
   src/geometry.cpp
   src/geometry_cgal.cpp
+  src/hash.cpp
   src/interfaces.cpp
   src/io.cpp
   src/limits.cpp
   src/metrics.cpp
+  src/neighbors.cpp
   src/parallel.cpp
   src/params.cpp
   src/plugin_loader.cpp
+  src/provenance.cpp
   src/roadmap.cpp
   src/scenario_yaml.cpp
   src/scene.cpp
@@ -29,6 +32,19 @@ if(MNAV_SANITIZE MATCHES "thread")
 elseif(MNAV_SANITIZE)
   set_source_files_properties(src/parallel.cpp PROPERTIES COMPILE_DEFINITIONS MNAV_SANITIZED=3)
 endif()
+# The commit this build comes from (provenance.hpp, git_commit()): checked at
+# every build, the header rewritten only when it changes.
+set(MNAV_BUILD_INFO ${PROJECT_BINARY_DIR}/generated/mnav_build_info.h)
+add_custom_target(mnav_build_info
+  COMMAND ${CMAKE_COMMAND} -DSRC=${PROJECT_SOURCE_DIR} -DOUT=${MNAV_BUILD_INFO} -P ${PROJECT_SOURCE_DIR}/cmake/build_info.cmake
+  BYPRODUCTS ${MNAV_BUILD_INFO}
+  COMMENT "Recording the git commit"
+  VERBATIM)
+add_dependencies(mnav_core mnav_build_info)
+set_source_files_properties(src/provenance.cpp PROPERTIES
+  COMPILE_DEFINITIONS "MNAV_VERSION_STRING=\"${PROJECT_VERSION}\""
+  OBJECT_DEPENDS ${MNAV_BUILD_INFO})
+target_include_directories(mnav_core PRIVATE ${PROJECT_BINARY_DIR}/generated)
 # The plugin SDK header travels with the core.
 target_include_directories(mnav_core PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/plugins/include>)
 # -ffp-contract=off (MNAV_FP_FLAGS) is private to mnav's own targets and to

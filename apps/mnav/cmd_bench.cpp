@@ -17,7 +17,9 @@
 
 #include "cli.hpp"
 #include "mnav/core/error.hpp"
+#include "mnav/core/hash.hpp"
 #include "mnav/core/io.hpp"
+#include "mnav/core/provenance.hpp"
 #include "mnav/core/parallel.hpp"
 #include "mnav/core/simulation.hpp"
 #include "replay.hpp"
@@ -34,6 +36,7 @@ struct Job {
   Metrics m;
   double wall = 0.0;  // s
   double step_ms = 0.0;
+  std::vector<PolicyProvenance> prov;  // the run's policy groups
 };
 
 std::string fmt(double v, int prec = 3) {
@@ -120,6 +123,7 @@ int cmd_bench(const std::vector<std::string>& argv) {
   // its path when two stems agree).
   const std::vector<std::string> files_in = a.list("--scenarios");
   std::vector<std::pair<std::string, Scenario>> user;
+  std::map<std::string, std::string> user_file;  // label -> path
   for (const auto& path : files_in) {
     Scenario sc = load_scenario(path);
     std::string label = std::filesystem::path(path).stem().string();
@@ -131,6 +135,7 @@ int cmd_bench(const std::vector<std::string>& argv) {
     // opened here, on the main thread, not by the first episode to need them.
     for (const auto& ag : sc.agents)
       if (ag.policy && registries().policies.contains(ag.policy->type)) registries().policies.load(ag.policy->type);
+    user_file[label] = path;
     user.emplace_back(label, std::move(sc));
   }
   std::vector<std::string> families = a.list("--families");
@@ -172,11 +177,14 @@ int cmd_bench(const std::vector<std::string>& argv) {
           jobs.push_back({variants[v].label, f, v, n, first + static_cast<std::uint64_t>(k), {}, 0.0, 0.0});
   // Generate every scenario up front so bad arguments fail before any run.
   std::map<std::tuple<std::string, int, std::uint64_t>, Scenario> scenes;
+  std::map<std::tuple<std::string, int, std::uint64_t>, ScenarioSource> sources;  // provenance
   for (const auto& j : jobs) {
     auto key = std::make_tuple(j.family, j.agents, j.seed);
     if (scenes.count(key)) continue;
     const auto u = std::find_if(user.begin(), user.end(), [&](const auto& x) { return x.first == j.family; });
     scenes.emplace(key, u != user.end() ? u->second : generate_scenario(j.family, j.agents, j.seed));
+    sources.emplace(key, u != user.end() ? scenario_file_source(user_file.at(j.family))
+                                         : family_source(j.family, j.agents, scenes.at(key)));
   }
 
   // Episodes in parallel, one thread each: results land in their own slot,
@@ -217,13 +225,15 @@ int cmd_bench(const std::vector<std::string>& argv) {
         j.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
         j.m = compute_metrics(sim.scene());
         j.step_ms = j.m.steps ? 1e3 * j.wall / static_cast<double>(j.m.steps) : 0.0;
+        j.prov = sim.provenance();
         if (out) {
           const std::string page = replay_html(sim.scene(), sim.trajectory(), j.m, sc.name, sim.policy_label(), j.seed);
           const std::string dir = *out + "/" + run_dir(j);
           std::lock_guard<std::mutex> lk(staging);
           files.make_dir(dir, "--out");
           files.add(dir + "/replay.html", page);
-          files.add(dir + "/metrics.json", to_json(j.m, sc.name, sim.policy_label(), j.seed));
+          files.add(dir + "/metrics.json", run_json(j.m, sim.scene(), sc.name, sim.policy_label(), j.seed,
+                                                    sources.at({j.family, j.agents, j.seed}), j.prov, true));
         }
         const std::size_t d = ++done;
         if (progress) {
@@ -300,22 +310,32 @@ int cmd_bench(const std::vector<std::string>& argv) {
 
   if (out) {
     std::ostringstream ep;
+    // The metrics, then where they come from (provenance.hpp).
     ep << "policy,family,agents,seed,success_rate,collision_rate,stuck_rate,extra_time,average_speed,makespan,"
-          "steps,wall_s,ms_per_step\n";
+          "steps,wall_s,ms_per_step,"
+       << provenance_csv_header() << "\n";
     for (const auto& j : jobs)
       ep << j.policy << "," << j.family << "," << j.agents << "," << j.seed << "," << fmt(j.m.success_rate, 6)
          << "," << fmt(j.m.collision_rate, 6) << "," << fmt(j.m.stuck_rate, 6) << "," << fmt(j.m.extra_time, 6)
          << "," << fmt(j.m.average_speed, 6) << "," << fmt(j.m.makespan, 6) << "," << j.m.steps << ","
-         << fmt(j.wall, 4) << "," << fmt(j.step_ms, 4) << "\n";
+         << fmt(j.wall, 4) << "," << fmt(j.step_ms, 4) << ","
+         << provenance_csv_row(sources.at({j.family, j.agents, j.seed}), j.prov) << "\n";
     std::ostringstream su;
     su << "policy,family,agents,seeds,success_rate,collision_rate,stuck_rate,extra_time,average_speed,makespan,"
-          "ms_per_step\n";
+          "ms_per_step,"
+       << provenance_csv_header() << "\n";
     for (const auto& [key, js] : groups) {
       const auto& [f, n, p] = key;
       const Cell c = cell(f, n, p);
+      // A cell's scenes, one per seed: the hash of their hashes, in seed order.
+      ScenarioSource cell_src = sources.at({f, n, js.front()->seed});
+      std::string seeds_hashes;
+      for (const Job* j : js) seeds_hashes += sources.at({f, n, j->seed}).sha256 + "\n";
+      if (js.size() > 1) cell_src.sha256 = sha256_hex(seeds_hashes);
       su << p << "," << f << "," << n << "," << js.size() << "," << fmt(c.success, 6) << ","
          << fmt(c.collision, 6) << "," << fmt(c.stuck, 6) << "," << fmt(c.extra, 6) << "," << fmt(c.speed, 6)
-         << "," << fmt(c.makespan, 6) << "," << fmt(c.step_ms, 4) << "\n";
+         << "," << fmt(c.makespan, 6) << "," << fmt(c.step_ms, 4) << "," << provenance_csv_row(cell_src, js.front()->prov)
+         << "\n";
     }
     files.add(*out + "/episodes.csv", ep.str());
     files.add(*out + "/summary.csv", su.str());

@@ -10,7 +10,9 @@
 #include "cli.hpp"
 #include "default_scenario.hpp"
 #include "mnav/core/error.hpp"
+#include "mnav/core/hash.hpp"
 #include "mnav/core/io.hpp"
+#include "mnav/core/provenance.hpp"
 #include "mnav/core/simulation.hpp"
 #include "replay.hpp"
 
@@ -22,10 +24,12 @@ namespace {
 // and replay.html (with `obs` when observations were recorded) in `files`
 // (written all or nothing when it commits).
 void stage_outputs(OutputFiles& files, const std::string& dir, const Simulation& sim, const Scenario& sc,
-                   const Metrics& m, const RecordedObservations* obs = nullptr) {
+                   const ScenarioSource& src, bool policy_overridden, const Metrics& m,
+                   const RecordedObservations* obs = nullptr) {
   files.make_dir(dir, "--out");
   const std::string label = sim.policy_label();
-  files.add(dir + "/metrics.json", to_json(m, sc.name, label, sim.seed(), sim.wall_seconds()));
+  files.add(dir + "/metrics.json", run_json(m, sim.scene(), sc.name, label, sim.seed(), src, sim.provenance(),
+                                            policy_overridden, sim.wall_seconds()));
   files.add(dir + "/trajectories.csv", trajectory_csv(sim.trajectory()));
   char title[256];
   std::snprintf(title, sizeof title, "%s | %s | success %.2f  collision %.2f  stuck %.2f", sc.name.c_str(),
@@ -33,6 +37,15 @@ void stage_outputs(OutputFiles& files, const std::string& dir, const Simulation&
   files.add(dir + "/trajectories.png", renderer().trajectory_png(sim.scene(), sim.trajectory(), title));
   files.add(dir + "/trajectories.svg", renderer().trajectory_svg(sim.scene(), sim.trajectory(), title));
   files.add(dir + "/replay.html", replay_html(sim.scene(), sim.trajectory(), m, sc.name, label, sim.seed(), obs));
+}
+
+// Where the scenario came from: the file named, or the built-in one.
+ScenarioSource source_of(const Args& a) {
+  if (!a.positional().empty()) return scenario_file_source(a.positional()[0]);
+  ScenarioSource s;
+  s.embedded = kDefaultScenarioName;
+  s.sha256 = sha256_hex(kDefaultScenario);
+  return s;
 }
 
 Scenario load_or_default(const Args& a) {
@@ -124,7 +137,7 @@ int cmd_run(const std::vector<std::string>& argv) {
   // output is renamed into place together.
   OutputFiles files;
   if (video) stage_video(files, *video, sim.scene(), sim.trajectory(), fps, vsize);
-  if (out) stage_outputs(files, *out, sim, sc, m, rec ? &rec->data() : nullptr);
+  if (out) stage_outputs(files, *out, sim, sc, source_of(a), opt.policy.has_value(), m, rec ? &rec->data() : nullptr);
   files.commit();
   return 0;
 }
@@ -158,6 +171,7 @@ int cmd_compare(const std::vector<std::string>& argv) {
   std::vector<std::string> skipped(variants.size());
   OutputFiles files;  // every policy's outputs, or none
   if (out) files.make_dir(*out, "--out");
+  const ScenarioSource src = source_of(a);
   for (std::size_t k = 0; k < variants.size(); ++k) {
     for (int s = 0; s < seeds; ++s) {
       RunOptions opt = base;
@@ -210,7 +224,7 @@ int cmd_compare(const std::vector<std::string>& argv) {
         if (std::isfinite(vals[q])) sum[q] += vals[q], ++cnt[q];
       if (out)
         stage_outputs(files, *out + "/" + dir_name(p) + (seeds > 1 ? "/seed-" + std::to_string(sim.seed()) : ""), sim, sc,
-                      m);
+                      src, true, m);
     }
     double mean[6];
     for (int q = 0; q < 6; ++q) mean[q] = cnt[q] ? sum[q] / cnt[q] : NAN;

@@ -124,7 +124,7 @@ const std::string& usage() {
     for (const auto& h : kHelp) s += h.synopsis;
     s +=
         "\n"
-        "mnav COMMAND --help lists the command's options.\n"
+        "mnav COMMAND --help lists the command's options; mnav --version, the version and commit.\n"
         "Plugins are also loaded from the directories in MNAV_PLUGIN_PATH.\n"
         "Exit status: 0 success, 2 bad input (one line on stderr names the file and field).\n";
     return s;

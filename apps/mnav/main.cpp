@@ -13,6 +13,7 @@
 
 #include "cli.hpp"
 #include "mnav/core/error.hpp"
+#include "mnav/core/provenance.hpp"
 #include "mnav/core/io.hpp"
 #include "mnav/core/plugin_loader.hpp"
 
@@ -71,6 +72,10 @@ int main(int argc, char** argv) {
     while (i < args.size() && args[i].rfind("--", 0) == 0) {
       if (args[i] == "--help" || args[i] == "-h") {
         std::fputs(mnav::app::usage_text(), stdout);
+        return 0;
+      }
+      if (args[i] == "--version") {
+        std::printf("mnav %s (commit %s)\n", mnav::version(), mnav::git_commit());
         return 0;
       }
       if (args[i] == "--plugin" && i + 1 < args.size()) {

@@ -1,6 +1,5 @@
-// Spatial queries for ORCA (internal): a k-d tree over agent centres, built
-// in O(n log n) and refitted in O(n) between builds, and a uniform grid over
-// static obstacle edges.
+// Spatial queries for ORCA (internal): the agents' k-d tree of the core
+// (NeighborIndex) and a uniform grid over static obstacle edges.
 #pragma once
 
 #include <cstdint>
@@ -9,48 +8,15 @@
 #include <vector>
 
 #include "mnav/baselines/orca_geometry.hpp"
+#include "mnav/core/neighbors.hpp"
 #include "mnav/core/types.hpp"
 
 namespace mnav::baselines::detail {
 
-/// (squared distance, id), ordered by distance then id so that ties never
-/// depend on traversal order.
-using Hit = std::pair<double, std::uint32_t>;
-
-class AgentTree {
- public:
-  /// Builds over points (x[i], y[i]), i = 0..n-1, leaving out those whose
-  /// `status` (if given) is Removed.
-  void build(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status = {});
-  /// The same tree for moved points: when the points are the ones of the
-  /// last build (same n, nobody newly Removed), only the boxes are refitted
-  /// to the new positions, in O(n); every kRebuild-th call (and otherwise)
-  /// it builds afresh. Queries answer the same either way (a box only has
-  /// to contain its points); a refitted tree is only a little slower to
-  /// search while the boxes have grown.
-  void update(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status);
-
-  /// The at most `k` nearest points with squared distance < range2, except
-  /// `self`, nearest first, into `out` (cleared first).
-  void nearest(Vec2 p, double range2, std::size_t k, std::uint32_t self, std::vector<Hit>& out) const;
-
- private:
-  struct Node {
-    double x0, y0, x1, y1;  // bounding box of the points below
-    std::uint32_t begin, end;
-    std::uint32_t left, right;  // children; 0 = leaf (the root is never a child)
-  };
-  std::uint32_t build_node(std::uint32_t begin, std::uint32_t end);
-
-  struct Point {
-    double x, y;
-    std::uint32_t id;
-  };
-  std::vector<Point> pts_;  // (n) the centres, permuted so that each node owns a contiguous range
-  std::vector<Node> nodes_;  // pre-order: children after their parent
-  std::size_t input_size_ = 0;  // x.size() at the last build
-  unsigned age_ = 0;            // updates since the last build
-};
+/// (squared distance, id), ordered by distance then id.
+using Hit = NeighborIndex::Hit;
+/// The agents' k-d tree is the public one (mnav/core/neighbors.hpp).
+using AgentTree = NeighborIndex;
 
 class EdgeGrid {
  public:

@@ -2,11 +2,22 @@
 // type information live in the core library, which plugins link).
 #include "mnav/core/policy.hpp"
 
+#include "mnav/core/error.hpp"
+#include "mnav/core/neighbors.hpp"
+
 namespace mnav {
+
+const NeighborIndex& StepContext::neighbors() const {
+  if (neighbor_cache == nullptr)
+    throw Error("", "neighbors",
+                "this StepContext has no neighbour index: give it a SceneNeighbors (a Simulation does)");
+  return neighbor_cache->get(scene);
+}
 
 Policy::~Policy() = default;
 void Policy::reset(const Scene&, std::span<const AgentId>, std::uint64_t) {}
 void Policy::on_change(const Scene&, std::span<const AgentId>, const SceneChange&) {}
+std::vector<std::pair<std::string, std::string>> Policy::provenance() const { return {}; }
 
 Sensor::~Sensor() = default;
 void Sensor::reset(const Scene&, std::span<const AgentId>) {}

@@ -4,6 +4,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -15,6 +18,7 @@
 #include <nlohmann/json.hpp>
 
 #include "mnav/core/error.hpp"
+#include "mnav/core/hash.hpp"
 #include "mnav/core/params.hpp"
 
 namespace mnav {
@@ -286,6 +290,65 @@ std::string manifest_path(const std::string& module) {
   return (p.parent_path() / (p.stem().string() + ".manifest.json")).string();
 }
 
+namespace {
+
+// The GNU build id of an ELF file (the linker's hash of what it linked,
+// which installing leaves alone while it rewrites the RPATH in place), as
+// hex; "" when the file has none or is not a 64-bit little-endian ELF.
+std::string elf_build_id(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  auto read_at = [&](std::uint64_t off, void* dst, std::size_t n) {
+    in.seekg(static_cast<std::streamoff>(off));
+    in.read(static_cast<char*>(dst), static_cast<std::streamsize>(n));
+    return static_cast<std::size_t>(in.gcount()) == n;
+  };
+  unsigned char ident[16];
+  if (!in || !read_at(0, ident, 16) || std::memcmp(ident, "\x7f" "ELF", 4) != 0 || ident[4] != 2 || ident[5] != 1)
+    return "";
+  std::uint64_t phoff = 0;
+  std::uint16_t phentsize = 0, phnum = 0;
+  if (!read_at(32, &phoff, 8) || !read_at(54, &phentsize, 2) || !read_at(56, &phnum, 2) || phentsize < 56)
+    return "";
+  for (std::uint16_t k = 0; k < phnum; ++k) {
+    std::uint32_t type = 0;
+    std::uint64_t off = 0, size = 0;
+    const std::uint64_t ph = phoff + std::uint64_t{k} * phentsize;
+    if (!read_at(ph, &type, 4) || !read_at(ph + 8, &off, 8) || !read_at(ph + 32, &size, 8)) return "";
+    if (type != 4 || size > (1u << 16)) continue;  // PT_NOTE, of a sane size
+    std::string notes(size, '\0');
+    if (!read_at(off, notes.data(), size)) return "";
+    // Notes: namesz, descsz, type, the name and the descriptor, each padded to 4 bytes.
+    for (std::size_t at = 0; at + 12 <= notes.size();) {
+      std::uint32_t namesz, descsz, ntype;
+      std::memcpy(&namesz, &notes[at], 4);
+      std::memcpy(&descsz, &notes[at + 4], 4);
+      std::memcpy(&ntype, &notes[at + 8], 4);
+      const std::size_t name_at = at + 12, desc_at = name_at + ((namesz + 3) & ~3u);
+      const std::size_t next = desc_at + ((descsz + 3) & ~3u);
+      if (next > notes.size()) break;
+      if (ntype == 3 && namesz == 4 && std::memcmp(&notes[name_at], "GNU", 4) == 0) {  // NT_GNU_BUILD_ID
+        static const char* digits = "0123456789abcdef";
+        std::string hex;
+        for (std::size_t q = 0; q < descsz; ++q) {
+          const auto c = static_cast<unsigned char>(notes[desc_at + q]);
+          hex += digits[c >> 4];
+          hex += digits[c & 15];
+        }
+        return hex;
+      }
+      at = next;
+    }
+  }
+  return "";
+}
+
+}  // namespace
+
+std::string module_identity(const std::string& module) {
+  const std::string id = elf_build_id(module);
+  return id.empty() ? "sha256:" + sha256_file(module) : "build-id:" + id;
+}
+
 std::string make_manifest(const std::string& module) {
   namespace fs = std::filesystem;
   Registries reg;
@@ -296,6 +359,9 @@ std::string make_manifest(const std::string& module) {
   j["mnav_plugin_manifest"] = 1;
   j["abi"] = kPluginAbiVersion;
   j["module"] = fs::path(module).filename().string();
+  // Which build of the module: a manifest written for another one is
+  // stale, and the loader then opens the module itself.
+  j["module_id"] = module_identity(module);
   j["entries"] = json::array();
   entries_json(reg.policies, "policy", canon, j["entries"]);
   entries_json(reg.maps, "map encoder", canon, j["entries"]);
@@ -323,6 +389,18 @@ void declare_from_manifest(const std::string& manifest, Registries& registries) 
   const std::string module = (fs::path(manifest).parent_path() / name).string();
   std::error_code ec;
   if (!fs::is_regular_file(module, ec)) rd.fail("module", "'" + module + "' not found");
+  const std::string want = rd.str(j, "module_id", "");
+  if (want != module_identity(module)) {
+    // The module was rebuilt after the manifest was written: what the
+    // manifest declares may be out of date (a new parameter, a renamed
+    // entry), so the module itself says what it registers.
+    std::fprintf(stderr,
+                 "mnav: warning: %s is stale (%s changed since it was written): opening the module "
+                 "itself; rewrite the manifest with `mnav plugins --write-manifest %s`\n",
+                 manifest.c_str(), module.c_str(), module.c_str());
+    load_plugin(module, registries);
+    return;
+  }
   // Everything is read and checked before anything is declared.
   std::vector<RegistryEntry<Policy>> pol;
   std::vector<RegistryEntry<MapEncoder>> maps;

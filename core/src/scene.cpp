@@ -92,6 +92,7 @@ AgentId Scene::add_agent(const AgentParams& p, Vec2 start, double theta, Vec2 go
   path_length_.push_back(0.0);
   params_.push_back(p);
   status_.push_back(AgentStatus::Active);
+  hit_.push_back({});
   ++active_count_;
   collision_.reset();
   return id;
@@ -267,9 +268,10 @@ StepReport Scene::step(std::span<const Action> actions) {
   // arrive has collided.
   Contacts c = find_contacts(config_.collision_tolerance);
   if (config_.collision_tolerance > 0.0) filter_by_depth(c);
-  auto collide = [&](std::size_t i) {
+  auto collide = [&](std::size_t i, CollisionPartner::Kind kind, std::uint32_t with) {
     if (status_[i] != AgentStatus::Active) return;
     status_[i] = AgentStatus::Collided;
+    hit_[i] = {kind, with};
     end_time_[i] = time_;
     v_[i] = w_[i] = vx_[i] = vy_[i] = 0.0;
     ++rep.collided;
@@ -277,10 +279,10 @@ StepReport Scene::step(std::span<const Action> actions) {
   };
   for (const auto& [i, j] : c.agent_agent) {
     const bool ai = status_[i] == AgentStatus::Active, aj = status_[j] == AgentStatus::Active;
-    if (ai) collide(i);
-    if (aj) collide(j);
+    if (ai) collide(i, CollisionPartner::Kind::Agent, j);
+    if (aj) collide(j, CollisionPartner::Kind::Agent, i);
   }
-  for (const auto& [i, k] : c.agent_obstacle) collide(i);
+  for (const auto& [i, k] : c.agent_obstacle) collide(i, CollisionPartner::Kind::Obstacle, k);
 
   const double tol2 = config_.goal_tolerance * config_.goal_tolerance;
   // Stuck when the clock reaches the limit (half a step of slack for round-off).

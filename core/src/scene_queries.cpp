@@ -1,4 +1,5 @@
-// Scene's public spatial queries: neighbours and rays, by direct evaluation.
+// Scene's public spatial queries: neighbours, obstacles and rays, by direct
+// evaluation.
 #include <algorithm>
 #include <cmath>
 #include <tuple>
@@ -60,6 +61,24 @@ std::vector<AgentId> Scene::nearest_agents(Vec2 p, std::size_t k, std::optional<
   out.reserve(k);
   for (std::size_t q = 0; q < k; ++q) out.push_back(all[q].second);
   return out;
+}
+
+std::optional<ObstaclePoint> Scene::closest_obstacle(Vec2 p, double max_range) const {
+  if (!std::isfinite(p.x) || !std::isfinite(p.y) || !(max_range >= 0.0))
+    throw Error("", "closest_obstacle", "needs a finite point and a range >= 0");
+  std::optional<ObstaclePoint> best;
+  for (std::uint32_t k = 0; k < obstacles_.size(); ++k) {
+    ObstaclePoint c = closest_boundary_point(p, obstacles_[k]);
+    c.obstacle = k;
+    if (c.distance <= max_range && (!best || c.distance < best->distance)) best = c;
+  }
+  return best;
+}
+
+double Scene::obstacle_clearance(Vec2 c, double r) const {
+  if (!(r >= 0.0)) throw Error("", "obstacle_clearance", "needs a radius >= 0");
+  const auto o = closest_obstacle(c);
+  return o ? o->distance - r : INFINITY;
 }
 
 Scene::RayHit Scene::ray_cast(Vec2 origin, Vec2 dir, double max_range, std::optional<AgentId> exclude) const {

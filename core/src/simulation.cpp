@@ -13,7 +13,9 @@
 
 #include "mnav/core/error.hpp"
 #include "mnav/core/io.hpp"
+#include "mnav/core/neighbors.hpp"
 #include "mnav/core/parallel.hpp"
+#include "mnav/core/plugin_loader.hpp"
 #include "mnav/core/policy.hpp"
 #include "mnav/core/rng.hpp"
 
@@ -100,6 +102,7 @@ struct Simulation::Impl {
   std::unique_ptr<ActWatchdog> watchdog;  // with a step_timeout
   Scene scene;
   ThreadPool pool;
+  SceneNeighbors neighbors;  // StepContext::neighbors(), refitted on first use in a step
   std::uint64_t seed = 0;
   bool record = false;
   Trajectory traj;
@@ -266,9 +269,10 @@ StepReport Simulation::step() {
   } clock{s.wall};
   if (!s.handlers.empty()) s.before.assign(s.scene.status().begin(), s.scene.status().end());
   // Act: every group reads the same (current) state; outputs are disjoint.
+  s.neighbors.invalidate();  // the state moved (a step, a live change) since the last act
   for (auto& g : s.groups) {
     if (g.agents.empty()) continue;  // every agent left it (the live simulation)
-    StepContext ctx{s.scene, s.pool, g.seed};
+    StepContext ctx{s.scene, s.pool, g.seed, &s.neighbors};
     if (s.watchdog) s.watchdog->begin(g.spec.type, s.scene.steps() + 1);
     guarded(g.spec.type, [&] { return "act() failed at step " + std::to_string(s.scene.steps() + 1); },
             [&] {
@@ -378,6 +382,30 @@ const Trajectory& Simulation::trajectory() const { return impl_->traj; }
 std::uint64_t Simulation::seed() const { return impl_->seed; }
 double Simulation::wall_seconds() const { return impl_->wall; }
 const std::vector<std::string>& Simulation::warnings() const { return impl_->warnings; }
+
+std::vector<PolicyProvenance> Simulation::provenance() const {
+  std::vector<PolicyProvenance> out;
+  for (const auto& g : impl_->groups) {
+    PolicyProvenance p;
+    p.type = g.spec.type;
+    p.given = g.spec.params;
+    const auto& entry = impl_->registries->policies.at(g.spec.type);
+    const Params resolved = Params::resolve(entry.params, g.spec.params);
+    for (const auto& [name, value] : resolved.values()) p.resolved.emplace_back(name, to_string(value));
+    p.plugin = entry.origin;
+    if (entry.origin != "built-in") p.plugin_id = module_identity(entry.origin);
+    p.extra = g.policy->provenance();
+    p.agents = g.agents.size();
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
+std::string PolicyProvenance::spec() const {
+  std::string s = type;
+  for (const auto& [k, v] : given) s += ":" + k + "=" + v;
+  return s;
+}
 
 std::string Simulation::policy_label() const {
   std::vector<std::string> names;

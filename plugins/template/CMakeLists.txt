@@ -6,7 +6,7 @@
 cmake_minimum_required(VERSION 3.21)
 project(mnav_template_plugin LANGUAGES CXX)
 
-find_package(mnav 0.1 REQUIRED)
+find_package(mnav 0.2 REQUIRED)
 
 # mnav_add_plugin comes with the package: a MODULE library linked to mnav::core.
 mnav_add_plugin(mnav_template_seek SOURCES template_seek.cpp)

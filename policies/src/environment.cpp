@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "mnav/core/error.hpp"
+#include "mnav/core/neighbors.hpp"
 #include "mnav/core/parallel.hpp"
 #include "mnav/core/policy.hpp"
 #include "mnav/core/rng.hpp"
@@ -167,7 +168,8 @@ void Environment::expert_actions(const PolicySpec& spec, const Registries& regis
     e = &m.experts.back();
   }
   for (auto& a : out) a = Action{};
-  StepContext ctx{m.scene, m.pool, e->seed};
+  SceneNeighbors neighbors;  // this state's index, built only if the expert asks
+  StepContext ctx{m.scene, m.pool, e->seed, &neighbors};
   e->policy->act(ctx, m.ids, out);
 }
 

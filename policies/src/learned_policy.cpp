@@ -76,6 +76,7 @@ LoadedWeights load_plugin_weights(const std::string& network, const Params& p) {
     std::lock_guard<std::mutex> lock(forward_mutex());
     w = load_weights(file, network);
   }
+  w.file = file;
   // The guide: as the network was trained (`model`: its sidecar's), on
   // with this plugin's clearance and lane (`roadmap`), or off (also with
   // assist=none).
@@ -131,6 +132,10 @@ class LearnedPolicy final : public Policy {
         registries_(p.registries()) {
     w_ = load_plugin_weights(network, p);
     assist_.emplace(assist_config_, w_.meta.obs.laser);
+  }
+
+  std::vector<std::pair<std::string, std::string>> provenance() const override {
+    return {{"weights", w_.file}, {"weights_sha256", weights_sha256(w_.file)}};
   }
 
   void reset(const Scene& scene, std::span<const AgentId> agents, std::uint64_t seed) override {

@@ -22,6 +22,7 @@
 
 #include "mnav/core/error.hpp"
 #include "mnav/core/io.hpp"
+#include "mnav/core/neighbors.hpp"
 #include "mnav/core/parallel.hpp"
 #include "mnav/core/policy.hpp"
 #include "mnav/core/rng.hpp"
@@ -402,7 +403,8 @@ class Trainer {
         for (std::size_t e = 0; e < E; ++e) {
           expert[e].assign(envs[e].scene.num_agents(), Action{});
           if (envs[e].scene.done()) continue;
-          const StepContext ctx{envs[e].scene, pool_, envs[e].expert_seed};
+          SceneNeighbors neighbors;  // this state's index, built only if the expert asks
+          const StepContext ctx{envs[e].scene, pool_, envs[e].expert_seed, &neighbors};
           envs[e].expert->act(ctx, envs[e].ids, expert[e]);
         }
       }

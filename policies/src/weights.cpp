@@ -6,11 +6,14 @@
 #include <fstream>
 #include <limits>
 #include <map>
+#include <mutex>
 #include <set>
 #include <type_traits>
 #include <sstream>
+#include <tuple>
 
 #include "mnav/core/error.hpp"
+#include "mnav/core/hash.hpp"
 #include "mnav/core/io.hpp"
 
 namespace mnav::policies {
@@ -297,6 +300,22 @@ LoadedWeights load_weights(const std::string& pt, const std::string& expect) {
   }
   w.net->eval();
   return w;
+}
+
+std::string weights_sha256(const std::string& file) {
+  namespace fs = std::filesystem;
+  static std::mutex m;
+  static std::map<std::string, std::tuple<std::uintmax_t, fs::file_time_type, std::string>> cache;
+  std::error_code ec;
+  const auto size = fs::file_size(file, ec);
+  const auto time = fs::last_write_time(file, ec);
+  std::lock_guard<std::mutex> lock(m);
+  if (auto it = cache.find(file);
+      !ec && it != cache.end() && std::get<0>(it->second) == size && std::get<1>(it->second) == time)
+    return std::get<2>(it->second);
+  std::string h = sha256_file(file);
+  if (!ec) cache[file] = {size, time, h};
+  return h;
 }
 
 }  // namespace mnav::policies

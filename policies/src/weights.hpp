@@ -30,7 +30,12 @@ void save_weights(const std::string& pt, ActorCritic& net, const WeightsMeta& me
 struct LoadedWeights {
   WeightsMeta meta;
   ActorCritic net{nullptr};
+  std::string file;  ///< the model.pt loaded
 };
+
+/// SHA-256 of a weights file, computed once per (path, size, modification
+/// time) in the process: what provenance records for every run.
+std::string weights_sha256(const std::string& file);
 
 /// Loads and checks. `expect_network` ("" = any) must match the sidecar.
 /// Throws mnav::Error naming the file for a missing, truncated, corrupt or

@@ -19,7 +19,7 @@ from . import _mnav, spaces
 from .bench import bench, summarize
 from .env import BatchEnv, ParallelEnv, parallel_env
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 
 def make_policy(name, **params):

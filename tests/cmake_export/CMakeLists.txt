@@ -2,7 +2,7 @@
 # the installation cannot rot (OMPL's tests/cmake_export habit).
 cmake_minimum_required(VERSION 3.21)
 project(mnav_consumer LANGUAGES CXX)
-find_package(mnav 0.1 REQUIRED COMPONENTS core baselines render)
+find_package(mnav 0.2 REQUIRED COMPONENTS core baselines render)
 if(NOT mnav_PLUGIN_ABI_VERSION MATCHES "^[0-9]+$")
   message(FATAL_ERROR "mnav_PLUGIN_ABI_VERSION is '${mnav_PLUGIN_ABI_VERSION}'")
 endif()

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <filesystem>
@@ -197,6 +198,52 @@ TEST(Manifest, StaleManifestNamesTheModule) {
   const std::string e = error_of([&] { r.policies.create("ghost-seek", {}); });
   EXPECT_NE(e.find(mod), std::string::npos) << e;
   EXPECT_NE(e.find("does not register"), std::string::npos) << e;
+}
+
+// A manifest written for another build of its module (the plugin rebuilt
+// with a new parameter, the manifest not rewritten) is noticed: one warning
+// line naming both files, and the module itself registers, so the new
+// parameter is there.
+TEST(Manifest, ManifestOfAnotherBuildOpensTheModule) {
+  Dir d("rebuilt");
+  const std::string mod = d.module(kTemplate);
+  std::string text = mnav::make_manifest(mod);
+  const std::string id = mnav::module_identity(mod);
+  ASSERT_EQ(id.rfind("build-id:", 0), 0u) << id;  // the linker writes one
+  const auto at = text.find(id);
+  ASSERT_NE(at, std::string::npos);
+  // What the manifest of an older build said: another id, and no 'caution'.
+  std::string old = text;
+  old.replace(at, id.size(), "build-id:0123456789abcdef");
+  const auto c = old.find("\"caution\"");
+  ASSERT_NE(c, std::string::npos);
+  old.replace(c, 9, "\"cautio0\"");
+  d.write("mnav_template_seek.manifest.json", old);
+  Registries r;
+  testing::internal::CaptureStderr();
+  mnav::declare_from_manifest(mnav::manifest_path(mod), r);
+  const std::string err = testing::internal::GetCapturedStderr();
+  EXPECT_NE(err.find(mnav::manifest_path(mod)), std::string::npos) << err;
+  EXPECT_NE(err.find("is stale"), std::string::npos) << err;
+  EXPECT_EQ(std::count(err.begin(), err.end(), '\n'), 1) << err;
+  ASSERT_TRUE(r.policies.contains("template-seek"));
+  EXPECT_NE(r.policies.at("template-seek").factory, nullptr);  // opened, not declared
+  EXPECT_NO_THROW(r.policies.create("template-seek", {{"caution", "0.5"}}));
+  // The current manifest is trusted as it is: nothing opened, no warning.
+  d.write("mnav_template_seek.manifest.json", text);
+  Registries r2;
+  testing::internal::CaptureStderr();
+  mnav::declare_from_manifest(mnav::manifest_path(mod), r2);
+  EXPECT_EQ(testing::internal::GetCapturedStderr(), "");
+  ASSERT_TRUE(r2.policies.contains("template-seek"));
+  EXPECT_EQ(r2.policies.at("template-seek").factory, nullptr);
+}
+
+// A file without a build id is known by its SHA-256, as sha256sum gives it.
+TEST(Manifest, ModuleIdentityWithoutBuildIdIsTheFileHash) {
+  Dir d("noid");
+  const std::string f = d.write("plain.so", "abc");
+  EXPECT_EQ(mnav::module_identity(f), "sha256:ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
 }
 
 // Broken manifests: one error naming the manifest file and the field, and

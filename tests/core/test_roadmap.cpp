@@ -10,6 +10,7 @@
 #include <queue>
 #include <vector>
 
+#include "mnav/core/parallel.hpp"
 #include "mnav/core/rng.hpp"
 #include "mnav/core/roadmap.hpp"
 
@@ -429,4 +430,39 @@ TEST(Roadmap, WaypointAheadOnTheRouteAndClear) {
   }
   EXPECT_GE(checked, 120);
   EXPECT_GE(moved, 20);  // near a node, p often sees past it anyway (159 and 29 here)
+}
+
+// The pattern docs/plugins.md gives for plugins: every goal's field first,
+// serially; then waypoints from parallel_for. The same answers as a serial
+// loop, at any thread count.
+TEST(Roadmap, FieldsFirstThenWaypointsInParallel) {
+  std::vector<Polygon> obs = {{{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}, {{3, -4}, {4, -4}, {4, 2}, {3, 2}}};
+  Roadmap rm;
+  rm.build(obs, 0.2);
+  Rng rng(21, 1);
+  const std::size_t n = 400;
+  std::vector<Vec2> from(n), goal(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    do from[i] = {rng.uniform(-6, 6), rng.uniform(-6, 6)};
+    while (scene_dist(obs, from[i]) < 0.3);
+    goal[i] = {std::round(rng.uniform(-5, 5)), std::round(rng.uniform(-5, 5))};  // shared goals too
+    while (scene_dist(obs, goal[i]) < 0.3) goal[i].x += 2.5;
+  }
+  std::vector<std::uint32_t> field(n);
+  for (std::size_t i = 0; i < n; ++i) field[i] = rm.field_for(goal[i]);
+  std::vector<Vec2> serial(n);
+  Roadmap::Scratch w;
+  for (std::size_t i = 0; i < n; ++i) serial[i] = rm.waypoint(field[i], from[i], 0.12, w);
+  for (std::size_t threads : {2u, 4u}) {
+    ThreadPool pool(threads);
+    std::vector<Vec2> par(n);
+    pool.parallel_for(n, [&](std::size_t b, std::size_t e) {
+      Roadmap::Scratch ws;
+      for (std::size_t i = b; i < e; ++i) par[i] = rm.waypoint(field[i], from[i], 0.12, ws);
+    });
+    for (std::size_t i = 0; i < n; ++i) {
+      EXPECT_EQ(par[i].x, serial[i].x) << i;
+      EXPECT_EQ(par[i].y, serial[i].y) << i;
+    }
+  }
 }

@@ -315,3 +315,30 @@ TEST(SceneQueries, RayCastMatchesMarching) {
     }
   }
 }
+
+// What a collided agent hit, by hand: two discs meeting head-on name each
+// other; a disc driven into the second of two walls names that wall; the
+// others name nothing.
+TEST(Scene, CollisionPartnerByHand) {
+  Scene s;
+  AgentParams p;
+  p.kinematics = Kinematics::Holonomic;
+  s.add_obstacle(normalize_polygon({{-9, 5}, {-8, 5}, {-8, 6}, {-9, 6}}, "t"));
+  s.add_obstacle(normalize_polygon({{10, -1}, {11, -1}, {11, 1}, {10, 1}}, "t"));
+  s.add_agent(p, {-0.2, 0}, 0.0, {-5, 0});
+  s.add_agent(p, {0.2, 0}, 0.0, {5, 0});
+  s.add_agent(p, {9.8, 0}, 0.0, {12, 0});
+  s.add_agent(p, {0, -5}, 0.0, {0, -6});
+  const std::vector<Action> a{Action::velocity({1, 0}), Action::velocity({-1, 0}), Action::velocity({1, 0}),
+                              Action::velocity({0, 0})};
+  s.step(a);
+  ASSERT_EQ(s.status(0), AgentStatus::Collided);
+  EXPECT_EQ(s.collision_partner(0).kind, CollisionPartner::Kind::Agent);
+  EXPECT_EQ(s.collision_partner(0).index, 1u);
+  EXPECT_EQ(s.collision_partner(1).index, 0u);
+  ASSERT_EQ(s.status(2), AgentStatus::Collided);
+  EXPECT_EQ(s.collision_partner(2).kind, CollisionPartner::Kind::Obstacle);
+  EXPECT_EQ(s.collision_partner(2).index, 1u);
+  EXPECT_EQ(s.status(3), AgentStatus::Active);
+  EXPECT_EQ(s.collision_partner(3).kind, CollisionPartner::Kind::None);
+}

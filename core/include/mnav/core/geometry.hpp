@@ -31,6 +31,17 @@ MNAV_CORE_API bool point_in_polygon(Vec2 p, const Polygon& polygon);
 /// Squared distance from p to the polygon's boundary.
 MNAV_CORE_API double dist2_point_boundary(Vec2 p, const Polygon& polygon);
 
+/// The point of the polygon's boundary nearest to p, the outward unit
+/// normal there, and the signed distance (> 0 outside, < 0 inside, 0 on the
+/// boundary). At a vertex the normal points from the vertex to p (outside)
+/// or away from p (inside); when p is on the boundary, the normal is that of
+/// the nearest edge. `obstacle` is left 0.
+MNAV_CORE_API ObstaclePoint closest_boundary_point(Vec2 p, const Polygon& polygon);
+
+/// Signed clearance between the disc (c, r) and the polygon region: the
+/// distance from the disc's rim to the polygon, < 0 when they overlap.
+MNAV_CORE_API double disc_signed_distance(Vec2 c, double r, const Polygon& polygon);
+
 /// True when the closed disc (c, r) meets the closed polygon region.
 MNAV_CORE_API bool disc_meets_polygon(Vec2 c, double r, const Polygon& polygon);
 

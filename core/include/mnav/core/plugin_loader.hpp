@@ -15,8 +15,9 @@ namespace mnav {
 /// Version of the C entry-point contract. A plugin reporting another value
 /// is refused. Bump when Registries, Policy, Sensor or MapEncoder change in
 /// a binary-incompatible way.
-inline constexpr unsigned kPluginAbiVersion = 4;  // 2: Policy::on_change (issue 13); 3: declared entries (issue 11);
-                                                  // 4: Params::registries, Sensor::forget (issue 11)
+inline constexpr unsigned kPluginAbiVersion = 5;  // 2: Policy::on_change; 3: declared entries;
+                                                  // 4: Params::registries, Sensor::forget;
+                                                  // 5: StepContext::neighbor_cache (0.2.0)
 
 /// What must match between mnav and a plugin besides the ABI version, as
 /// "key=value" words: the compiler's C++ ABI (__GXX_ABI_VERSION), the
@@ -50,6 +51,12 @@ MNAV_CORE_API std::vector<std::string> load_plugin_path(const std::string& path_
 // so listing and checking parameters cost no dlopen; the module is opened
 // when an entry is first created. Manifests are written at build time by
 // `mnav plugins --write-manifest MODULE.so` (mnav_add_plugin does it).
+
+/// Which build of a module file this is: "build-id:HEX" (its ELF GNU build
+/// id, which installing keeps) or, for a file without one, "sha256:HEX".
+/// A manifest records it; when the module's differs, the manifest is stale
+/// and the module is opened instead (with a one-line warning on stderr).
+MNAV_CORE_API std::string module_identity(const std::string& module);
 
 /// `dir/NAME.manifest.json` for `dir/NAME.so`.
 MNAV_CORE_API std::string manifest_path(const std::string& module);

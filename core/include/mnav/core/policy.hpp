@@ -14,16 +14,29 @@
 namespace mnav {
 
 class ThreadPool;
+class NeighborIndex;
+class SceneNeighbors;
 
 /// Read-only view handed to a policy in the act phase.
-struct StepContext {
+struct MNAV_CORE_API StepContext {
   const Scene& scene;
-  /// Worker pool for data-parallel work inside act(); use parallel_for with
+  /// Worker pool for data-parallel work inside act() (mnav/core/parallel.hpp,
+  /// which <mnav/plugin/plugin.hpp> includes); use parallel_for with
   /// per-agent output slots so results do not depend on the thread count.
   ThreadPool& pool;
   /// Seed of this episode for this policy group (policy-owned randomness
   /// derives from it, e.g. through mnav::Rng).
   std::uint64_t seed;
+  /// Where neighbors() comes from; a Simulation sets it. Code that calls
+  /// act() itself may leave it null (neighbors() then throws) or point it
+  /// at a SceneNeighbors it invalidates after every change of the scene.
+  SceneNeighbors* neighbor_cache = nullptr;
+
+  /// The k-d tree over the scene's agents at this step (mnav/core/neighbors.hpp):
+  /// built or refitted once per step on first use, shared by every policy,
+  /// safe to call and to query from parallel_for. Its queries answer as
+  /// Scene::agents_within and Scene::nearest_agents do, in O(log n + k).
+  const NeighborIndex& neighbors() const;
 };
 
 /// What changed in the scene between two steps (the live simulation, issue
@@ -67,6 +80,12 @@ class MNAV_CORE_API Policy {
   /// does nothing: right for policies that read everything from the scene
   /// each step.
   virtual void on_change(const Scene& scene, std::span<const AgentId> agents, const SceneChange& change);
+
+  /// What a result must record to be reproduced beyond the policy's name
+  /// and parameters, as (key, value) pairs: e.g. the weights file a learned
+  /// policy loaded ("weights") and its SHA-256 ("weights_sha256"). Written
+  /// into every metrics.json and results table. The default: nothing.
+  virtual std::vector<std::pair<std::string, std::string>> provenance() const;
 };
 
 /// A sensor turns the scene into a fixed-size float observation per agent.

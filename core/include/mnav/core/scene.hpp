@@ -5,6 +5,7 @@
 // the three-phase step (sense, act, integrate) on top of it.
 #pragma once
 
+#include <cmath>
 #include <memory>
 #include <optional>
 #include <span>
@@ -38,6 +39,21 @@ struct SceneConfig {
   /// contact, where round-off leaves overlaps of ~1e-12 m; comparisons with
   /// reference implementations that do not stop agents on contact set it.
   double collision_tolerance = 0.0;
+};
+
+/// The nearest point of an obstacle's boundary to a query point.
+struct ObstaclePoint {
+  Vec2 point;                 ///< on the boundary
+  Vec2 normal;                ///< unit, the obstacle's outward normal at `point` (away from the solid)
+  double distance = 0.0;      ///< m, signed: > 0 outside the obstacle, < 0 inside, 0 on its boundary
+  std::uint32_t obstacle = 0; ///< index into Scene::obstacles()
+};
+
+/// What a collided agent hit: the first contact of its collision step
+/// (agents before obstacles, each in index order).
+struct CollisionPartner {
+  enum class Kind : std::uint8_t { None, Agent, Obstacle } kind = Kind::None;
+  std::uint32_t index = 0;  ///< the other agent's id, or the obstacle's index
 };
 
 /// What one step changed.
@@ -132,6 +148,8 @@ class MNAV_CORE_API Scene {
   double end_time(AgentId i) const { return end_time_[i]; }
   /// Distance travelled so far, m.
   double path_length(AgentId i) const { return path_length_[i]; }
+  /// For a collided agent, what it hit; Kind::None for any other.
+  CollisionPartner collision_partner(AgentId i) const { return hit_[i]; }
 
   const std::vector<Polygon>& obstacles() const { return obstacles_; }
   /// 64-bit hash of every obstacle vertex's bit pattern: sensors and maps
@@ -177,6 +195,18 @@ class MNAV_CORE_API Scene {
   };
   RayHit ray_cast(Vec2 origin, Vec2 dir, double max_range, std::optional<AgentId> exclude = {}) const;
 
+  /// The obstacle boundary point nearest to `p` (the most negative signed
+  /// distance wins, so a point inside an obstacle gets that one; ties by
+  /// the lower obstacle index), or nothing when there are no obstacles or
+  /// none is within `max_range` (m). O(edges) (mnav/core/geometry.hpp has
+  /// the same for one polygon). A disc of radius r at p clears every
+  /// obstacle by `distance - r`.
+  std::optional<ObstaclePoint> closest_obstacle(Vec2 p, double max_range = INFINITY) const;
+  /// Signed clearance of a disc (c, r) from the obstacles: the distance
+  /// from its rim to the nearest obstacle, < 0 when they overlap (by how
+  /// much); +infinity without obstacles.
+  double obstacle_clearance(Vec2 c, double r) const;
+
   /// Order-independent 64-bit hash of the complete agent state (bit patterns
   /// of positions, headings, velocities and statuses) and the clock.
   std::uint64_t state_hash() const;
@@ -201,6 +231,7 @@ class MNAV_CORE_API Scene {
   std::vector<double> end_time_, path_length_;             // (nagent)
   std::vector<AgentParams> params_;                        // (nagent)
   std::vector<AgentStatus> status_;                        // (nagent)
+  std::vector<CollisionPartner> hit_;                      // (nagent)
   std::vector<Polygon> obstacles_;
 
   struct CollisionWorld;  // FCL lives behind this

@@ -47,6 +47,19 @@ struct Trajectory {
   std::size_t samples() const { return t.size(); }
 };
 
+/// Where one policy group's results come from (Simulation::provenance).
+struct PolicyProvenance {
+  std::string type;                                       ///< the registry name
+  std::map<std::string, std::string> given;              ///< the parameters as written
+  std::vector<std::pair<std::string, std::string>> resolved;  ///< every parameter, defaults filled in
+  std::string plugin;         ///< the module it came from ("built-in": linked into this program)
+  std::string plugin_id;      ///< the module's identity (module_identity), "" for built-in
+  std::vector<std::pair<std::string, std::string>> extra;  ///< Policy::provenance (weights and their hash)
+  std::size_t agents = 0;     ///< agents in the group at the start
+  /// "type:key=value:..." with the parameters as written: what --policy takes.
+  std::string spec() const;
+};
+
 /// An agent stopped being active in a step (Simulation::on_event).
 struct AgentEvent {
   AgentStatus status;  ///< Arrived, Collided or Stuck
@@ -78,6 +91,8 @@ class MNAV_CORE_API Simulation {
   double wall_seconds() const;
   /// "orca" or "orca+straight" when groups differ.
   std::string policy_label() const;
+  /// Every policy group's provenance, in group order.
+  std::vector<PolicyProvenance> provenance() const;
 
   // ---- the live simulation (issue 13): changes between steps -------------
   // Each is checked first (mnav::Error naming the agent and field, nothing

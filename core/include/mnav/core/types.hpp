@@ -45,14 +45,17 @@ inline double wrap_angle(double a) {
   return a - kPi;
 }
 
-/// Squared distance from point p to the segment [a, b].
-inline double dist2_point_segment(Vec2 p, Vec2 a, Vec2 b) {
+/// The point of the segment [a, b] nearest to p.
+inline Vec2 closest_point_segment(Vec2 p, Vec2 a, Vec2 b) {
   const Vec2 ab = b - a;
   const double l2 = norm2(ab);
   double t = l2 > 0.0 ? dot(p - a, ab) / l2 : 0.0;
   t = t < 0.0 ? 0.0 : (t > 1.0 ? 1.0 : t);
-  return norm2(p - (a + ab * t));
+  return a + ab * t;
 }
+
+/// Squared distance from point p to the segment [a, b].
+inline double dist2_point_segment(Vec2 p, Vec2 a, Vec2 b) { return norm2(p - closest_point_segment(p, a, b)); }
 
 /// Kinematic model of an agent.
 enum class Kinematics : std::uint8_t {

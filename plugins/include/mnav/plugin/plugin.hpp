@@ -20,9 +20,21 @@
 #include <cstdio>
 #include <exception>
 
+// What a plugin's act() uses, so that this one include is enough (docs/
+// plugins.md, "What the SDK gives you"): the scene and its queries, the
+// step's neighbour index, obstacle geometry, the roadmap guide, the thread
+// pool, parameters, seeded random streams and errors.
+#include "mnav/core/error.hpp"
+#include "mnav/core/geometry.hpp"
+#include "mnav/core/neighbors.hpp"
+#include "mnav/core/parallel.hpp"
+#include "mnav/core/params.hpp"
 #include "mnav/core/plugin_loader.hpp"
 #include "mnav/core/policy.hpp"
 #include "mnav/core/registry.hpp"
+#include "mnav/core/rng.hpp"
+#include "mnav/core/roadmap.hpp"
+#include "mnav/core/scene.hpp"
 
 #define MNAV_PLUGIN_EXPORT __attribute__((visibility("default")))
 

@@ -1,0 +1,100 @@
+// A k-d tree over the agents' centres: exact neighbour queries in
+// O(log n + k) per query, built in O(n log n) and refitted in O(n).
+//
+// Inside Policy::act(), ask the step's context for the shared index of the
+// current state (StepContext::neighbors()): it is built at most once per
+// step, on first use, whichever policy asks first. The index gives the same
+// answers as Scene::agents_within and Scene::nearest_agents, in the same
+// order (nearest first, ties by the lower id), so a policy can switch from
+// those O(n) scans without changing its results.
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <limits>
+#include <mutex>
+#include <optional>
+#include <span>
+#include <utility>
+#include <vector>
+
+#include "mnav/core/export.hpp"
+#include "mnav/core/types.hpp"
+
+namespace mnav {
+
+class Scene;
+
+class MNAV_CORE_API NeighborIndex {
+ public:
+  /// (squared distance, id), ordered by distance then id, so that ties never
+  /// depend on the order in which the tree is searched.
+  using Hit = std::pair<double, std::uint32_t>;
+  /// What `self` is when no agent is to be left out.
+  static constexpr std::uint32_t kNone = std::numeric_limits<std::uint32_t>::max();
+
+  /// Builds over the scene's present agents (removed ones left out).
+  void build(const Scene& scene);
+  /// Builds over points (x[i], y[i]), i = 0..n-1, leaving out those whose
+  /// `status` (if given) is Removed.
+  void build(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status = {});
+  /// The same tree for moved points: when the points are the ones of the
+  /// last build (same n, nobody newly Removed), only the boxes are refitted
+  /// to the new positions, in O(n); every 8th call (and otherwise) it builds
+  /// afresh. Queries answer the same either way (a box only has to contain
+  /// its points); a refitted tree is only a little slower to search while
+  /// the boxes have grown.
+  void update(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status);
+  /// Points indexed (present agents at the last build).
+  std::size_t size() const { return pts_.size(); }
+
+  /// The at most `k` nearest points with squared distance < range2 (strict),
+  /// except `self`, nearest first, into `out` (cleared first). O(log n + k).
+  void nearest(Vec2 p, double range2, std::size_t k, std::uint32_t self, std::vector<Hit>& out) const;
+  /// Every point with squared distance <= radius2, except `self`, nearest
+  /// first, into `out` (cleared first). O(log n + hits).
+  void within(Vec2 p, double radius2, std::uint32_t self, std::vector<Hit>& out) const;
+
+  /// Scene::agents_within's answer: the agents whose centre is within
+  /// `radius` of `p` (distance <= radius), nearest first, ties by index.
+  std::vector<AgentId> agents_within(Vec2 p, double radius, std::optional<AgentId> exclude = {}) const;
+  /// Scene::nearest_agents's answer: the `k` agents nearest to `p`.
+  std::vector<AgentId> nearest_agents(Vec2 p, std::size_t k, std::optional<AgentId> exclude = {}) const;
+
+ private:
+  struct Node {
+    double x0, y0, x1, y1;  // bounding box of the points below
+    std::uint32_t begin, end;
+    std::uint32_t left, right;  // children; 0 = leaf (the root is never a child)
+  };
+  std::uint32_t build_node(std::uint32_t begin, std::uint32_t end);
+
+  struct Point {
+    double x, y;
+    std::uint32_t id;
+  };
+  std::vector<Point> pts_;      // the centres, permuted so that each node owns a contiguous range
+  std::vector<Node> nodes_;     // pre-order: children after their parent
+  std::size_t input_size_ = 0;  // x.size() at the last build
+  unsigned age_ = 0;            // updates since the last build
+};
+
+/// The index of one scene's current state, refreshed on demand: what a
+/// Simulation hands its policies through StepContext::neighbors(). get()
+/// is thread-safe (the first caller after invalidate() builds, the others
+/// wait), so it may be called from inside ThreadPool::parallel_for.
+class MNAV_CORE_API SceneNeighbors {
+ public:
+  /// The index of the scene's state as it is now (refitted from the last
+  /// one when the agents are the same).
+  const NeighborIndex& get(const Scene& scene);
+  /// The state changed (a step, a live change): the next get() refits.
+  void invalidate() { fresh_.store(false, std::memory_order_release); }
+
+ private:
+  std::mutex mutex_;
+  std::atomic<bool> fresh_{false};
+  NeighborIndex index_;
+};
+
+}  // namespace mnav

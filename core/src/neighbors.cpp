@@ -1,0 +1,256 @@
+// The agents' k-d tree (neighbors.hpp).
+#include "mnav/core/neighbors.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "mnav/core/error.hpp"
+#include "mnav/core/scene.hpp"
+
+namespace mnav {
+
+namespace {
+
+constexpr std::uint32_t kLeaf = 16;  // points per leaf
+constexpr unsigned kRebuild = 8;     // update() builds afresh every kRebuild-th call
+
+}  // namespace
+
+void NeighborIndex::build(const Scene& scene) { build(scene.px(), scene.py(), scene.status()); }
+
+void NeighborIndex::build(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status) {
+  pts_.clear();
+  for (std::uint32_t i = 0; i < x.size(); ++i)
+    if (status.empty() || status[i] != AgentStatus::Removed) pts_.push_back({x[i], y[i], i});
+  const auto n = static_cast<std::uint32_t>(pts_.size());
+  input_size_ = x.size();
+  age_ = 0;
+  nodes_.clear();
+  nodes_.reserve(2 * (n / kLeaf + 1));
+  if (n > 0) build_node(0, n);
+}
+
+void NeighborIndex::update(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status) {
+  std::size_t live = 0;
+  for (const AgentStatus st : status) live += st != AgentStatus::Removed;
+  if (x.size() != input_size_ || live != pts_.size() || ++age_ >= kRebuild || nodes_.empty()) {
+    build(x, y, status);
+    return;
+  }
+  for (Point& q : pts_) {
+    q.x = x[q.id];
+    q.y = y[q.id];
+  }
+  // Children come after their parent, so one backward pass refits bottom-up.
+  for (std::size_t k = nodes_.size(); k-- > 0;) {
+    Node& nd = nodes_[k];
+    if (nd.left == 0) {
+      nd.x0 = nd.y0 = std::numeric_limits<double>::infinity();
+      nd.x1 = nd.y1 = -std::numeric_limits<double>::infinity();
+      for (std::uint32_t j = nd.begin; j < nd.end; ++j) {
+        nd.x0 = std::min(nd.x0, pts_[j].x);
+        nd.x1 = std::max(nd.x1, pts_[j].x);
+        nd.y0 = std::min(nd.y0, pts_[j].y);
+        nd.y1 = std::max(nd.y1, pts_[j].y);
+      }
+    } else {
+      const Node& l = nodes_[nd.left];
+      const Node& r = nodes_[nd.right];
+      nd.x0 = std::min(l.x0, r.x0);
+      nd.x1 = std::max(l.x1, r.x1);
+      nd.y0 = std::min(l.y0, r.y0);
+      nd.y1 = std::max(l.y1, r.y1);
+    }
+  }
+}
+
+std::uint32_t NeighborIndex::build_node(std::uint32_t begin, std::uint32_t end) {
+  const auto me = static_cast<std::uint32_t>(nodes_.size());
+  nodes_.push_back({});
+  Node nd{};
+  nd.x0 = nd.y0 = std::numeric_limits<double>::infinity();
+  nd.x1 = nd.y1 = -std::numeric_limits<double>::infinity();
+  for (std::uint32_t k = begin; k < end; ++k) {
+    nd.x0 = std::min(nd.x0, pts_[k].x);
+    nd.x1 = std::max(nd.x1, pts_[k].x);
+    nd.y0 = std::min(nd.y0, pts_[k].y);
+    nd.y1 = std::max(nd.y1, pts_[k].y);
+  }
+  nd.begin = begin;
+  nd.end = end;
+  nd.left = nd.right = 0;
+  if (end - begin > kLeaf) {
+    // Median split on the wider side; (coordinate, id) is a total order, so
+    // the tree is a function of the positions alone.
+    const std::uint32_t mid = begin + (end - begin) / 2;
+    const auto first = pts_.begin() + begin, nth = pts_.begin() + mid, last = pts_.begin() + end;
+    if (nd.x1 - nd.x0 >= nd.y1 - nd.y0)
+      std::nth_element(first, nth, last,
+                       [](const Point& a, const Point& b) { return a.x < b.x || (a.x == b.x && a.id < b.id); });
+    else
+      std::nth_element(first, nth, last,
+                       [](const Point& a, const Point& b) { return a.y < b.y || (a.y == b.y && a.id < b.id); });
+    nd.left = build_node(begin, mid);
+    nd.right = build_node(mid, end);
+  }
+  nodes_[me] = nd;
+  return me;
+}
+
+void NeighborIndex::nearest(Vec2 p, double range2, std::size_t k, std::uint32_t self, std::vector<Hit>& out) const {
+  out.clear();
+  if (nodes_.empty() || k == 0) return;
+  // The k smallest (squared distance, id) below range2, kept sorted in
+  // best[0, m). While fewer than k are found the bound is range2 (strict);
+  // once k are, it is the k-th hit itself, so a later point at the same
+  // distance but a smaller id still gets in and the answer does not depend
+  // on the traversal order.
+  out.resize(k);
+  Hit* best = out.data();
+  std::size_t m = 0;
+  const Point* pts = pts_.data();
+  auto box_d2 = [&](const Node& b) {
+    const double dx = p.x < b.x0 ? b.x0 - p.x : (p.x > b.x1 ? p.x - b.x1 : 0.0);
+    const double dy = p.y < b.y0 ? b.y0 - p.y : (p.y > b.y1 ? p.y - b.y1 : 0.0);
+    return dx * dx + dy * dy;
+  };
+  // A box can hold a hit when its distance is below the bound (or equals
+  // the k-th distance: a smaller id may tie).
+  auto open = [&](double d2) { return m == k ? d2 <= best[k - 1].first : d2 < range2; };
+
+  // Depth-first, nearer child first, with an explicit stack of (box
+  // distance, node); the tree's depth is log2(n / kLeaf) + 1. (Plain
+  // arrays: an array of pairs would be zeroed on every query.)
+  double stack_d2[64];
+  std::uint32_t stack_node[64];
+  std::size_t top = 0;
+  auto push = [&](double d2, std::uint32_t node) {
+    stack_d2[top] = d2;
+    stack_node[top++] = node;
+  };
+  push(0.0, 0);
+  while (top > 0) {
+    --top;
+    const double d_node = stack_d2[top];
+    const std::uint32_t node = stack_node[top];
+    if (!open(d_node)) continue;
+    const Node& nd = nodes_[node];
+    if (nd.left == 0) {
+      // First the leaf's distances and, without branching, which of them
+      // pass the bound as it stands; then those few, exactly, in order.
+      double cand_d2[kLeaf];
+      std::uint32_t cand_id[kLeaf];
+      std::uint32_t c = 0;
+      const bool full = m == k;
+      const double limit = full ? best[k - 1].first : range2;
+      for (std::uint32_t j = nd.begin; j < nd.end; ++j) {
+        const double dx = pts[j].x - p.x, dy = pts[j].y - p.y;
+        const double d2 = dx * dx + dy * dy;
+        cand_d2[c] = d2;
+        cand_id[c] = pts[j].id;
+        c += static_cast<std::uint32_t>(d2 < limit) | static_cast<std::uint32_t>(full & (d2 == limit));
+      }
+      for (std::uint32_t q = 0; q < c; ++q) {
+        const double d2 = cand_d2[q];
+        const std::uint32_t id = cand_id[q];
+        if (id == self) continue;
+        if (m == k) {
+          const Hit& last = best[k - 1];
+          if (!(d2 < last.first || (d2 == last.first && id < last.second))) continue;
+        } else {
+          ++m;
+        }
+        // Insertion into the sorted hits (the k-th, if any, falls off).
+        std::size_t at = m - 1;
+        while (at > 0 && (d2 < best[at - 1].first || (d2 == best[at - 1].first && id < best[at - 1].second))) {
+          best[at] = best[at - 1];
+          --at;
+        }
+        best[at] = {d2, id};
+      }
+      continue;
+    }
+    const double dl = box_d2(nodes_[nd.left]);
+    const double dr = box_d2(nodes_[nd.right]);
+    // The farther child is pushed first, so the nearer one is searched
+    // first and the bound shrinks early.
+    if (dl <= dr) {
+      if (open(dr)) push(dr, nd.right);
+      if (open(dl)) push(dl, nd.left);
+    } else {
+      if (open(dl)) push(dl, nd.left);
+      if (open(dr)) push(dr, nd.right);
+    }
+  }
+  out.resize(m);
+}
+
+void NeighborIndex::within(Vec2 p, double radius2, std::uint32_t self, std::vector<Hit>& out) const {
+  out.clear();
+  if (nodes_.empty() || !(radius2 >= 0.0)) return;
+  auto box_d2 = [&](const Node& b) {
+    const double dx = p.x < b.x0 ? b.x0 - p.x : (p.x > b.x1 ? p.x - b.x1 : 0.0);
+    const double dy = p.y < b.y0 ? b.y0 - p.y : (p.y > b.y1 ? p.y - b.y1 : 0.0);
+    return dx * dx + dy * dy;
+  };
+  std::uint32_t stack[64];
+  std::size_t top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& nd = nodes_[stack[--top]];
+    if (box_d2(nd) > radius2) continue;
+    if (nd.left == 0) {
+      for (std::uint32_t j = nd.begin; j < nd.end; ++j) {
+        const double dx = pts_[j].x - p.x, dy = pts_[j].y - p.y, d2 = dx * dx + dy * dy;
+        if (d2 <= radius2 && pts_[j].id != self) out.emplace_back(d2, pts_[j].id);
+      }
+      continue;
+    }
+    stack[top++] = nd.right;
+    stack[top++] = nd.left;
+  }
+  std::sort(out.begin(), out.end());
+}
+
+namespace {
+
+void check_query_point(Vec2 p, const char* what) {
+  if (!std::isfinite(p.x) || !std::isfinite(p.y)) throw Error("", what, "needs a finite point");
+}
+
+std::vector<AgentId> ids_of(const std::vector<NeighborIndex::Hit>& hits) {
+  std::vector<AgentId> out;
+  out.reserve(hits.size());
+  for (const auto& h : hits) out.push_back(h.second);
+  return out;
+}
+
+}  // namespace
+
+std::vector<AgentId> NeighborIndex::agents_within(Vec2 p, double radius, std::optional<AgentId> exclude) const {
+  check_query_point(p, "agents_within");
+  if (!(radius >= 0.0)) throw Error("", "agents_within", "needs a finite point and a radius >= 0");
+  std::vector<Hit> hits;
+  within(p, radius * radius, exclude ? *exclude : kNone, hits);
+  return ids_of(hits);
+}
+
+std::vector<AgentId> NeighborIndex::nearest_agents(Vec2 p, std::size_t k, std::optional<AgentId> exclude) const {
+  check_query_point(p, "nearest_agents");
+  std::vector<Hit> hits;
+  nearest(p, std::numeric_limits<double>::infinity(), std::min(k, pts_.size()), exclude ? *exclude : kNone, hits);
+  return ids_of(hits);
+}
+
+const NeighborIndex& SceneNeighbors::get(const Scene& scene) {
+  if (fresh_.load(std::memory_order_acquire)) return index_;
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!fresh_.load(std::memory_order_relaxed)) {
+    index_.update(scene.px(), scene.py(), scene.status());
+    fresh_.store(true, std::memory_order_release);
+  }
+  return index_;
+}
+
+}  // namespace mnav
