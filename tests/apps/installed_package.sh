@@ -20,6 +20,22 @@ MNAV_PLUGIN_PATH="$T/plugin" "$T/prefix/bin/mnav" run "$T/c.yaml" --policy templ
 grep -q "policy template-seek" "$T/run.txt"
 grep -q "success rate" "$T/run.txt"
 echo "template plugin: out-of-tree build and run OK"
+# The social-force example (docs/plugins.md, "What the SDK gives you"):
+# built from the SDK alone, its manifest written by mnav_add_plugin after
+# the link, benchmarked beside a built-in, and the same at any --threads
+# (its act() uses the step's neighbour index and parallel_for).
+cmake -S "$SRC/examples/social_force" -B "$T/sf" -DCMAKE_PREFIX_PATH="$T/prefix" -DCMAKE_BUILD_TYPE=Release >"$T/sfcfg.log"
+cmake --build "$T/sf" -j2 >"$T/sfbuild.log"
+[ -s "$T/sf/mnav_social_force.manifest.json" ] || { echo "social-force: no manifest after the build"; exit 1; }
+grep -q '"module_id": "build-id:' "$T/sf/mnav_social_force.manifest.json" || { echo "social-force manifest: no module_id"; exit 1; }
+"$T/prefix/bin/mnav" scenario room --agents 8 --seed 1 >"$T/room.yaml"
+MNAV_PLUGIN_PATH="$T/sf" "$T/prefix/bin/mnav" run "$T/room.yaml" --policy social-force --threads 1 >"$T/sf1.txt"
+MNAV_PLUGIN_PATH="$T/sf" "$T/prefix/bin/mnav" run "$T/room.yaml" --policy social-force --threads 2 >"$T/sf2.txt"
+cmp -s "$T/sf1.txt" "$T/sf2.txt" || { echo "social-force differs between --threads 1 and 2"; diff "$T/sf1.txt" "$T/sf2.txt"; exit 1; }
+MNAV_PLUGIN_PATH="$T/sf" "$T/prefix/bin/mnav" bench --policies social-force,orca --families circle --agents 8 \
+  --seeds 2 --no-progress >"$T/sfb.txt"
+grep -q "social-force" "$T/sfb.txt" || { echo "social-force bench: $(cat "$T/sfb.txt")"; exit 1; }
+echo "social-force example: out-of-tree build, manifest, bench, thread-independent OK"
 # The installed tool uses the installed models (found beside its library,
 # whatever the prefix): break the installed sidecar and it must say so.
 unset MNAV_MODELS_DIR
