@@ -174,7 +174,7 @@ int cmd_bench(const std::vector<std::string>& argv) {
     for (int n : ns)
       for (std::size_t v = 0; v < variants.size(); ++v)
         for (int k = 0; k < seeds; ++k)
-          jobs.push_back({variants[v].label, f, v, n, first + static_cast<std::uint64_t>(k), {}, 0.0, 0.0});
+          jobs.push_back({variants[v].label, f, v, n, first + static_cast<std::uint64_t>(k), {}, 0.0, 0.0, {}});
   // Generate every scenario up front so bad arguments fail before any run.
   std::map<std::tuple<std::string, int, std::uint64_t>, Scenario> scenes;
   std::map<std::tuple<std::string, int, std::uint64_t>, ScenarioSource> sources;  // provenance

@@ -68,6 +68,11 @@ Vec2 OrcaEngine::preferred(const Scene& s, AgentId i, std::uint64_t seed, Scratc
       dir = roadmap_.waypoint(field_[i], s.position(i), s.radius(i), w.route) - s.position(i);
     const double len = norm(dir);
     if (len > 0.0) pref = dir * (std::min(cruise, dist / s.config().dt) / len);
+    if (opt_.stall_turn > 0.0 && norm(s.velocity(i)) < 0.1 * cruise && dist > s.radius(i)) {
+      // Stalled away from the goal: keep right (clockwise by stall_turn).
+      const double c = std::cos(opt_.stall_turn), sn = std::sin(opt_.stall_turn);
+      pref = Vec2{c * pref.x + sn * pref.y, -sn * pref.x + c * pref.y};
+    }
   }
   if (opt_.perturbation > 0.0) {
     // One stream per (episode seed, step, agent): independent of threads.

@@ -89,7 +89,8 @@ std::string run_json(const Metrics& m, const Scene& scene, const std::string& sc
                      const std::string& policy_label, std::uint64_t seed, const ScenarioSource& src,
                      const std::vector<PolicyProvenance>& policies, bool policy_overridden, double wall_seconds) {
   using json = nlohmann::ordered_json;
-  json j = json::parse(to_json(m, scenario_name, policy_label, seed, wall_seconds));
+  // The metrics; the wall time (a measurement) goes last, after the robots.
+  json j = json::parse(to_json(m, scenario_name, policy_label, seed));
   json pv;
   pv["mnav_version"] = version();
   pv["git_commit"] = git_commit();
@@ -139,6 +140,11 @@ std::string run_json(const Metrics& m, const Scene& scene, const std::string& sc
     robots.push_back(std::move(r));
   }
   j["robots"] = std::move(robots);
+  if (std::isfinite(wall_seconds)) {
+    const json w = json::parse(to_json(m, scenario_name, policy_label, seed, wall_seconds));
+    j["wall_seconds"] = w["wall_seconds"];
+    j["ms_per_step"] = w["ms_per_step"];
+  }
   return j.dump(2) + "\n";
 }
 

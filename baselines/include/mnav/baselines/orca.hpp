@@ -34,6 +34,12 @@ struct OrcaOptions {
   /// seed, step, agent), is added to the preferred velocity. Perfectly
   /// symmetric scenes (a circle) are otherwise a stable deadlock.
   double perturbation = 0.01;
+  /// rad, in [0, pi/2]. Our addition: an agent moving at less than a tenth
+  /// of its cruise speed while farther than its radius from its goal turns
+  /// its preferred velocity to the right by this angle. Every agent keeping
+  /// to the same side makes a symmetric standstill (robots meeting at a
+  /// circle's centre) a roundabout. 0 = the published algorithm.
+  double stall_turn = 0.0;
   /// Our addition (not in the papers): scale the step so that it closes at
   /// most half of the real gap to each active neighbour (all of it to
   /// stopped agents and obstacles). ORCA's guarantee needs a feasible

@@ -46,7 +46,8 @@ MNAV_CORE_API std::string rerun_command(const ScenarioSource& src, const std::ve
 
 /// metrics.json: the metrics (as to_json), then "provenance" (version,
 /// commit, scenario source, every policy group, the rerun command) and
-/// "robots" (per robot: outcome, end time, path length, what it hit).
+/// "robots" (per robot: outcome, end time, path length, what it hit), and
+/// last, with a finite `wall_seconds`, the wall time as to_json writes it.
 MNAV_CORE_API std::string run_json(const Metrics& m, const Scene& scene, const std::string& scenario_name,
                                    const std::string& policy_label, std::uint64_t seed, const ScenarioSource& src,
                                    const std::vector<PolicyProvenance>& policies, bool policy_overridden,
