@@ -183,6 +183,7 @@ std::vector<ParamSpec> NhOrcaPolicy::params() {
   std::vector<ParamSpec> s = OrcaPolicy::params();
   for (ParamSpec& p : s)
     if (p.name == "step_guard") p.default_value = d.orca.step_guard;  // on for nh-orca
+    else if (p.name == "stall_perturbation") p.default_value = d.orca.stall_perturbation;  // likewise
   s.push_back(ParamSpec::real("tracking_error", d.tracking_error, 1e-4, 10.0, "m",
                               "epsilon: max distance between robot and holonomic trajectory; added to the radius"));
   s.push_back(ParamSpec::real("tracking_time", d.tracking_time, 1e-3, 100.0, "s",

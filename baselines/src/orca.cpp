@@ -23,7 +23,7 @@ OrcaOptions OrcaOptions::from(const Params& p) {
   o.pref_speed = p.get_double("pref_speed");
   o.safety_margin = p.get_double("safety_margin");
   o.perturbation = p.get_double("perturbation");
-  o.stall_turn = p.get_double("stall_turn");
+  o.stall_perturbation = p.get_double("stall_perturbation");
   o.step_guard = p.get_bool("step_guard");
   o.roadmap = p.get_bool("roadmap");
   o.roadmap_clearance = p.get_double("roadmap_clearance");
@@ -48,10 +48,10 @@ std::vector<ParamSpec> OrcaPolicy::params() {
       ParamSpec::real("perturbation", d.perturbation, 0.0, 10.0, "m/s",
                       "random vector of at most this length added to the preferred velocity "
                       "(seeded; breaks symmetric deadlocks, as RVO2's examples do)"),
-      ParamSpec::real("stall_turn", d.stall_turn, 0.0, 1.5707963267948966, "rad",
-                      "an agent slower than a tenth of its cruise speed, away from its goal, turns its "
-                      "preferred velocity right by this much: all keeping right turns a symmetric "
-                      "standstill into a roundabout (our addition; 0 = the published algorithm)"),
+      ParamSpec::real("stall_perturbation", d.stall_perturbation, 0.0, 10.0, "m/s",
+                      "an agent slower than a tenth of its cruise speed, away from its goal, draws its "
+                      "random vector up to this length instead (breaks symmetric jams; our addition; "
+                      "0 = off)"),
       ParamSpec::boolean("step_guard", d.step_guard,
                          "slow down so one step closes at most half the real gap to any neighbour "
                          "(our addition; off = the published algorithm)"),

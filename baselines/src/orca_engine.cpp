@@ -57,6 +57,7 @@ Vec2 OrcaEngine::preferred(const Scene& s, AgentId i, std::uint64_t seed, Scratc
   const Vec2 to_goal = s.goal(i) - s.position(i);
   const double dist = norm(to_goal);
   Vec2 pref;
+  double amplitude = opt_.perturbation;
   if (dist > 0.0) {
     const double cruise = opt_.pref_speed > 0.0 ? std::min(opt_.pref_speed, s.params(i).max_speed)
                                                 : s.params(i).max_speed;
@@ -68,16 +69,14 @@ Vec2 OrcaEngine::preferred(const Scene& s, AgentId i, std::uint64_t seed, Scratc
       dir = roadmap_.waypoint(field_[i], s.position(i), s.radius(i), w.route) - s.position(i);
     const double len = norm(dir);
     if (len > 0.0) pref = dir * (std::min(cruise, dist / s.config().dt) / len);
-    if (opt_.stall_turn > 0.0 && norm(s.velocity(i)) < 0.1 * cruise && dist > s.radius(i)) {
-      // Stalled away from the goal: keep right (clockwise by stall_turn).
-      const double c = std::cos(opt_.stall_turn), sn = std::sin(opt_.stall_turn);
-      pref = Vec2{c * pref.x + sn * pref.y, -sn * pref.x + c * pref.y};
-    }
+    // Stalled away from the goal (and not just starting): the jam's noise.
+    if (opt_.stall_perturbation > 0.0 && s.steps() > 0 && norm(s.velocity(i)) < 0.1 * cruise && dist > s.radius(i))
+      amplitude = std::max(amplitude, opt_.stall_perturbation);
   }
-  if (opt_.perturbation > 0.0) {
+  if (amplitude > 0.0) {
     // One stream per (episode seed, step, agent): independent of threads.
     Rng rng(seed ^ (0x9E3779B97F4A7C15ull * (s.steps() + 1)), i);
-    const double a = rng.uniform(0.0, 6.283185307179586), r = opt_.perturbation * rng.uniform();
+    const double a = rng.uniform(0.0, 6.283185307179586), r = amplitude * rng.uniform();
     pref += Vec2{std::cos(a), std::sin(a)} * r;
   }
   return pref;

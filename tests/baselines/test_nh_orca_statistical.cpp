@@ -55,3 +55,20 @@ TEST(NhOrcaStatistical, RandomFamilyIsCollisionFree) {
   for (int n : paper_agent_counts("random"))
     for (std::uint64_t seed = 1; seed <= 3; ++seed) EXPECT_EQ(run("random", n, seed).collided, 0) << n << " " << seed;
 }
+
+// Small symmetric circles, where robots meet at the centre at once: at its
+// defaults nh-orca must not stay jammed there (its stall_perturbation).
+// Without it (stall_perturbation=0, the 0.1 defaults) every robot of every
+// one of these circles was stuck.
+TEST(NhOrcaStatistical, SmallCirclesDoNotDeadlockAtTheDefaults) {
+  for (int n = 3; n <= 12; ++n) {
+    Tally all;
+    for (std::uint64_t seed = 0; seed < 5; ++seed) {
+      const Tally t = run("circle", n, seed);
+      EXPECT_EQ(t.collided, 0) << n << " agents, seed " << seed;
+      all.agents += t.agents;
+      all.arrived += t.arrived;
+    }
+    EXPECT_GE(all.arrived, 0.95 * all.agents) << n << " agents";
+  }
+}

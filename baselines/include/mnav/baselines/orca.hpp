@@ -34,12 +34,12 @@ struct OrcaOptions {
   /// seed, step, agent), is added to the preferred velocity. Perfectly
   /// symmetric scenes (a circle) are otherwise a stable deadlock.
   double perturbation = 0.01;
-  /// rad, in [0, pi/2]. Our addition: an agent moving at less than a tenth
-  /// of its cruise speed while farther than its radius from its goal turns
-  /// its preferred velocity to the right by this angle. Every agent keeping
-  /// to the same side makes a symmetric standstill (robots meeting at a
-  /// circle's centre) a roundabout. 0 = the published algorithm.
-  double stall_turn = 0.0;
+  /// m/s, >= 0. Our addition: an agent moving at less than a tenth of its
+  /// cruise speed while farther than its radius from its goal draws its
+  /// random vector up to this length instead of `perturbation`. A jam of
+  /// robots that meet symmetrically (a small circle's centre) is broken,
+  /// while robots that move keep the small perturbation. 0 = off.
+  double stall_perturbation = 0.0;
   /// Our addition (not in the papers): scale the step so that it closes at
   /// most half of the real gap to each active neighbour (all of it to
   /// stopped agents and obstacles). ORCA's guarantee needs a feasible
@@ -96,7 +96,14 @@ struct NhOrcaOptions {
   double tracking_time = 0.35;   ///< s, > 0: T, time to reach the holonomic heading
   std::int64_t polygon_sides = 32;  ///< >= 8: sides of the polygon approximating the trackable set
 
-  NhOrcaOptions() { orca.step_guard = true; }
+  /// nh-orca's defaults differ from orca's in two of our additions: the step
+  /// guard is on, and so is the jam-breaking noise (stall_perturbation 1
+  /// m/s): without it, robots meeting at the centre of a circle of 3 to 12
+  /// stay there (results/README.md, "nh-orca at its defaults").
+  NhOrcaOptions() {
+    orca.step_guard = true;
+    orca.stall_perturbation = 1.0;
+  }
   static NhOrcaOptions from(const Params& p);
 };
 
