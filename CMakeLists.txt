@@ -52,7 +52,7 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 # libexec/mnav/), so it is linked with the install RPATH itself. A separate
 # build RPATH would be padded with ':' to the install RPATH's length for
 # the rewrite at install, and the loader reads each empty entry as the
-# current directory (issue 11: a hundred failed opens at every start).
+# current directory (a hundred failed opens at every start).
 set(CMAKE_BUILD_WITH_INSTALL_RPATH ON)
 
 # Same seed, same binary -> same bits: no contraction of a*b+c into FMA,

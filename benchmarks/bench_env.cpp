@@ -1,4 +1,4 @@
-// The multi-agent environment step driven from C++ (issue 14): integrate
+// The multi-agent environment step driven from C++: integrate
 // every robot and sense every robot's laser observation
 // (mnav::policies::Environment, local-drl's observation), the reference
 // for the Python parallel_env's step. Fixed commands (v = 0.6 m/s, w = 0.2

@@ -1,4 +1,4 @@
-// The map branch alone (issue 12): dense libtorch, the windowed evaluation
+// The map branch alone: dense libtorch, the windowed evaluation
 // and the sparse evaluation (policies/src/map_cnn.cpp) of the same MapBranch
 // on the same maps, in one run, libtorch on one thread.
 //

@@ -1,4 +1,4 @@
-# The Python package `mnav` (issue 14; docs/python.md): the extension
+# The Python package `mnav` (docs/python.md): the extension
 # module _mnav (pybind11) and the pure-Python modules beside it, laid out in
 # the build tree as an importable package (PYTHONPATH=build/python) and
 # installed into <prefix>/lib/python3.X/site-packages/mnav.

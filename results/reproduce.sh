@@ -23,7 +23,7 @@ POLICIES=straight,orca,nh-orca,local-drl,deepmnavigate
 "$MNAV" bench --policies local-drl,deepmnavigate --param guard=0 --param guide=none --param goal_approach=0 --seeds 5 --reference results/paper/paper.csv \
   --out results/paper-tables-noguard >/dev/null
 
-# The paper-preset model (issue 12 item 4): the global map of Section IV-E.
+# The paper-preset model: the global map of Section IV-E.
 "$MNAV" bench --policies deepmnavigate:weights=models/deepmnavigate-paper/model.pt --seeds 5 \
   --reference results/paper/paper.csv --out results/deepmnavigate-paper >/dev/null
 python3 results/compare_tables.py =results/paper-tables/summary.csv:local-drl \

@@ -154,7 +154,7 @@ int cmd_compare(const std::vector<std::string>& argv) {
     for (const auto* e : registries().policies.entries()) variants.push_back({e->name, e->name, {}});
   const auto out = a.get("--out");
   // Every named policy is checked and built before any runs, so that a bad
-  // name or parameter is refused with nothing written (issue 16).
+  // name or parameter is refused with nothing written.
   std::map<std::string, bool> declared;
   for (auto& v : variants) resolve_variant(v, common, "--policies", &declared);
   check_common_params(common, declared, variants);

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The Python step against the C++ step (issue 14), in one run.
+"""The Python step against the C++ step, in one run.
 
 Times mnav.parallel_env(family="circle", agents=90).step with laser
 observations (dicts per robot, fresh arrays), mnav.BatchEnv.step (one

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Start-up and whole-command cost of the mnav tool (issue 11), side by side.
+"""Start-up and whole-command cost of the mnav tool, side by side.
 
     python3 benchmarks/startup/bench_startup.py BUILD_DIR [RUNS]
 

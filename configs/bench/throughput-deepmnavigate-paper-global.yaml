@@ -1,4 +1,4 @@
-# Training throughput of deepmnavigate at the paper preset global map (250 cells over 500 m, issue 12): 4 scenes x 20 robots, 128 steps, the paper's PPO settings.
+# Training throughput of deepmnavigate at the paper preset global map (250 cells over 500 m): 4 scenes x 20 robots, 128 steps, the paper's PPO settings.
 network: deepmnavigate
 map: {encoder: global-map, cells: 250, extent: 500}
 seed: 1

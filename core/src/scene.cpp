@@ -239,7 +239,7 @@ StepReport Scene::step(std::span<const Action> actions) {
       // Scale the whole vector, so the direction survives the speed limit.
       double ux = std::isfinite(a.a) ? a.a : 0.0;
       double uy = std::isfinite(a.b) ? a.b : 0.0;
-      const double s = std::hypot(ux, uy);  // no overflow for huge commands (issue 16)
+      const double s = std::hypot(ux, uy);  // no overflow for huge commands
       if (s > p.max_speed) {
         ux *= p.max_speed / s;
         uy *= p.max_speed / s;

@@ -118,7 +118,7 @@ struct Simulation::Impl {
   std::vector<Group> groups;
   std::vector<std::string> warnings;
   std::vector<Action> actions;  // (nagent)
-  // The live simulation (issue 13).
+  // The live simulation.
   const Registries* registries = nullptr;
   PolicySpec top;  // the run's policy, for agents added without their own
   std::map<std::pair<std::string, std::map<std::string, std::string>>, std::size_t> index;  // spec -> group
@@ -208,7 +208,7 @@ Simulation::Simulation(const Scenario& sc, const Registries& reg, const RunOptio
   if (opt.record) {
     // Recording keeps every step of every agent in memory (and trajectories
     // .csv holds ~56 bytes per sample): refuse a run that could not finish,
-    // before it starts (issue 16 item 5: time_limit 1e7 grew without bound).
+    // before it starts (time_limit 1e7 grew without bound).
     const double samples = std::floor(sc.config.time_limit / sc.config.dt) + 1.0;
     const double total = samples * static_cast<double>(sc.agents.size());
     if (total > kMaxRecordedSamples) {

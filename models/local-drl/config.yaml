@@ -1,5 +1,5 @@
-# Training recipe for local-drl, session 3 (issue 10): guarded PPO from the
-# session-2 local-drl (training/init/local-drl-session2/, its recipe and log
+# Training recipe for local-drl, 0.1.0-dev.3: guarded PPO from the
+# 0.1.0-dev.2 local-drl (training/init/local-drl-session2/, its recipe and log
 # beside it) on the training families only: no benchmark family and no
 # tight-space test scene is trained on. The learned plugins' laser guard
 # (guard: 0.25, docs/learning.md "Tight spaces") is part of the environment,

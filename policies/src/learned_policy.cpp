@@ -185,7 +185,7 @@ class LearnedPolicy final : public Policy {
       // the system BLAS, and Debian's OpenBLAS (0.3.21, openblas-serial) is
       // not safe to call from two threads at once: concurrent episodes
       // (mnav bench --threads 2) then got different actions for
-      // bit-identical inputs, about one run in two (issue 16 item 1; with
+      // bit-identical inputs, about one run in two (with
       // the reference BLAS, LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/blas,
       // never). Sensing, maps and the guard still run in parallel.
       std::lock_guard<std::mutex> lock(forward_mutex());

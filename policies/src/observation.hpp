@@ -19,7 +19,7 @@ namespace mnav::policies {
 
 /// What a network sees; stored in the weights' sidecar.
 ///
-/// The laser and the map encoder are registry entries (issue 11): any
+/// The laser and the map encoder are registry entries: any
 /// sensor whose observation is `frames` x `beams` normalised ranges, oldest
 /// frame first (the layout of `laser2d`, which the network, the guard and
 /// the recovery read), and any map encoder. The built-in encoders
@@ -118,7 +118,7 @@ class ObservationBuilder {
   const ObsSpec& spec() const { return spec_; }
 
   void reset(const Scene& scene, std::span<const AgentId> agents);
-  /// Brings per-agent state up to date after a live change (issue 13): a
+  /// Brings per-agent state up to date after a live change: a
   /// moved or newly joined agent's frame history starts afresh, and the
   /// guide's roadmap is rebuilt when the group's largest radius grew.
   void on_change(const Scene& scene, std::span<const AgentId> agents, const SceneChange& change);

@@ -128,7 +128,7 @@ class Trainer {
       throw Error((dir / "optim.pt").string(), "", "cannot load optimiser state (corrupt checkpoint)");
     }
     // The checkpoint's iteration and the log are checked, not trusted
-    // (issue 16: a garbage log line, a string or out-of-range iteration).
+    // (a garbage log line, a string or out-of-range iteration).
     const std::string side = (dir / "model.json").string();
     const auto& it = w.meta.provenance.contains("iteration") ? w.meta.provenance["iteration"] : nlohmann::json();
     if (!it.is_number_integer()) throw Error(side, "provenance.iteration", "missing or not an integer");
@@ -262,7 +262,7 @@ class Trainer {
     if (ec) throw Error(tmp.string(), "", "cannot create checkpoint directory: " + ec.message());
     try {
       // In memory first: a full disk is one error, and the previous
-      // checkpoint stays the latest (issue 16 items 3, 4).
+      // checkpoint stays the latest.
       std::ostringstream optim(std::ios::binary);
       torch::save(*opt_, optim);
       save_weights((tmp / "model.pt").string(), net_, meta(iteration));

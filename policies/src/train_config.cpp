@@ -242,7 +242,7 @@ TrainConfig load_train_config(const std::string& path) {
       s.name = st[k]["name"] ? in.text(st[k]["name"], f + ".name") : "stage" + std::to_string(k + 1);
       if (!st[k]["iterations"]) in.fail(f + ".iterations", "missing");
       s.iterations = in.integer(st[k]["iterations"], f + ".iterations", 1, 10000000);
-      // The stages' sum must fit the iteration counter (issue 16: it wrapped).
+      // The stages' sum must fit the iteration counter (it wrapped).
       if (total + s.iterations > 100000000)
         in.fail(f + ".iterations", "the stages add up to more than 100000000 iterations");
       total += s.iterations;

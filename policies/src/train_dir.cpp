@@ -196,7 +196,7 @@ void check_resume_key(const nlohmann::json& saved, const TrainConfig& c, int ite
 }
 
 std::vector<std::string> log_rows_before(const std::string& log_path, int start) {
-  // Checked, not trusted (issue 16: a garbage log line).
+  // Checked, not trusted (a garbage log line).
   std::vector<std::string> rows;
   std::ifstream log(log_path);
   std::string line;

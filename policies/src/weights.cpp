@@ -184,7 +184,7 @@ void save_weights(const std::string& pt, ActorCritic& net, const WeightsMeta& me
   if (fs::path(pt).has_parent_path()) fs::create_directories(fs::path(pt).parent_path(), ec);
   // Serialised in memory, then written with the sidecar all or nothing: a
   // full disk is one error here, never libtorch's archive writer failing
-  // in a destructor (issue 16: SIGABRT).
+  // in a destructor (SIGABRT).
   std::ostringstream archive(std::ios::binary);
   try {
     torch::save(net, archive);
@@ -253,7 +253,7 @@ LoadedWeights load_weights(const std::string& pt, const std::string& expect) {
   w.meta.net.beams = get<int>(n, "beams", sc, "net.");
   w.meta.net.map_cells = get<int>(n, "map_cells", sc, "net.");
   w.meta.net.map_channels = get<int>(n, "map_channels", sc, "net.");
-  // Shape bounds before anything is allocated from them (issue 16: a huge
+  // Shape bounds before anything is allocated from them (a huge
   // map_cells in a local-drl sidecar overflowed the map branch's size).
   if ((w.meta.net.network == "local-drl") != (w.meta.net.map_cells == 0))
     bad(sc, "net.map_cells", w.meta.net.network == "local-drl" ? "must be 0 for local-drl (it has no map)"

@@ -1,4 +1,4 @@
-// _mnav: the library from Python (issue 14; docs/python.md). Scenarios,
+// _mnav: the library from Python (docs/python.md). Scenarios,
 // the simulation with its live changes, scene state as numpy views,
 // metrics, the registries and plugins, the episode runner.
 #include <algorithm>

@@ -27,7 +27,7 @@ if(MNAV_PYTHON)
   set_tests_properties(installed_package PROPERTIES ENVIRONMENT "MNAV_PYTHON=${MNAV_PYTHON}")
 endif()
 
-# The core and the light tool need no cairo (issue 11 item 3): neither
+# The core and the light tool need no cairo: neither
 # libmnav_core nor bin/mnav has libcairo among the libraries it loads
 # (ldd: the whole tree of DT_NEEDED), while libmnav_render does.
 add_test(NAME core_without_cairo
@@ -46,7 +46,7 @@ set_tests_properties(provenance PROPERTIES LABELS "cli" TIMEOUT 600)
 add_test(NAME interrupt COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh $<TARGET_FILE:mnav>)
 set_tests_properties(interrupt PROPERTIES LABELS "cli" TIMEOUT 600)
 
-# The replay page (issue 15): the file (self-contained, size, determinism,
+# The replay page: the file (self-contained, size, determinism,
 # bench's index.html) and the page in headless Chromium (./dev setup
 # installs it; missing, the test fails unless MNAV_SKIP_BROWSER_TESTS=1).
 add_test(NAME replay_page COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/replay_page.sh $<TARGET_FILE:mnav>)
@@ -62,14 +62,14 @@ add_test(NAME replay_browser
   COMMAND ${MNAV_REPLAY_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/replay_browser.py $<TARGET_FILE:mnav>
           ${CMAKE_CURRENT_BINARY_DIR}/replay_browser)
 set_tests_properties(replay_browser PROPERTIES LABELS "cli;replay;browser" TIMEOUT 900 SKIP_RETURN_CODE 77)
-# mnav saliency (issue 15 item 4): refusals, outputs, the reported action
+# mnav saliency: refusals, outputs, the reported action
 # against mnav run, determinism.
 if(TARGET mnav_policies)
   add_test(NAME saliency_cli COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/saliency_cli.sh $<TARGET_FILE:mnav>)
   set_tests_properties(saliency_cli PROPERTIES LABELS "cli" TIMEOUT 600)
 endif()
 
-# A map-encoder plugin through observe, training, sidecars and runs (issue 11).
+# A map-encoder plugin through observe, training, sidecars and runs.
 if(TARGET mnav_policies)
   add_test(NAME map_plugin COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/map_plugin.sh $<TARGET_FILE:mnav>
                                    ${CMAKE_CURRENT_BINARY_DIR}/mapplugin)

@@ -73,7 +73,7 @@ expect_bad manylines "manylines.yaml: name: expected a single value, got a large
 expect_bad missing "nosuch.yaml: cannot open" -- "$MNAV" run nosuch.yaml
 expect_bad directory "plugdir: cannot read" -- "$MNAV" run plugdir
 expect_bad policy "unknown policy 'warp' (available:" -- "$MNAV" run good.yaml --policy warp
-# Errors in command-line parameters name the flag, not the scenario file (issue 13).
+# Errors in command-line parameters name the flag, not the scenario file.
 expect_bad param "mnav: error: --param: 'sped' is not a parameter of any of the policies given (straight)" -- "$MNAV" run good.yaml --param sped=1
 expect_bad paramnan "mnav: error: --param speed: expected a finite decimal number" -- "$MNAV" run good.yaml --param speed=nan
 expect_bad paramplus "mnav: error: --param speed: expected a finite decimal number, got '+1'" -- "$MNAV" run good.yaml --param speed=+1
@@ -98,7 +98,7 @@ expect_bad throwing "fixture_throwing.so: plugin registration failed: deliberate
 expect_bad duplicate "policy 'straight' registered twice" -- "$MNAV" --plugin "$FIX/fixture_duplicate.so" run good.yaml
 expect_bad pluginpath "fixture_wrong_abi.so: plugin ABI version 999" -- env MNAV_PLUGIN_PATH="$T/plugdir" "$MNAV" run good.yaml
 expect_bad nosuchplugin "nosuch.so: plugin file not found" -- "$MNAV" --plugin nosuch.so run good.yaml
-# Faults at run time (issue 16 item 6): whatever a policy throws, from its
+# Faults at run time: whatever a policy throws, from its
 # factory, reset() or act(), is one line naming the policy; a message with
 # line breaks (also U+2028) stays on one line.
 FP="--plugin $FIX/fixture_faulty.so"
@@ -167,7 +167,7 @@ for fam in circle corridor room random evacuation; do
   fi
 done
 
-# Faults while writing (issue 16 items 3, 4): a file-size limit (as a full
+# Faults while writing: a file-size limit (as a full
 # disk) or a directory in the way of an output is one line, exit 2, and
 # nothing of the run is left: not the directory it made, not a temporary.
 ( ulimit -f 16; exec "$MNAV" run circle.yaml --out fsz/run ) >/dev/null 2>fsz.err
@@ -220,7 +220,7 @@ assert abs(m["success_rate"] + m["collision_rate"] + m["stuck_rate"] - 1) < 1e-9
 last = [r for r in rows if float(r["t"]) == max(float(x["t"]) for x in rows)]
 arrived = sum(r["status"] == "arrived" for r in last)
 assert abs(arrived / m["agents"] - m["success_rate"]) < 1e-9
-# The episode loop's wall time (issue 12 item 5), consistent with its per-step figure.
+# The episode loop's wall time, consistent with its per-step figure.
 assert m["wall_seconds"] > 0 and abs(m["ms_per_step"] * m["steps"] / 1e3 - m["wall_seconds"]) < 1e-9 * max(1, m["wall_seconds"])
 assert list(m)[-2:] == ["wall_seconds", "ms_per_step"], list(m)
 PY
@@ -246,7 +246,7 @@ MNAV_PLUGIN_PATH="$GOOD" "$MNAV" plugins >pl.txt 2>&1 && grep -q "template-seek"
   && ok || bad "plugins listing via MNAV_PLUGIN_PATH"
 "$MNAV" plugins | grep -q "straight" && ok || bad "plugins lists built-ins"
 
-# Built-in modules (issue 11): listing and a baseline run never load
+# Built-in modules: listing and a baseline run never load
 # libtorch (the dynamic loader's own record of what it opened); the learned
 # policies are listed with their module file and their parameters, and a
 # learned run opens that module.
@@ -295,7 +295,7 @@ else
   bad "bench failed: $(cat bench.err)"
 fi
 
-# Videos (issue 15): one frame per recorded step, the size asked for,
+# Videos: one frame per recorded step, the size asked for,
 # written whole or not at all; bad requests refused before the run.
 if command -v ffmpeg >/dev/null && command -v ffprobe >/dev/null; then
   "$MNAV" run good.yaml --policy straight --out vid --video vid.mp4 --video-size 96 >/dev/null 2>vid.err \
@@ -317,7 +317,7 @@ fi
 
 # Every command's --help lists every option the command takes (the list
 # comes from the parser itself: an unknown option's error names them all),
-# and the top-level help lists them too (issue 13).
+# and the top-level help lists them too.
 for c in run compare bench scenario observe train; do
   "$MNAV" $c --help >help.txt 2>help.err && [ ! -s help.err ] || { bad "$c --help: $(cat help.err)"; continue; }
   "$MNAV" --help >top.txt
@@ -394,7 +394,7 @@ else
   bad "observe default: $(cat obsd.err)"
 fi
 
-# Determinism where it can break (issue 16 item 5): every built-in policy,
+# Determinism where it can break: every built-in policy,
 # learned ones included, at 1 and 2 threads and repeated, byte for byte
 # (episodes.csv without its two wall-time columns; compare's files whole but
 # for metrics.json's two wall-time lines, a measurement).

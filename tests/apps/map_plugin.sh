@@ -1,7 +1,6 @@
 #!/usr/bin/env bash
-# A map-encoder plugin used by everything that takes a map (issue 11 item
-# 2): listed, observed with `mnav observe --map` (checked against a map
-# computed by hand), trained into a deepmnavigate model for a few
+# A map-encoder plugin used by everything that takes a map: listed,
+# observed with `mnav observe --map` (checked against a map computed by hand), trained into a deepmnavigate model for a few
 # iterations, named by that model's sidecar and found again through the
 # registry when the model runs; swapped in for the shipped model's map; and
 # every misuse one line, exit 2.

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""The replay page in a real browser (issue 15, item 5).
+"""The replay page in a real browser.
 
 Headless Chromium loads replay.html pages written by `mnav run` and this
 test checks, against trajectories.csv (not the page's own code):

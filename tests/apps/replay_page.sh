@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The replay page as a file (issue 15, item 1): self-contained (nothing it
+# The replay page as a file: self-contained (nothing it
 # would fetch), at most 5 MB for a 90-robot, 1000-step episode, the same
 # bytes for the same run, written by run, compare and bench --out (bench's
 # index.html linking every run), and --record-observations refused without

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The build tree is linked with the install RPATH (issue 11): every library,
+# The build tree is linked with the install RPATH: every library,
 # module and program it builds has a RUNPATH of $ORIGIN-relative entries
 # only, none empty (the loader reads an empty entry as the current
 # directory, so a padded RUNPATH made it search there for every library).

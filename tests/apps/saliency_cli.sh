@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# mnav saliency's contract (issue 15 item 4): bad input -> exit 2, one line
+# mnav saliency's contract: bad input -> exit 2, one line
 # naming the flag, nothing written; good input -> saliency.png,
 # map_saliency.csv, laser_saliency.csv and saliency.json of the right
 # shapes, the reported mean action is the command the policy executes

@@ -1,4 +1,4 @@
-// The live simulation (issue 13): goals, poses, agents and policies changed
+// The live simulation: goals, poses, agents and policies changed
 // between steps, events, and what every consumer makes of a removed agent.
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-// Plugin manifests and declared entries (issue 11): a manifest declares a
+// Plugin manifests and declared entries: a manifest declares a
 // module's entries without opening it; the first use opens it and its own
 // registration replaces the declarations. The oracle for every manifest is
 // the module's (or the library's) own registration, in process.

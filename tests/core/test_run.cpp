@@ -123,7 +123,7 @@ TEST(Registry, DuplicateNameWithAnotherFactoryIsAnError) {
 }
 
 // A declared default outside its own range (or choices, or type) is
-// refused when the entry is registered (issue 16 item 6).
+// refused when the entry is registered.
 TEST(Registry, ParameterDefaultsMustFitTheirDeclaration) {
   Registries r;
   auto entry = [](std::vector<ParamSpec> ps) {
@@ -239,7 +239,7 @@ TEST(Parallel, RunWithDeadline) {
 
 // The loader asks the registries whether a file registered into them, not a
 // record keyed by their address: a new Registries where an old one lived
-// gets the plugin's entries (issue 11).
+// gets the plugin's entries.
 TEST(PluginLoader, NewRegistriesAtAReusedAddressGetEntries) {
   const std::string plugin = std::string(MNAV_BINARY_DIR) + "/tests/apps/good/mnav_template_seek.so";
   // The template plugin is built with the command-line tests (tests/apps);
@@ -260,7 +260,7 @@ TEST(PluginLoader, NewRegistriesAtAReusedAddressGetEntries) {
 }
 
 // A video frame of a recorded run shows each robot where the trajectory
-// puts it, coloured by its status then (issue 15): one robot driving from
+// puts it, coloured by its status then: one robot driving from
 // x = 0 to x = 4 is an orange disc on the left in the first frame and a
 // green one on the right in the last.
 TEST(Render, FramesOfARecordedRunFollowTheTrajectory) {

@@ -115,13 +115,13 @@ TEST(Scenario, BadInputNamesTheField) {
   EXPECT_EQ(error_field(with_agents(ok, "obstacles: [[[0.5,-1],[1.5,-1],[1.5,1],[0.5,1]]]\n")), "agents[0].goal");
   EXPECT_EQ(error_field("- 1\n- 2\n"), "");
   EXPECT_EQ(error_field(with_agents(ok, "obstacles: 3\n")), "obstacles");
-  // Issue 16: duplicate policy parameters, and a document marker mid-file
+  // Duplicate policy parameters, and a document marker mid-file
   // that would silently drop the rest.
   EXPECT_EQ(error_field(with_agents(ok, "policy: {type: orca, params: {time_horizon: 1, time_horizon: 9}}\n")),
             "policy.params.time_horizon");
   EXPECT_EQ(error_field("agents:\n" + ok + "...\n  - {start: [0,1,0], goal: [.nan,1]}\nbogus: 1\n"), "");
   EXPECT_EQ(error_field("agents:\n" + ok + "---\nbogus: 1\n"), "");
-  // Issue 16 item 2: one number grammar, no lax forms; quoted numbers are strings.
+  // One number grammar, no lax forms; quoted numbers are strings.
   for (const char* lax : {"0x10", "+5", "\" 2\"", "\"2\"", "'2'", "!!str 2", "1e", "0.1.2", "1,5", "INF", "0b1"})
     EXPECT_EQ(error_field(with_agents(ok, std::string("time_limit: ") + lax + "\n")), "time_limit") << lax;
   EXPECT_EQ(error_field(with_agents(ok, "seed: +5\n")), "seed");
@@ -137,7 +137,7 @@ TEST(Scenario, BadInputNamesTheField) {
   EXPECT_EQ(error_field(with_agents(ok, "name: a ,b # c, d\nobstacles: [[[5, 5],\n  [6, 5], [6, 6]]]\n")), "<no error>");
 }
 
-// The shared number grammar against a hand-made list (issue 16 item 2): a
+// The shared number grammar against a hand-made list: a
 // subnormal or underflowing value is a number, an overflowing one is not.
 TEST(Numbers, OneGrammarForEveryInput) {
   double v = 0;

@@ -67,7 +67,7 @@ TEST(Scene, HolonomicSpeedLimitIsANorm) {
   EXPECT_NEAR(s.px()[0], 0.06, 1e-15);
   EXPECT_NEAR(s.py()[0], 0.08, 1e-15);
   EXPECT_NEAR(s.theta()[0], std::atan2(4.0, 3.0), 1e-15);
-  // A huge command is still a direction at the speed limit (issue 16: the
+  // A huge command is still a direction at the speed limit (the
   // squared norm overflowed and the agent did not move).
   std::vector<Action> huge{Action::velocity({1e300, 1e300})};
   s.step(huge);
@@ -214,7 +214,7 @@ TEST(Scene, CollisionToleranceIgnoresShallowContacts) {
   }
 }
 
-// ---- spatial queries (issue 13) ---------------------------------------------
+// ---- spatial queries ---------------------------------------------
 
 namespace {
 Scene random_scene(std::uint64_t seed, int agents) {

@@ -40,7 +40,7 @@ std::vector<std::uint64_t> run_episode(const Registries& reg, const Scenario& s,
 
 }  // namespace
 
-// Issue 16 item 1: before the learned policies serialised their forwards,
+// Before the learned policies serialised their forwards,
 // this failed in about one process in two (round 0, where two deepmnavigate
 // episodes run in lockstep): Debian's OpenBLAS (openblas-serial 0.3.21),
 // which libtorch's dense layers call, is not safe to call from two threads
@@ -100,7 +100,7 @@ TEST(Concurrency, LearnedEpisodesOnTwoThreadsMatchSerialRuns) {
   std::printf("concurrent rounds differing from the serial run: %d of %d\n", differing, repeats);
 }
 
-// The live simulation with the learned policies (issue 13): agents added,
+// The live simulation with the learned policies: agents added,
 // moved, re-goaled and removed mid-run (a larger added disc makes the
 // guide rebuild its roadmap). Nothing collides (the guard), and the run is
 // deterministic at 1 and 2 threads.

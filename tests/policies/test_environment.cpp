@@ -1,4 +1,4 @@
-// mnav::policies::Environment (issue 14): the scene as an RL environment.
+// mnav::policies::Environment: the scene as an RL environment.
 // Its observation is the Observer's, its reward the paper's (recomputed
 // here from positions), its experts the policies' own runs; bad input
 // changes nothing.

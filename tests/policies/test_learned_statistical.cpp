@@ -46,7 +46,7 @@ void check_tight(const std::string& policy, const std::vector<Expect>& expect) {
 }  // namespace
 
 TEST(LearnedStatistical, DeepMNavigateInTightScenes) {
-  // Measured (session 4: guide, recovery): 1.0, 0.78, 1.0, 0.89, 0.60, 1.0.
+  // Measured (0.1.0-dev.4: guide, recovery): 1.0, 0.78, 1.0, 0.89, 0.60, 1.0.
   check_tight("deepmnavigate", {{"abreast.yaml", 0.8},
                                 {"corridor-two-way.yaml", 0.5},
                                 {"door.yaml", 0.7},
@@ -56,7 +56,7 @@ TEST(LearnedStatistical, DeepMNavigateInTightScenes) {
 }
 
 TEST(LearnedStatistical, LocalDrlInTightScenes) {
-  // Measured (session 4: recovery): 0.58, 1.0, 0.67, 0.78, 1.0, 0.80.
+  // Measured (0.1.0-dev.4: recovery): 0.58, 1.0, 0.67, 0.78, 1.0, 0.80.
   check_tight("local-drl", {{"abreast.yaml", 0.4},
                             {"corridor-two-way.yaml", 0.8},
                             {"door.yaml", 0.4},
@@ -99,7 +99,7 @@ TEST(LearnedStatistical, DeepMNavigateCircle30) {
 
 // Room-10 and evacuation, 3 seeds: with its guide DeepMNavigate finds its way
 // round the pillars and out of the door (measured 1.0 and 1.0; without the
-// guide, session 3: 0.92 and 0.63).
+// guide, 0.1.0-dev.3: 0.92 and 0.63).
 TEST(LearnedStatistical, DeepMNavigateRoomAndEvacuation) {
   ASSERT_FALSE(policies::default_weights("deepmnavigate").empty()) << "no shipped model";
   const auto room = dmn_cell("room", 10), evac = dmn_cell("evacuation", 6);

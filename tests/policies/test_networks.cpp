@@ -195,7 +195,7 @@ TEST(Weights, BadFilesAreClearErrors) {
   j["obs_norm"]["var"][0] = -1.0;
   write(js, j.dump());
   expect_error("obs_norm.var");
-  // Absurd shapes are refused before anything is allocated (issue 16).
+  // Absurd shapes are refused before anything is allocated.
   j = nlohmann::json::parse(good_js);
   j["net"]["map_cells"] = 1000000000;
   write(js, j.dump());
@@ -214,7 +214,7 @@ TEST(Weights, BadFilesAreClearErrors) {
   j["obs"]["guide"] = {{"kind", "roadmap"}};
   write(js, j.dump());
   expect_error("obs.guide.clearance");
-  // Integers are integers that fit (issue 16 item 2: 512.7 was read as 512).
+  // Integers are integers that fit (512.7 was read as 512).
   j = nlohmann::json::parse(good_js);
   j["obs"]["laser"]["beams"] = 64.7;
   write(js, j.dump());

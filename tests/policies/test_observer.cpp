@@ -1,4 +1,4 @@
-// The public Observer (issue 13) gives an embedder exactly what the learned
+// The public Observer gives an embedder exactly what the learned
 // plugins feed their networks: checked by running the shipped network on
 // the Observer's input and comparing with the plugin's own action.
 #include <gtest/gtest.h>

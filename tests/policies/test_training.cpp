@@ -92,7 +92,7 @@ TEST(Training, ResumeWithoutLatestOrAnyCheckpoint) {
   fs::remove_all(d);
 }
 
-// Resume checks its files (issue 16 item 4): a garbage log line, an
+// Resume checks its files: a garbage log line, an
 // iteration that is not an integer or lies outside the configuration, are
 // one clear error naming the file, never a raw library message or a run
 // that goes on.
@@ -173,7 +173,7 @@ TEST(Training, BadConfigurationsNameTheField) {
                      "scenes: [{family: free, agents: 2}]}]\n"),
             "stages[0].critic_only");
   EXPECT_EQ(field_of("seed: 1\n---\n" + st), "");  // two documents: the file, not a field
-  // Stage iterations that add past the counter (issue 16: INT_MAX wrapped).
+  // Stage iterations that add past the counter (INT_MAX wrapped).
   std::string many = "stages:\n";
   for (int k = 0; k < 11; ++k) many += "  - {iterations: 10000000, scenes: [{family: free, agents: 2}]}\n";
   EXPECT_EQ(field_of(many), "stages[10].iterations");

@@ -73,7 +73,7 @@ class MNAV_CORE_API Policy {
   virtual void act(const StepContext& ctx, std::span<const AgentId> agents,
                    std::span<Action> actions) = 0;
 
-  /// The scene changed between steps (issue 13); `agents` is the group as
+  /// The scene changed between steps; `agents` is the group as
   /// it is now (after a Joined, with the agent; after a Left, without it).
   /// A policy that keeps per-agent state (frame history, caches keyed on
   /// goals or group membership) brings it up to date here. The default

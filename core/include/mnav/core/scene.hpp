@@ -76,12 +76,12 @@ class MNAV_CORE_API Scene {
   Scene& operator=(const Scene&) = delete;
 
   /// Adds an agent at `start` with heading `theta` (rad) and goal `goal`.
-  /// Allowed at any time (issue 13); before the first step nothing is
+  /// Allowed at any time; before the first step nothing is
   /// checked here (scenario validation does it), after it the placement is
   /// checked as set_pose checks it.
   AgentId add_agent(const AgentParams& params, Vec2 start, double theta, Vec2 goal);
 
-  // ---- changes between steps (issue 13: the live simulation) ---------------
+  // ---- changes between steps (the live simulation) ---------------
   // Each throws mnav::Error naming the agent and the field for bad values,
   // and changes nothing then. Policies are told through Simulation, which
   // wraps these; call them on a Scene directly only when no policy runs.
@@ -172,7 +172,7 @@ class MNAV_CORE_API Scene {
   };
   Contacts contacts() const;
 
-  // ---- spatial queries at the current state (issue 13) ----------------------
+  // ---- spatial queries at the current state ----------------------
   // Exact, by direct evaluation over the agents and the obstacles' edges:
   // O(agents) per query (O(agents + edges) for a ray), no index to go stale
   // when the state changes. Distances are between centres for the

@@ -94,7 +94,7 @@ class MNAV_CORE_API Simulation {
   /// Every policy group's provenance, in group order.
   std::vector<PolicyProvenance> provenance() const;
 
-  // ---- the live simulation (issue 13): changes between steps -------------
+  // ---- the live simulation: changes between steps -------------
   // Each is checked first (mnav::Error naming the agent and field, nothing
   // changed; a removed agent can no longer be changed), applied to the scene, then told to the policy of the agent
   // (Policy::on_change) before the next step. A scripted sequence of

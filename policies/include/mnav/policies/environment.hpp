@@ -1,4 +1,4 @@
-// A multi-agent RL environment over one scene (issue 14): the scene, every
+// A multi-agent RL environment over one scene: the scene, every
 // robot's observation as the learned policies see it (mnav::policies::
 // Observer), the paper's reward, and privileged experts. What the Python
 // package's parallel_env and batched environment run on, and usable from

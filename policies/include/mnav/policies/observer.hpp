@@ -1,4 +1,4 @@
-// What the learned policies see, for an embedder's own model (issue 13):
+// What the learned policies see, for an embedder's own model:
 // the laser frames, the goal (or the guide's path), the velocity and the
 // map, normalised with a weights file's statistics, built by the same code
 // that builds the `local-drl` and `deepmnavigate` inputs.

@@ -1,4 +1,4 @@
-// A learned policy's network on its own (issue 15, saliency): the actor's
+// A learned policy's network on its own (saliency): the actor's
 // mean and the critic's value for observations an Observer built, without
 // the plugin's sampling, guard, goal approach or recovery around it.
 #pragma once
