@@ -225,7 +225,7 @@ int cmd_bench(const std::vector<std::string>& argv) {
         j.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - s0).count();
         j.m = compute_metrics(sim.scene());
         j.step_ms = j.m.steps ? 1e3 * j.wall / static_cast<double>(j.m.steps) : 0.0;
-        j.prov = sim.provenance();
+        if (out) j.prov = sim.provenance();  // for the files only
         if (out) {
           const std::string page = replay_html(sim.scene(), sim.trajectory(), j.m, sc.name, sim.policy_label(), j.seed);
           const std::string dir = *out + "/" + run_dir(j);

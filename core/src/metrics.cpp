@@ -6,6 +6,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "metrics_json.hpp"
+
 namespace mnav {
 
 Metrics compute_metrics(const Scene& scene) {
@@ -47,8 +49,8 @@ Metrics compute_metrics(const Scene& scene) {
   return m;
 }
 
-std::string to_json(const Metrics& m, const std::string& scenario, const std::string& policy,
-                    std::uint64_t seed, double wall_seconds) {
+nlohmann::ordered_json metrics_object(const Metrics& m, const std::string& scenario, const std::string& policy,
+                                      std::uint64_t seed) {
   auto num = [](double v) -> nlohmann::json {
     if (!std::isfinite(v)) return nullptr;
     return v;
@@ -66,10 +68,19 @@ std::string to_json(const Metrics& m, const std::string& scenario, const std::st
   j["extra_time"] = num(m.extra_time);
   j["average_speed"] = num(m.average_speed);
   j["makespan"] = num(m.makespan);
-  if (std::isfinite(wall_seconds)) {
-    j["wall_seconds"] = wall_seconds;
-    j["ms_per_step"] = m.steps ? 1e3 * wall_seconds / static_cast<double>(m.steps) : 0.0;
-  }
+  return j;
+}
+
+void add_wall_time(nlohmann::ordered_json& j, const Metrics& m, double wall_seconds) {
+  if (!std::isfinite(wall_seconds)) return;
+  j["wall_seconds"] = wall_seconds;
+  j["ms_per_step"] = m.steps ? 1e3 * wall_seconds / static_cast<double>(m.steps) : 0.0;
+}
+
+std::string to_json(const Metrics& m, const std::string& scenario, const std::string& policy,
+                    std::uint64_t seed, double wall_seconds) {
+  nlohmann::ordered_json j = metrics_object(m, scenario, policy, seed);
+  add_wall_time(j, m, wall_seconds);
   return j.dump(2) + "\n";
 }
 

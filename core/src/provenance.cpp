@@ -10,6 +10,7 @@
 
 #include "mnav/core/hash.hpp"
 #include "mnav/core/scenario.hpp"
+#include "metrics_json.hpp"
 #include "mnav_build_info.h"
 
 namespace mnav {
@@ -90,7 +91,7 @@ std::string run_json(const Metrics& m, const Scene& scene, const std::string& sc
                      const std::vector<PolicyProvenance>& policies, bool policy_overridden, double wall_seconds) {
   using json = nlohmann::ordered_json;
   // The metrics; the wall time (a measurement) goes last, after the robots.
-  json j = json::parse(to_json(m, scenario_name, policy_label, seed));
+  json j = metrics_object(m, scenario_name, policy_label, seed);
   json pv;
   pv["mnav_version"] = version();
   pv["git_commit"] = git_commit();
@@ -140,11 +141,7 @@ std::string run_json(const Metrics& m, const Scene& scene, const std::string& sc
     robots.push_back(std::move(r));
   }
   j["robots"] = std::move(robots);
-  if (std::isfinite(wall_seconds)) {
-    const json w = json::parse(to_json(m, scenario_name, policy_label, seed, wall_seconds));
-    j["wall_seconds"] = w["wall_seconds"];
-    j["ms_per_step"] = w["ms_per_step"];
-  }
+  add_wall_time(j, m, wall_seconds);
   return j.dump(2) + "\n";
 }
 
@@ -171,7 +168,10 @@ std::string provenance_csv_row(const ScenarioSource& src, const std::vector<Poli
   std::string row;
   for (const std::string& f : {spec, params, plugin, id, weights, wsha, scenario, src.sha256, std::string(version()),
                                std::string(git_commit())})
-    row += (row.empty() ? "" : ",") + csv_field(f);
+  {
+    if (!row.empty()) row += ',';
+    row += csv_field(f);
+  }
   return row;
 }
 
