@@ -19,6 +19,8 @@ add_library(mnav_core SHARED
   src/plugin_loader.cpp
   src/provenance.cpp
   src/roadmap.cpp
+  src/scenario_shape.cpp
+  src/scenario_write.cpp
   src/scenario_yaml.cpp
   src/scene.cpp
   src/scene_queries.cpp

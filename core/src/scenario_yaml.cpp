@@ -11,7 +11,6 @@
 #include <sstream>
 #include <streambuf>
 
-#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include "mnav/core/error.hpp"
@@ -19,172 +18,11 @@
 #include "mnav/core/parallel.hpp"
 #include "mnav/core/params.hpp"
 #include "mnav/core/scenario.hpp"
+#include "scenario_shape.hpp"
 
 namespace mnav {
 
 namespace {
-
-// The shape of a scenario file, checked on yaml-cpp's event stream before
-// any node is built (yaml-cpp's node tree costs about 470 bytes per node, so
-// a 64 MiB file of "0," elements would need tens of GB): unknown fields at
-// every level, more documents than one, a top level that is not a mapping,
-// sequences longer than the format allows (start, goal, points; agents,
-// obstacles and vertices beyond the limits) and large collections where a
-// single value belongs are refused here, naming the field and line, at the
-// cost of the text alone. What passes has the format's shape and is read
-// by the tree reader, which reports everything else.
-class ShapeCheck final : public YAML::EventHandler {
- public:
-  ShapeCheck(const std::string& source, const ScenarioLimits& lim) : source_(source), lim_(lim) {}
-
-  void OnDocumentStart(const YAML::Mark&) override {
-    if (++documents_ > 1)
-      throw Error(source_, "", "the file holds more than one YAML document (a '---' or '...' line ends the first); "
-                               "a scenario is one");
-  }
-  void OnDocumentEnd() override {}
-  void OnNull(const YAML::Mark& m, YAML::anchor_t) override { leaf(m, "", true); }
-  void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { leaf(m, "", false); }
-  void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t, const std::string& v) override {
-    leaf(m, v, true);
-  }
-  void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
-    open(m, false);
-  }
-  void OnSequenceEnd() override { close(); }
-  void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
-    open(m, true);
-  }
-  void OnMapEnd() override { close(); }
-
- private:
-  enum class Kind { Root, Robot, Agents, Agent, Start, Goal, Policy, Params, Obstacles, Polygon, Point, Leaf };
-  struct Frame {
-    Kind kind;
-    bool map;
-    std::string field;
-    std::size_t count = 0;     // entries (a map's keys, a sequence's elements)
-    bool want_key = true;      // a map: the next node is a key
-    std::string key;           // a map: the key whose value comes next
-    std::size_t nodes = 0;     // nodes below a Leaf's collection
-  };
-
-  [[noreturn]] void fail(const std::string& field, const std::string& msg, const YAML::Mark& m) const {
-    throw Error(source_, field, msg + " (line " + std::to_string(m.line + 1) + ")");
-  }
-
-  static const std::vector<std::string>& known(Kind k) {
-    static const std::vector<std::string> root = {"name",  "description", "dt",     "time_limit", "goal_tolerance",
-                                                  "collision_tolerance", "robot", "agents", "obstacles", "policy",
-                                                  "seed"},
-                                          robot = {"radius", "max_speed", "max_angular", "kinematics"},
-                                          agent = {"start", "goal", "radius", "max_speed", "max_angular",
-                                                   "kinematics", "policy"},
-                                          policy = {"type", "params"}, none = {};
-    switch (k) {
-      case Kind::Root: return root;
-      case Kind::Robot: return robot;
-      case Kind::Agent: return agent;
-      case Kind::Policy: return policy;
-      default: return none;
-    }
-  }
-
-  // The kind of the node that starts now, below the innermost frame; counts
-  // it and checks the parent's limits. `key_text` for a scalar key.
-  Kind place(const YAML::Mark& m, bool scalar, const std::string& key_text, std::string& field) {
-    if (stack_.empty()) {
-      field = "";
-      return Kind::Root;
-    }
-    Frame& f = stack_.back();
-    if (f.kind == Kind::Leaf) {
-      // Inside a collection where one value belongs: small ones are left to
-      // the reader's message, large ones refused here.
-      if (++stack_[leaf_base_].nodes > 64) fail(stack_[leaf_base_].field, "expected a single value, got a large collection", m);
-      field = f.field;
-      return Kind::Leaf;
-    }
-    if (f.map && f.want_key) {
-      if (!scalar) fail(f.field, "keys must be plain names", m);
-      const auto& k = known(f.kind);
-      const std::string sub = f.field.empty() ? key_text : f.field + "." + key_text;
-      if (!k.empty() && std::find(k.begin(), k.end(), key_text) == k.end()) {
-        std::string list;
-        for (const auto& x : k) list += (list.empty() ? "" : ", ") + x;
-        throw Error(source_, sub, "unknown field (line " + std::to_string(m.line + 1) + ") (known: " + list + ")");
-      }
-      if (f.kind == Kind::Params && ++f.count > 256) fail(f.field, "more than 256 parameters", m);
-      f.key = key_text;
-      f.want_key = false;
-      field = sub;
-      return Kind::Leaf;  // the key itself
-    }
-    if (f.map) {
-      f.want_key = true;
-      field = f.field.empty() ? f.key : f.field + "." + f.key;
-      switch (f.kind) {
-        case Kind::Root:
-          return f.key == "robot" ? Kind::Robot : f.key == "agents" ? Kind::Agents
-                 : f.key == "obstacles" ? Kind::Obstacles : f.key == "policy" ? Kind::Policy : Kind::Leaf;
-        case Kind::Agent:
-          return f.key == "start" ? Kind::Start : f.key == "goal" ? Kind::Goal
-                 : f.key == "policy" ? Kind::Policy : Kind::Leaf;
-        case Kind::Policy: return f.key == "params" ? Kind::Params : Kind::Leaf;
-        default: return Kind::Leaf;
-      }
-    }
-    const std::size_t i = f.count++;
-    field = f.field + "[" + std::to_string(i) + "]";
-    switch (f.kind) {
-      case Kind::Agents:
-        if (i >= lim_.max_agents)
-          fail("agents", "more than " + std::to_string(lim_.max_agents) + " agents is absurd", m);
-        return Kind::Agent;
-      case Kind::Start:
-        if (i >= 3) fail(f.field, "expected [x, y] or [x, y, theta], got more than 3 values", m);
-        return Kind::Leaf;
-      case Kind::Goal:
-        if (i >= 2) fail(f.field, "expected [x, y], got more than 2 values", m);
-        return Kind::Leaf;
-      case Kind::Obstacles:
-        if (i >= lim_.max_obstacles)
-          fail("obstacles", "more than " + std::to_string(lim_.max_obstacles) + " obstacles is absurd", m);
-        return Kind::Polygon;
-      case Kind::Polygon:
-        if (++vertices_ > lim_.max_vertices) fail(f.field, "too many obstacle vertices in total (absurd file)", m);
-        return Kind::Point;
-      case Kind::Point:
-        if (i >= 2) fail(f.field, "expected [x, y], got more than 2 values", m);
-        return Kind::Leaf;
-      default: return Kind::Leaf;
-    }
-  }
-
-  void leaf(const YAML::Mark& m, const std::string& v, bool scalar) {
-    std::string field;
-    const Kind k = place(m, scalar, v, field);
-    if (stack_.empty() && k == Kind::Root)
-      fail("", std::string("a scenario is a mapping at top level, got ") + (v.empty() ? "nothing" : "a scalar"), m);
-  }
-
-  void open(const YAML::Mark& m, bool map) {
-    std::string field;
-    Kind k = place(m, false, "", field);
-    if (k == Kind::Root && !map) fail("", "a scenario is a mapping at top level, got a sequence", m);
-    if (k == Kind::Leaf && (stack_.empty() || stack_.back().kind != Kind::Leaf)) leaf_base_ = stack_.size();
-    stack_.push_back(Frame{k, map, field});
-  }
-
-  void close() { stack_.pop_back(); }
-
-  const std::string& source_;
-  const ScenarioLimits& lim_;
-  std::vector<Frame> stack_;
-  std::size_t leaf_base_ = 0;
-  std::size_t vertices_ = 0;
-  int documents_ = 0;
-};
 
 // YAML::LoadAll under a deadline (yaml-cpp 0.7 loops forever on some
 // malformed inputs that check_yaml_text does not catch; fuzzing found
@@ -210,10 +48,7 @@ std::vector<YAML::Node> load_yaml_all(const std::string& text, const std::string
             if (lim) {
               StringViewBuf buf(job->first);
               std::istream in(&buf);
-              YAML::Parser parser(in);
-              ShapeCheck check(*src, *lim);
-              while (parser.HandleNextDocument(check)) {
-              }
+              check_scenario_shape(in, *src, *lim);
             }
             job->second = YAML::LoadAll(job->first);
           },
@@ -694,84 +529,6 @@ Scene make_scene(const Scenario& s) {
   for (const auto& a : s.agents) scene.add_agent(a.params, a.start, a.theta, a.goal);
   for (const auto& o : s.obstacles) scene.add_obstacle(o);
   return scene;
-}
-
-namespace {
-
-// The shortest text that reads back as the same double (dt: 0.1, not
-// 0.10000000000000001).
-std::string num(double v) {
-  char buf[64];
-  const auto r = std::to_chars(buf, buf + sizeof buf, v);
-  return std::string(buf, r.ptr);
-}
-
-std::string quoted(const std::string& t) {
-  std::string q = "\"";
-  for (char c : t) {
-    if (c == '"' || c == '\\') q += '\\';
-    q += c;
-  }
-  return q + "\"";
-}
-
-void emit_policy(std::ostringstream& os, const PolicySpec& p) {
-  os << "{type: " << quoted(p.type);
-  if (!p.params.empty()) {
-    os << ", params: {";
-    bool first = true;
-    for (const auto& [k, v] : p.params) {
-      os << (first ? "" : ", ") << quoted(k) << ": " << quoted(v);
-      first = false;
-    }
-    os << "}";
-  }
-  os << "}";
-}
-
-}  // namespace
-
-std::string to_yaml(const Scenario& s) {
-  std::ostringstream os;
-  os << "name: " << quoted(s.name) << "\n";
-  os << "dt: " << num(s.config.dt) << "\n";
-  os << "time_limit: " << num(s.config.time_limit) << "\n";
-  os << "goal_tolerance: " << num(s.config.goal_tolerance) << "\n";
-  if (s.config.collision_tolerance != 0.0) os << "collision_tolerance: " << num(s.config.collision_tolerance) << "\n";
-  os << "seed: " << s.seed << "\n";
-  os << "robot: {radius: " << num(s.robot.radius) << ", max_speed: " << num(s.robot.max_speed)
-     << ", max_angular: " << num(s.robot.max_angular) << ", kinematics: " << to_string(s.robot.kinematics)
-     << "}\n";
-  os << "policy: ";
-  emit_policy(os, s.policy);
-  os << "\nagents:\n";
-  for (const auto& a : s.agents) {
-    os << "  - {start: [" << num(a.start.x) << ", " << num(a.start.y) << ", " << num(a.theta)
-       << "], goal: [" << num(a.goal.x) << ", " << num(a.goal.y) << "]";
-    const auto& p = a.params;
-    if (p.radius != s.robot.radius) os << ", radius: " << num(p.radius);
-    if (p.max_speed != s.robot.max_speed) os << ", max_speed: " << num(p.max_speed);
-    if (p.max_angular != s.robot.max_angular) os << ", max_angular: " << num(p.max_angular);
-    if (p.kinematics != s.robot.kinematics) os << ", kinematics: " << to_string(p.kinematics);
-    if (a.policy) {
-      os << ", policy: ";
-      emit_policy(os, *a.policy);
-    }
-    os << "}\n";
-  }
-  if (s.obstacles.empty()) {
-    os << "obstacles: []\n";
-  } else {
-    os << "obstacles:\n";
-    for (const auto& o : s.obstacles) {
-      // Eight vertices a line: check_yaml_text refuses very long lines.
-      os << "  - [";
-      for (std::size_t j = 0; j < o.size(); ++j)
-        os << (j ? (j % 8 ? ", " : ",\n     ") : "") << "[" << num(o[j].x) << ", " << num(o[j].y) << "]";
-      os << "]\n";
-    }
-  }
-  return os.str();
 }
 
 }  // namespace mnav
