@@ -20,6 +20,7 @@ add_library(mnav_app_common OBJECT
   mnav/cmd_run.cpp
   mnav/cmd_bench.cpp
   mnav/help.cpp
+  mnav/cmd_check.cpp
   mnav/cmd_info.cpp
   mnav/cmd_observe.cpp
   mnav/renderer.cpp

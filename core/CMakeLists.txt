@@ -2,6 +2,7 @@
 # plugin loader, scenario files, metrics, episode runner, output files. Pictures
 # are mnav::render's (render/): the core does not link cairo.
 add_library(mnav_core SHARED
+  src/check.cpp
   src/collision_fcl.cpp
   src/error.cpp
   src/generators.cpp

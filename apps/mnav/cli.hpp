@@ -107,6 +107,7 @@ int cmd_run(const std::vector<std::string>& argv);
 int cmd_compare(const std::vector<std::string>& argv);
 int cmd_bench(const std::vector<std::string>& argv);
 int cmd_scenario(const std::vector<std::string>& argv);
+int cmd_check(const std::vector<std::string>& argv);
 int cmd_plugins(const std::vector<std::string>& argv);
 int cmd_observe(const std::vector<std::string>& argv);
 int cmd_train(const std::vector<std::string>& argv);

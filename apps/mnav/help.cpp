@@ -75,6 +75,13 @@ const Help kHelp[] = {
      "  --seed S                 the family's randomness (default 0)\n"
      "  --policy NAME            the policy written into the file (default straight)\n"
      "  --param K=V              its parameters (repeatable)\n"},
+    {"check",
+     "  check SCENARIO.yaml [--out PICTURE.png|.svg] [--strict]\n"
+     "      check a scenario without running it: its errors (exit 2), then warnings for\n"
+     "      goals no path reaches, goals too close to be held at once and passages\n"
+     "      narrower than a robot; draw starts, goals, obstacles and shortest paths\n",
+     "  --out FILE               the drawing, PNG or SVG by the name's ending\n"
+     "  --strict                 exit 1 when there is any warning\n"},
     {"observe",
      "  observe SCENARIO.yaml --agent I [--map global-map|local-map] [--cells N] [--extent M]\n"
      "          [--extra none|motion] [--steps K] [--policy P] --out DIR\n"

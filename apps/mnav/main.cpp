@@ -126,6 +126,7 @@ int main(int argc, char** argv) {
     if (cmd == "compare") return mnav::app::cmd_compare(rest);
     if (cmd == "bench") return mnav::app::cmd_bench(rest);
     if (cmd == "scenario") return mnav::app::cmd_scenario(rest);
+    if (cmd == "check") return mnav::app::cmd_check(rest);
     if (cmd == "plugins") return mnav::app::cmd_plugins(rest);
     if (cmd == "observe") return mnav::app::cmd_observe(rest);
     if (cmd == "train") return mnav::app::cmd_train(rest);

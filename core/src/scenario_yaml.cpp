@@ -1,6 +1,7 @@
 // Scenario files: YAML in, validated Scenario out, and back to YAML.
 // Every error names the file and the field path (e.g. agents[3].start[1]).
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -73,6 +74,22 @@ std::string line_of(const YAML::Node& n) {
   const auto m = n.Mark();
   if (m.line < 0) return "";
   return " (line " + std::to_string(m.line + 1) + ")";
+}
+
+// " (line N)" of the agent or obstacle a validation error names
+// ("agents[3].start", "obstacles[1]"), for the errors found after reading.
+std::string line_of_field(const YAML::Node& root, const std::string& field) {
+  for (const char* list : {"agents", "obstacles"}) {
+    const std::string head = std::string(list) + "[";
+    if (field.rfind(head, 0) != 0) continue;
+    std::size_t k = 0, at = head.size();
+    if (at >= field.size() || !std::isdigit(static_cast<unsigned char>(field[at]))) return "";
+    while (at < field.size() && std::isdigit(static_cast<unsigned char>(field[at])) && k < (1u << 30))
+      k = 10 * k + static_cast<std::size_t>(field[at++] - '0');
+    if (!root.IsMap() || !root[list] || !root[list].IsSequence() || k >= root[list].size()) return "";
+    return line_of(root[list][k]);
+  }
+  return "";
 }
 
 // Walks one YAML tree, recording the field path for messages.
@@ -299,7 +316,7 @@ Scenario read_scenario(const Reader& r, const YAML::Node& root, const ScenarioLi
       try {
         s.obstacles.push_back(normalize_polygon(pts, f));
       } catch (const Error& e) {
-        throw e.in_file(r.source());
+        throw Error(r.source(), e.field(), e.message() + line_of(obs[k]));
       }
     }
   }
@@ -504,7 +521,11 @@ Scenario parse_scenario(const std::string& yaml, const std::string& source, cons
     throw Error(source, "", std::string("malformed scenario: ") + e.msg);
   }
   if (s.name.empty()) s.name = "scenario";
-  validate_scenario(s, lim);
+  try {
+    validate_scenario(s, lim);
+  } catch (const Error& e) {
+    throw Error(e.file(), e.field(), e.message() + line_of_field(root, e.field()));
+  }
   return s;
 }
 

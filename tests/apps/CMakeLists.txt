@@ -41,6 +41,8 @@ add_test(NAME runpath COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/runpath.sh ${PROJ
 set_tests_properties(runpath PROPERTIES LABELS "export")
 
 # Signals and failed encodes leave nothing behind (docs/reliability.md).
+add_test(NAME check_command COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/check.sh $<TARGET_FILE:mnav>)
+set_tests_properties(check_command PROPERTIES LABELS "cli" TIMEOUT 300)
 add_test(NAME provenance COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/provenance.sh $<TARGET_FILE:mnav>)
 set_tests_properties(provenance PROPERTIES LABELS "cli" TIMEOUT 600)
 add_test(NAME interrupt COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/interrupt.sh $<TARGET_FILE:mnav>)
