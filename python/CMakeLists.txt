@@ -24,7 +24,7 @@ if(NOT Python_FOUND OR NOT pybind11_FOUND)
 endif()
 
 set(MNAV_PY_DIR ${PROJECT_BINARY_DIR}/python/mnav)
-pybind11_add_module(mnav_python MODULE NO_EXTRAS src/module.cpp src/bind_env.cpp src/bind_simulation.cpp)
+pybind11_add_module(mnav_python MODULE NO_EXTRAS src/module.cpp src/bind_env.cpp src/bind_simulation.cpp src/bind_policy.cpp)
 set_target_properties(mnav_python PROPERTIES
   OUTPUT_NAME _mnav
   LIBRARY_OUTPUT_DIRECTORY ${MNAV_PY_DIR}
@@ -37,7 +37,7 @@ target_link_libraries(mnav_python PRIVATE mnav_core mnav_render mnav_sensors mna
 target_compile_options(mnav_python PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})
 
 # The pure-Python part, copied beside the extension (a change re-copies it).
-set(MNAV_PY_SOURCES __init__.py env.py spaces.py bench.py nets.py)
+set(MNAV_PY_SOURCES __init__.py env.py spaces.py bench.py nets.py policy.py)
 foreach(f ${MNAV_PY_SOURCES})
   configure_file(${CMAKE_CURRENT_SOURCE_DIR}/mnav/${f} ${MNAV_PY_DIR}/${f} COPYONLY)
 endforeach()

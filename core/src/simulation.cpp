@@ -7,6 +7,7 @@
 #include <deque>
 #include <condition_variable>
 #include <exception>
+#include <filesystem>
 #include <map>
 #include <mutex>
 #include <thread>
@@ -393,7 +394,9 @@ std::vector<PolicyProvenance> Simulation::provenance() const {
     const Params resolved = Params::resolve(entry.params, g.spec.params);
     for (const auto& [name, value] : resolved.values()) p.resolved.emplace_back(name, to_string(value));
     p.plugin = entry.origin;
-    if (entry.origin != "built-in") p.plugin_id = module_identity(entry.origin);
+    // A module file's identity; "built-in" and "python" entries have none.
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(entry.origin, ec)) p.plugin_id = module_identity(entry.origin);
     p.extra = g.policy->provenance();
     p.agents = g.agents.size();
     out.push_back(std::move(p));

@@ -18,6 +18,7 @@ from ._mnav import (AgentEvent, AgentParams, AgentSpec, AgentStatus, Environment
 from . import _mnav, spaces
 from .bench import bench, summarize
 from .env import BatchEnv, ParallelEnv, parallel_env
+from .policy import Policy, register_policy
 
 __version__ = "0.2.0"
 
@@ -36,8 +37,8 @@ def make_policy(name, **params):
 
 __all__ = [
     "AgentEvent", "AgentParams", "AgentSpec", "AgentStatus", "BatchEnv", "Environment", "Kinematics", "Metrics",
-    "Observer", "ParallelEnv", "PolicySpec", "Scenario", "Scene", "SceneConfig", "Simulation", "bench",
+    "Observer", "ParallelEnv", "Policy", "PolicySpec", "Scenario", "Scene", "SceneConfig", "Simulation", "bench",
     "compute_metrics", "default_weights", "generate_scenario", "load_plugin", "load_plugin_path", "load_scenario",
     "make_policy", "map_encoders", "paper_agent_counts", "parallel_env", "parse_scenario", "policies",
-    "render_frame", "run_episode", "scenario_families", "sensors", "spaces", "summarize", "training_families",
+    "register_policy", "render_frame", "run_episode", "scenario_families", "sensors", "spaces", "summarize", "training_families",
 ]

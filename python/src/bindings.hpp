@@ -80,5 +80,7 @@ void bind_env(py::module_& m);
 void bind_scene(py::module_& m);
 /// Simulation, AgentEvent and run_episode (bind_simulation.cpp).
 void bind_simulation(py::module_& m);
+/// Policies written in Python: mnav._register_policy (bind_policy.cpp).
+void bind_policy(py::module_& m);
 
 }  // namespace mnav::python

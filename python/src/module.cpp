@@ -522,6 +522,7 @@ PYBIND11_MODULE(_mnav, m) {
   m.def("compute_metrics", &compute_metrics, py::arg("scene"));
 
   bind_simulation(m);
+  bind_policy(m);
 
   // ---- registries and plugins ----------------------------------------------
   m.def("policies", [] { return entries(registries().policies); },
