@@ -68,7 +68,11 @@ class _StandInBox:
                 and np.array_equal(self.low, other.low) and np.array_equal(self.high, other.high))
 
     def __repr__(self):
-        return f"Box({self.low.min()}, {self.high.max()}, {self.shape}, {self.dtype})"
+        # Bounds that differ per element are shown whole (an action space is
+        # Box([0, -1], [1, 1]), not Box(-1.0, 1.0)).
+        def bound(b):
+            return repr(b.flat[0].item()) if b.size and np.all(b == b.flat[0]) else np.array2string(b, separator=", ")
+        return f"Box({bound(self.low)}, {bound(self.high)}, {self.shape}, {self.dtype})"
 
 
 class _StandInDict:

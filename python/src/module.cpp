@@ -515,9 +515,16 @@ PYBIND11_MODULE(_mnav, m) {
       .def_readonly("sim_time", &Metrics::sim_time)
       .def("to_dict", &metrics_dict)
       .def("__repr__", [](const Metrics& x) {
-        return "Metrics(agents=" + std::to_string(x.agents) + ", success_rate=" + std::to_string(x.success_rate) +
-               ", collision_rate=" + std::to_string(x.collision_rate) + ", extra_time=" +
-               std::to_string(x.extra_time) + ")";
+        auto f = [](double v) {
+          char b[32];
+          std::snprintf(b, sizeof b, "%.6g", v);
+          return std::string(b);
+        };
+        return "Metrics(agents=" + std::to_string(x.agents) + ", steps=" + std::to_string(x.steps) +
+               ", success_rate=" + f(x.success_rate) + ", collision_rate=" + f(x.collision_rate) +
+               ", stuck_rate=" + f(x.stuck_rate) + ", extra_time=" + f(x.extra_time) +
+               ", average_speed=" + f(x.average_speed) + ", makespan=" + f(x.makespan) +
+               ", sim_time=" + f(x.sim_time) + ")";
       });
   m.def("compute_metrics", &compute_metrics, py::arg("scene"));
 

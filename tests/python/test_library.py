@@ -323,3 +323,13 @@ def test_live_calls_hold_the_file_limits():
     assert sim.scene.state_hash() == h and sim.scene.num_agents == 10
     sim.step()
     assert not sim.warnings
+
+
+def test_reprs_show_every_field():
+    m = mnav.run_episode(mnav.generate_scenario("circle", 4, 0), policy="straight")
+    r = repr(m)
+    for field in ("agents", "steps", "success_rate", "collision_rate", "stuck_rate", "extra_time", "average_speed",
+                  "makespan", "sim_time"):
+        assert field + "=" in r, r
+    box = mnav.spaces.Box(np.array([0, -1], np.float32), np.array([1, 1], np.float32), (2,), np.float32)
+    assert repr(box).startswith("Box([ 0., -1.], 1.0,"), repr(box)
