@@ -30,7 +30,7 @@ std::string point(Vec2 p) {
 // Roadmaps by robot radius, built on first use; the paths keep the radius
 // (and a hair more: a touch is a collision) from every obstacle.
 struct Roadmaps {
-  const Scenario& s;
+  const std::vector<Polygon>& obstacles;
   std::map<double, std::unique_ptr<Roadmap>> by_radius;
   std::string failed;  // why a roadmap could not be built
   Roadmap* get(double r) {
@@ -38,7 +38,7 @@ struct Roadmaps {
     if (it != by_radius.end()) return it->second.get();
     auto rm = std::make_unique<Roadmap>();
     try {
-      rm->build(s.obstacles, r * (1.0 + 1e-9) + 1e-9);
+      rm->build(obstacles, r * (1.0 + 1e-9) + 1e-9);
     } catch (const Error& e) {
       failed = e.message();
       rm.reset();
@@ -77,7 +77,7 @@ double polygon_gap(const Polygon& a, const Polygon& b, Vec2& mid) {
 std::vector<ScenarioWarning> check_scenario(const Scenario& s) {
   std::vector<ScenarioWarning> out;
   const std::size_t n = s.agents.size();
-  Roadmaps maps{s, {}, {}};
+  Roadmaps maps{s.obstacles, {}, {}};
   bool reported_failure = false;
   for (std::size_t i = 0; i < n; ++i) {
     const AgentSpec& a = s.agents[i];
@@ -137,13 +137,49 @@ std::vector<ScenarioWarning> check_scenario(const Scenario& s) {
 }
 
 std::vector<std::vector<Vec2>> shortest_paths(const Scenario& s) {
-  Roadmaps maps{s, {}, {}};
+  Roadmaps maps{s.obstacles, {}, {}};
   std::vector<std::vector<Vec2>> out;
   for (const AgentSpec& a : s.agents) {
     Roadmap* rm = maps.get(a.params.radius);
     std::vector<Vec2> r = rm ? rm->route(rm->field_for(a.goal), a.start, a.params.radius) : std::vector<Vec2>{};
     if (r.empty()) r = {a.start, a.goal};
     out.push_back(std::move(r));
+  }
+  return out;
+}
+
+struct GoalCheck::Impl {
+  std::vector<Polygon> obstacles;  // the scene's, when the roadmaps were built
+  std::unique_ptr<Roadmaps> maps;
+};
+
+GoalCheck::GoalCheck() : impl_(std::make_unique<Impl>()) {}
+GoalCheck::~GoalCheck() = default;
+GoalCheck::GoalCheck(GoalCheck&&) noexcept = default;
+GoalCheck& GoalCheck::operator=(GoalCheck&&) noexcept = default;
+
+std::vector<std::string> GoalCheck::warnings(const Scene& scene, AgentId i) {
+  std::vector<std::string> out;
+  const Vec2 g = scene.goal(i), p = scene.position(i);
+  const double r = scene.radius(i);
+  const std::string who = "agent " + std::to_string(i);
+  if (!impl_->maps || impl_->obstacles != scene.obstacles()) {
+    impl_->obstacles = scene.obstacles();
+    impl_->maps = std::make_unique<Roadmaps>(Roadmaps{impl_->obstacles, {}, {}});
+  }
+  if (Roadmap* rm = impl_->maps->get(r); rm && rm->route(rm->field_for(g), p, r).empty())
+    out.push_back(who + ": no path from " + point(p) + " to its goal " + point(g) + " keeps its radius " + fmt(r) +
+                  " m from the obstacles");
+  for (AgentId j = 0; j < scene.num_agents(); ++j) {
+    if (j == i || !scene.present(j)) continue;
+    const double rr = r + scene.radius(j), d2 = norm2(scene.goal(j) - g);
+    if (d2 < rr * rr) {
+      out.push_back(who + ": its goal " + point(g) +
+                    (d2 == 0.0 ? " is agent " + std::to_string(j) + "'s too"
+                               : " is " + fmt(std::sqrt(d2)) + " m from agent " + std::to_string(j) + "'s") +
+                    ": both cannot arrive and stay");
+      break;
+    }
   }
   return out;
 }

@@ -12,6 +12,7 @@
 #include <mutex>
 #include <thread>
 
+#include "mnav/core/check.hpp"
 #include "mnav/core/error.hpp"
 #include "mnav/core/io.hpp"
 #include "mnav/core/neighbors.hpp"
@@ -104,6 +105,11 @@ struct Simulation::Impl {
   Scene scene;
   ThreadPool pool;
   SceneNeighbors neighbors;  // StepContext::neighbors(), refitted on first use in a step
+  GoalCheck goal_check;      // what mnav check warns about a goal, for live goals
+  // A live goal that mnav check would warn about: a warning (the change is made).
+  void warn_goal(AgentId i, const char* call) {
+    for (const auto& w : goal_check.warnings(scene, i)) warnings.push_back(std::string(call) + ": " + w);
+  }
   std::uint64_t seed = 0;
   bool record = false;
   Trajectory traj;
@@ -316,6 +322,7 @@ void Simulation::set_goal(AgentId i, Vec2 goal) {
   impl_->check(i);
   impl_->scene.set_goal(i, goal);
   impl_->tell(impl_->group_of[i], SceneChange::Kind::Goal, i);
+  impl_->warn_goal(i, "set_goal");
 }
 
 void Simulation::set_pose(AgentId i, Vec2 position, double theta) {
@@ -351,6 +358,7 @@ AgentId Simulation::add_agent(const AgentSpec& a) {
   s.actions.resize(s.scene.num_agents());
   s.group_of.resize(s.scene.num_agents());
   s.join(gi, id);
+  s.warn_goal(id, "add_agent");
   return id;
 }
 

@@ -336,3 +336,29 @@ TEST(Live, GoalInsideAnObstacleIsRefused) {
     EXPECT_EQ(sim.scene().goal(0).x, 4.8);
   }
 }
+
+// A live goal that `mnav check` would warn about is made, and reported in
+// warnings(): one inside a closed box is unreachable from outside it, and
+// one on another agent's goal cannot be held by both. A good goal adds none.
+TEST(Live, GoalsThatCheckWarnsAboutAreReported) {
+  Scenario sc = holonomic(2, "straight");  // starts (0, 0), (0, 2); goals (3, 0), (3, 2)
+  for (const auto& box : std::vector<std::vector<Vec2>>{{{5, -1}, {9, -1}, {9, -0.8}, {5, -0.8}},
+                                                        {{5, 0.8}, {9, 0.8}, {9, 1}, {5, 1}},
+                                                        {{5, -0.8}, {5.2, -0.8}, {5.2, 0.8}, {5, 0.8}},
+                                                        {{8.8, -0.8}, {9, -0.8}, {9, 0.8}, {8.8, 0.8}}})
+    sc.obstacles.push_back(normalize_polygon(box, "t"));
+  Simulation sim(sc, reg());
+  EXPECT_TRUE(sim.warnings().empty());
+  sim.set_goal(0, {3.0, 1.0});  // reachable, clear of agent 1's goal
+  EXPECT_TRUE(sim.warnings().empty());
+  sim.set_goal(0, {7.0, 0.0});  // inside the closed box
+  ASSERT_EQ(sim.warnings().size(), 1u);
+  EXPECT_NE(sim.warnings()[0].find("set_goal: agent 0: no path"), std::string::npos) << sim.warnings()[0];
+  EXPECT_EQ(sim.scene().goal(0).x, 7.0);  // made all the same
+  sim.set_goal(0, {3.0, 2.0});  // agent 1's goal
+  ASSERT_EQ(sim.warnings().size(), 2u);
+  EXPECT_NE(sim.warnings()[1].find("is agent 1's too"), std::string::npos) << sim.warnings()[1];
+  sim.add_agent({{0.0, 4.0}, 0.0, {3.05, 2.0}, sc.robot, {}});
+  ASSERT_EQ(sim.warnings().size(), 3u);
+  EXPECT_NE(sim.warnings()[2].find("add_agent: agent 2: its goal"), std::string::npos) << sim.warnings()[2];
+}

@@ -4,11 +4,13 @@
 // parse_scenario refuses) come first and stop there; these are warnings.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "mnav/core/export.hpp"
 #include "mnav/core/scenario.hpp"
+#include "mnav/core/scene.hpp"
 #include "mnav/core/types.hpp"
 
 namespace mnav {
@@ -29,6 +31,25 @@ struct ScenarioWarning {
 /// log agents) for shared goals, one roadmap per distinct radius for the
 /// paths, O(edges^2) over obstacle pairs for passages.
 MNAV_CORE_API std::vector<ScenarioWarning> check_scenario(const Scenario& s);
+
+/// The goal warnings of check_scenario for one agent of a live scene: its
+/// goal unreachable from where it is now, or overlapping the goal disc of
+/// another agent present. What Simulation::set_goal and add_agent report
+/// in Simulation::warnings(). Keeps one roadmap per robot radius, built on
+/// first use (the obstacles do not change during a run).
+class MNAV_CORE_API GoalCheck {
+ public:
+  GoalCheck();
+  ~GoalCheck();
+  GoalCheck(GoalCheck&&) noexcept;
+  GoalCheck& operator=(GoalCheck&&) noexcept;
+  /// One line each; empty when the goal draws no warning.
+  std::vector<std::string> warnings(const Scene& scene, AgentId i);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
 
 /// Each robot's shortest path from start to goal keeping its radius from
 /// the obstacles (the roadmap's), as points from start to goal; just the

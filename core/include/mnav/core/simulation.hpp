@@ -125,7 +125,10 @@ class MNAV_CORE_API Simulation {
 
   /// What the run absorbed without failing, one line each: a policy that
   /// gave an agent a non-finite command (NaN or infinite; the agent then
-  /// gets 0 for that component) is named once, with the agent and the time.
+  /// gets 0 for that component) is named once, with the agent and the time;
+  /// a goal given by set_goal or add_agent that `mnav check` would warn
+  /// about (no path reaches it, or another agent's goal disc overlaps it;
+  /// the change is made all the same).
   const std::vector<std::string>& warnings() const;
 
  private:
