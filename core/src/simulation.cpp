@@ -107,8 +107,17 @@ struct Simulation::Impl {
   SceneNeighbors neighbors;  // StepContext::neighbors(), refitted on first use in a step
   GoalCheck goal_check;      // what mnav check warns about a goal, for live goals
   // A live goal that mnav check would warn about: a warning (the change is made).
+  // At most kGoalWarnings are listed (a planner that sets goals all run
+  // long must not grow the list without bound), then one line says so.
+  static constexpr std::size_t kGoalWarnings = 100;
+  std::size_t goal_warnings = 0;
   void warn_goal(AgentId i, const char* call) {
-    for (const auto& w : goal_check.warnings(scene, i)) warnings.push_back(std::string(call) + ": " + w);
+    for (const auto& w : goal_check.warnings(scene, i)) {
+      if (++goal_warnings <= kGoalWarnings)
+        warnings.push_back(std::string(call) + ": " + w);
+      else if (goal_warnings == kGoalWarnings + 1)
+        warnings.push_back("more goals that mnav check would warn about: not listed");
+    }
   }
   std::uint64_t seed = 0;
   bool record = false;

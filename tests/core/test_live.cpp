@@ -361,4 +361,8 @@ TEST(Live, GoalsThatCheckWarnsAboutAreReported) {
   sim.add_agent({{0.0, 4.0}, 0.0, {3.05, 2.0}, sc.robot, {}});
   ASSERT_EQ(sim.warnings().size(), 3u);
   EXPECT_NE(sim.warnings()[2].find("add_agent: agent 2: its goal"), std::string::npos) << sim.warnings()[2];
+  // A planner that keeps setting such goals does not grow the list forever.
+  for (int k = 0; k < 500; ++k) sim.set_goal(0, {k % 2 ? 7.0 : 7.5, 0.0});
+  EXPECT_EQ(sim.warnings().size(), 101u);
+  EXPECT_NE(sim.warnings().back().find("not listed"), std::string::npos);
 }
