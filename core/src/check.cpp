@@ -9,6 +9,7 @@
 #include <memory>
 
 #include "mnav/core/error.hpp"
+#include "mnav/core/geometry.hpp"
 #include "mnav/core/roadmap.hpp"
 
 namespace mnav {
@@ -48,8 +49,11 @@ struct Roadmaps {
 };
 
 // Smallest distance between the boundaries of two polygons, and the
-// midpoint of the closest pair (0 when they touch or overlap).
+// midpoint of the closest pair (0 when they touch, overlap or one holds
+// the other).
 double polygon_gap(const Polygon& a, const Polygon& b, Vec2& mid) {
+  // One inside the other: a single solid, no passage between them.
+  if (point_in_polygon(a[0], b) || point_in_polygon(b[0], a)) return 0.0;
   double best = INFINITY;
   auto consider = [&](Vec2 p, Vec2 q0, Vec2 q1) {
     const Vec2 c = closest_point_segment(p, q0, q1);
