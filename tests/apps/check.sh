@@ -2,8 +2,9 @@
 # mnav check: a scenario's warnings, found without running it, against a
 # hand-made scene whose problems are known. A box room with a wall gap of
 # 0.2 m (narrower than a 0.24 m robot), a robot whose goal lies outside the
-# room (no path reaches it), two robots with the same goal and one whose
-# goal is 0.1 m from another's; and the benchmark families, which have none.
+# room (no path reaches it), two robots with the same goal, one whose goal
+# is 0.1 m from another's, and a block inside a wall (one solid, no
+# passage: no warning); and the benchmark families, which have none.
 # usage: check.sh MNAV
 set -eu
 MNAV=$1
