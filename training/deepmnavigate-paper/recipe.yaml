@@ -1,4 +1,4 @@
-# Training recipe for DeepMNavigate at the paper's map (issue 12 item 4):
+# Training recipe for DeepMNavigate at the paper's map:
 # the global motion-information map of Section IV-E, 250 x 250 cells over
 # 500 m (2 m cells), one channel, world frame. Starts from the shipped
 # local-drl (its laser branch and shared layers; the map branch starts

@@ -1,8 +1,8 @@
-# Training recipe for DeepMNavigate, session 3 (issue 10): guarded PPO from
-# the session-2 deepmnavigate (training/init/deepmnavigate-session2/, its
-# recipe and log beside it; that one started from the session-2 local-drl)
+# Training recipe for DeepMNavigate, 0.1.0-dev.3: guarded PPO from
+# the 0.1.0-dev.2 deepmnavigate (training/init/deepmnavigate-session2/, its
+# recipe and log beside it; that one started from the 0.1.0-dev.2 local-drl)
 # on the training families only: no benchmark family and no tight-space test
-# scene is trained on. Same map as session 2 (robot-centred, 32 x 32 cells
+# scene is trained on. Same map as 0.1.0-dev.2 (robot-centred, 32 x 32 cells
 # over 16 m, one channel; docs/learning.md "Shipped models"). The learned
 # plugins' laser guard (guard: 0.25, docs/learning.md "Tight spaces") is part
 # of the environment, and the reward has the proximity term (our departure
