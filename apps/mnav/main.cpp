@@ -60,7 +60,15 @@ int write_manifest(const std::vector<std::string>& rest) {
 }  // namespace
 
 
+int run_main(int argc, char** argv);
+
 int main(int argc, char** argv) {
+  const int status = run_main(argc, argv);
+  mnav::cleanup::yield_to_signal();
+  return status;
+}
+
+int run_main(int argc, char** argv) {
   // A file-size limit (ulimit -f) makes a write fail with EFBIG, reported as
   // one error line, instead of killing the process.
   std::signal(SIGXFSZ, SIG_IGN);
@@ -142,15 +150,19 @@ int main(int argc, char** argv) {
     }
     throw mnav::Error("", cmd, "unknown command (run, compare, bench, scenario, observe, saliency, train, plugins)");
   } catch (const mnav::Error& e) {
+    mnav::cleanup::yield_to_signal();
     std::fprintf(stderr, "mnav: error: %s\n", e.what());
     return 2;
   } catch (const std::bad_alloc&) {
+    mnav::cleanup::yield_to_signal();
     std::fprintf(stderr, "mnav: error: out of memory (input too large?)\n");
     return 2;
   } catch (const std::exception& e) {
+    mnav::cleanup::yield_to_signal();
     std::fprintf(stderr, "mnav: error: %s\n", mnav::one_line(e.what()).c_str());
     return 2;
   } catch (...) {
+    mnav::cleanup::yield_to_signal();
     std::fprintf(stderr, "mnav: error: unexpected exception of a non-standard type\n");
     return 2;
   }

@@ -47,6 +47,11 @@ struct Registry {
   std::set<int> children;
   std::vector<std::string> dirs;  // in the order made
 };
+std::atomic<bool>& signal_taken() {
+  static std::atomic<bool> taken{false};
+  return taken;
+}
+
 Registry& registry() {
   static Registry* r = new Registry;  // never destroyed: used until _exit
   return *r;
@@ -123,6 +128,7 @@ void handle_termination_signals(const char* program) {
     int sig = 0;
     while (sigwait(&set, &sig) != 0) {
     }
+    signal_taken().store(true);
     run_now();
     // What the run printed so far, unless another thread holds stdout (a
     // write blocked on a full pipe must not keep the process from ending).
@@ -137,7 +143,13 @@ void handle_termination_signals(const char* program) {
   }).detach();
 }
 
+void yield_to_signal() noexcept {
+  if (!signal_taken().load()) return;
+  for (;;) ::pause();
+}
+
 void abort_run(const std::string& line, int status) noexcept {
+  yield_to_signal();
   std::fprintf(stderr, "%s\n", line.c_str());
   std::fflush(stderr);
   std::fflush(stdout);

@@ -183,12 +183,13 @@ TEST(ThreadPool, SpinsThenBlocksWithoutLosingCalls) {
     std::vector<int> hits(257, 0);
     for (int round = 0; round < 300; ++round) {
       if (round % 50 == 49) std::this_thread::sleep_for(std::chrono::milliseconds(3));  // past the spin
-      if (round == 120)
+      if (round == 120) {
         EXPECT_THROW(pool.parallel_for(hits.size(),
                                        [](std::size_t b, std::size_t) {
                                          if (b > 0) throw std::runtime_error("worker");
                                        }),
                      std::runtime_error);
+      }
       pool.parallel_for(hits.size(), [&](std::size_t b, std::size_t e) {
         for (std::size_t k = b; k < e; ++k) ++hits[k];
       });

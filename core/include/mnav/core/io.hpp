@@ -72,6 +72,12 @@ MNAV_CORE_API void run_now() noexcept;
 /// with posix_spawn must be given an empty signal mask
 /// (POSIX_SPAWN_SETSIGMASK), or they inherit the blocked set.
 MNAV_CORE_API void handle_termination_signals(const char* program);
+/// Once the signal thread of handle_termination_signals has taken a signal,
+/// blocks the calling thread for good (the signal thread ends the process);
+/// otherwise returns at once. For the end of main() and its error handlers:
+/// a run that fails because the signal's cleanup killed its encoder ends
+/// with the signal's status and line, not with the failure it caused.
+MNAV_CORE_API void yield_to_signal() noexcept;
 /// Prints `line` to stderr, runs run_now() and ends the process with
 /// `status` at once (no destructors, no other thread waited for): for a
 /// thread that finds the run cannot go on (a policy that never returns).
