@@ -6,7 +6,12 @@
 # The interpreter: MNAV_PYTHON, by default Debian's /usr/bin/python3 when it
 # exists (the one python3-numpy, python3-torch and python3-pytest belong to;
 # a python3 earlier on PATH, such as a pyenv one, has none of them).
-if(NOT DEFINED MNAV_PYTHON)
+#
+# Under `pip install .` (scikit-build-core, SKBUILD set) the interpreter is
+# the one pip runs for, and the package is the install's top level.
+if(SKBUILD)
+  set(MNAV_PYTHON ${Python_EXECUTABLE})
+elseif(NOT DEFINED MNAV_PYTHON)
   if(EXISTS /usr/bin/python3)
     set(MNAV_PYTHON /usr/bin/python3 CACHE FILEPATH "Python interpreter the mnav package is built for")
   else()
@@ -33,15 +38,23 @@ set_target_properties(mnav_python PROPERTIES
   # place whose layout is not the install's. Linked with it as it is (the
   # build tree uses the install RPATH: see the top CMakeLists.txt).
   INSTALL_RPATH "$ORIGIN/../../..:$ORIGIN/../../lib")
+if(SKBUILD)
+  # site-packages/mnav/_mnav.so -> site-packages/mnav/lib/ (the wheel's
+  # prefix is the package itself).
+  set_target_properties(mnav_python PROPERTIES INSTALL_RPATH "$ORIGIN/lib")
+endif()
 target_link_libraries(mnav_python PRIVATE mnav_core mnav_render mnav_sensors mnav_maps mnav_baselines mnav_policies)
 target_compile_options(mnav_python PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})
 
 # The pure-Python part, copied beside the extension (a change re-copies it).
-set(MNAV_PY_SOURCES __init__.py env.py spaces.py bench.py nets.py policy.py)
+set(MNAV_PY_SOURCES __init__.py __main__.py env.py gym_env.py bench.py nets.py policy.py py.typed)
 foreach(f ${MNAV_PY_SOURCES})
   configure_file(${CMAKE_CURRENT_SOURCE_DIR}/mnav/${f} ${MNAV_PY_DIR}/${f} COPYONLY)
 endforeach()
 
+if(SKBUILD)
+  set(MNAV_PYTHON_INSTALL_DIR .)
+endif()
 set(MNAV_PYTHON_INSTALL_DIR
     ${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages
     CACHE STRING "Where `cmake --install` puts the mnav package, relative to the prefix")

@@ -1,6 +1,8 @@
 """Multi-agent environments on the C++ simulation (docs/python.md).
 
-``ParallelEnv`` follows the PettingZoo ParallelEnv API; ``BatchEnv`` runs many
+``ParallelEnv`` is a PettingZoo ``ParallelEnv`` with Gymnasium spaces (it
+passes PettingZoo's own ``parallel_api_test`` and ``parallel_seed_test``, and
+``api_test`` through ``parallel_to_aec``); ``BatchEnv`` runs many
 scenes side by side with one array per field for all their robots. Both
 run on ``mnav._mnav.Environment``: the scene, the observation exactly as the
 learned policies see it, and the paper's reward, all in C++.
@@ -10,9 +12,10 @@ import math
 import os
 
 import numpy as np
+from gymnasium import spaces as _spaces
+from pettingzoo.utils.env import ParallelEnv as _PettingZooParallelEnv
 
 from . import _mnav
-from . import spaces as _spaces
 
 _STATUS_NAMES = {int(v): k.lower() for k, v in _mnav.AgentStatus.__members__.items()}
 _ACTIVE = int(_mnav.AgentStatus.ACTIVE)
@@ -104,8 +107,8 @@ class _Buffers:
         return d
 
 
-class ParallelEnv:
-    """PettingZoo-style parallel environment over one mnav scene.
+class ParallelEnv(_PettingZooParallelEnv):
+    """PettingZoo parallel environment over one mnav scene.
 
     Robots are named ``robot_0`` .. ``robot_{n-1}`` (``possible_agents``);
     a robot leaves ``agents`` in the step it arrives or collides
@@ -204,9 +207,8 @@ class ParallelEnv:
         options = options or {}
         if not isinstance(options, dict):
             raise ValueError("options: expected a dict")
-        unknown = set(options) - {"scenario"}
-        if unknown:
-            raise ValueError(f"options: unknown keys {sorted(unknown)} (known: scenario)")
+        # Keys other than "scenario" are ignored: options are each
+        # environment's own, and PettingZoo's API test passes keys of its own.
         source = _scenario_source(None, None, options["scenario"]) if "scenario" in options else self._source
         sc = _make_scenario(source, base + episode)
         agents = self._agents_of(sc)

@@ -1,55 +1,63 @@
-"""The environments: the PettingZoo ParallelEnv contract (what PettingZoo's
-parallel_api_test checks), observations against independent oracles, the
+"""The environments: the PettingZoo ParallelEnv contract (PettingZoo's own
+parallel_api_test, parallel_seed_test and api_test), observations against independent oracles, the
 reward, determinism, bad input, the batched interface."""
 
 import math
 import warnings
 
+import gymnasium
 import numpy as np
+import pettingzoo
 import pytest
+from pettingzoo.test import api_test, parallel_api_test, parallel_seed_test
+from pettingzoo.utils.conversions import parallel_to_aec
 
 import mnav
 
 
-def parallel_api_contract(env, cycles=400, seed=0):
-    """PettingZoo's parallel_api_test, written out (pettingzoo is not packaged
-    for Debian): agent sets, dict keys, spaces, termination bookkeeping."""
-    obs, infos = env.reset(seed=seed)
-    assert isinstance(obs, dict) and isinstance(infos, dict)
-    assert set(obs) == set(env.agents) == set(infos)
-    assert set(env.agents) <= set(env.possible_agents)
-    for a in env.agents:
-        assert env.observation_space(a) is env.observation_space(a)
-        assert env.action_space(a) is env.action_space(a)
-        assert env.observation_space(a).contains(obs[a]), a
-    live = set(env.agents)
-    finished = set()
-    for _ in range(cycles):
-        actions = {a: env.action_space(a).sample() for a in env.agents}
-        obs, rew, term, trunc, info = env.step(actions)
-        for d in (obs, rew, term, trunc, info):
-            assert isinstance(d, dict)
-            assert set(d) == live  # every robot live before the step, no other
-        for a in env.agents:
-            assert a not in finished, "a finished robot came back"
-        for a in live:
-            assert env.observation_space(a).contains(obs[a]), a
-            assert isinstance(rew[a], float) and math.isfinite(rew[a])
-            assert isinstance(term[a], bool) and isinstance(trunc[a], bool)
-            assert not (term[a] and trunc[a])
-            assert (term[a] or trunc[a]) == (a not in env.agents)
-        finished |= {a for a in live if term[a] or trunc[a]}
-        live = set(env.agents)
-        assert live <= set(env.possible_agents)
-        if not env.agents:
-            assert finished == set(env.possible_agents)
-            break
-    return finished
+@pytest.mark.parametrize("family,agents,observation", [("circle", 8, "local-drl"), ("room", 5, "deepmnavigate"),
+                                                         ("random", 6, "local-drl")])
+def test_pettingzoo_parallel_api_test(family, agents, observation):
+    env = mnav.parallel_env(family=family, agents=agents, seed=0, observation=observation)
+    parallel_api_test(env, num_cycles=300)
 
 
-def test_parallel_env_contract_random_actions():
+def test_pettingzoo_parallel_seed_test():
+    parallel_seed_test(lambda: mnav.parallel_env(family="circle", agents=6))
+    parallel_seed_test(lambda: mnav.parallel_env(family="room", agents=4, observation="deepmnavigate"))
+
+
+def test_pettingzoo_api_test_through_parallel_to_aec():
+    with warnings.catch_warnings():
+        # Dict observations draw two advisory warnings (not a NumPy array;
+        # not a Box or Discrete space); anything else fails the test.
+        warnings.simplefilter("error")
+        warnings.filterwarnings("ignore", message="Observation is not a NumPy array")
+        warnings.filterwarnings("ignore", message="Observation space for each agent probably should be")
+        api_test(parallel_to_aec(mnav.parallel_env(family="circle", agents=5, seed=2)), num_cycles=200)
+
+
+def test_spaces_are_gymnasiums():
+    env = mnav.parallel_env(family="circle", agents=3, observation="deepmnavigate")
+    assert isinstance(env, pettingzoo.ParallelEnv)
+    obs_space, act_space = env.observation_space("robot_0"), env.action_space("robot_0")
+    assert isinstance(obs_space, gymnasium.spaces.Dict) and isinstance(act_space, gymnasium.spaces.Box)
+    assert set(obs_space.spaces) == {"scan", "goal", "velocity", "map"}
+    env.reset(seed=0)
+    w = np.float32(env.scene.params(0).max_angular)
+    assert act_space.dtype == np.float32 and list(act_space.low) == [0.0, -w]
+
+
+def test_a_finished_robot_never_returns():
     env = mnav.parallel_env(family="circle", agents=8, seed=0)
-    parallel_api_contract(env, cycles=300)
+    env.reset(seed=0)
+    finished = set()
+    while env.agents:  # random commands: the time limit ends it at the latest
+        live = set(env.agents)
+        _, _, term, trunc, _ = env.step({a: env.action_space(a).sample() for a in env.agents})
+        assert not finished & set(env.agents)
+        finished |= {a for a in live if term[a] or trunc[a]}
+    assert finished == set(env.possible_agents) and env.scene.steps <= env.scene.time_limit / env.scene.dt + 1
 
 
 def test_parallel_env_contract_to_the_end_with_an_expert():
@@ -283,22 +291,6 @@ def test_batch_env_rows_and_autoreset():
     bad[7, 0] = np.nan
     with pytest.raises(ValueError, match=r"actions\[7\]"):
         b.step(bad)
-
-
-def test_spaces_stand_in_matches_gymnasium_api():
-    box = mnav.spaces.Box(np.array([0, -1], np.float32), np.array([1, 1], np.float32), (2,), np.float32)
-    box.seed(0)
-    for _ in range(50):
-        x = box.sample()
-        assert x.dtype == np.float32 and box.contains(x)
-    assert not box.contains(np.array([2.0, 0.0], np.float32))
-    assert not box.contains(np.zeros(3, np.float32))
-    d = mnav.spaces.Dict({"a": box})
-    assert d.contains({"a": np.zeros(2, np.float32)}) and not d.contains({"b": np.zeros(2, np.float32)})
-    with warnings.catch_warnings():
-        warnings.simplefilter("error")
-        unbounded = mnav.spaces.Box(np.array([0.0], np.float32), np.array([np.inf], np.float32), (1,), np.float32)
-        assert unbounded.contains(unbounded.sample())
 
 
 def test_every_kind_of_command_is_read_the_same():

@@ -331,5 +331,5 @@ def test_reprs_show_every_field():
     for field in ("agents", "steps", "success_rate", "collision_rate", "stuck_rate", "extra_time", "average_speed",
                   "makespan", "sim_time"):
         assert field + "=" in r, r
-    box = mnav.spaces.Box(np.array([0, -1], np.float32), np.array([1, 1], np.float32), (2,), np.float32)
-    assert repr(box).startswith("Box([ 0., -1.], 1.0,"), repr(box)
+    space = mnav.parallel_env(family="circle", agents=2).action_space("robot_0")
+    assert repr(space).startswith("Box([ 0. -1.]"), repr(space)  # Gymnasium's, with the real low bound
