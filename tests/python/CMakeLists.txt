@@ -6,3 +6,8 @@ foreach(t library env gym examples concurrency python_policy)
   set_tests_properties(python_${t} PROPERTIES LABELS "python" TIMEOUT 900
     ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;MNAV_BIN=$<TARGET_FILE:mnav>;MNAV_TEST_PLUGIN_DIR=${PROJECT_BINARY_DIR}/tests/apps/good;MNAV_SOURCE_DIR=${PROJECT_SOURCE_DIR};OMP_NUM_THREADS=1")
 endforeach()
+
+# The wheel ./dev wheel built (build/dist/), installed into a fresh venv.
+add_test(NAME python_wheel_install
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/wheel_install.sh ${PROJECT_BINARY_DIR}/dist ${PROJECT_BINARY_DIR}/wheelhouse)
+set_tests_properties(python_wheel_install PROPERTIES LABELS "python" TIMEOUT 900)

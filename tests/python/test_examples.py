@@ -1,10 +1,13 @@
 """The Python examples run (briefly) and do what they say."""
 
+import math
 import os
 import subprocess
 import sys
 
 import pytest
+
+import mnav
 
 EXAMPLES = os.path.join(os.environ.get("MNAV_SOURCE_DIR", os.path.join(os.path.dirname(__file__), "..", "..")),
                         "examples", "python")
@@ -43,3 +46,22 @@ def test_ppo_trains_local_drl_for_a_few_iterations(tmp_path):
     fresh.load_state_dict(saved["state_dict"])  # the trained network has the plugin's shape
     log = open(os.path.join(tmp_path, "log.csv")).read().splitlines()
     assert log[0].startswith("iteration,") and len(log) == 3
+
+
+def test_stable_baselines3_ppo_trains_on_the_gymnasium_env(tmp_path):
+    pytest.importorskip("stable_baselines3", reason="stable-baselines3 (./dev setup installs it)")
+    out = run("sb3_navigate.py", "--timesteps", "1024", "--n-steps", "128", "--envs", "2", "--agents", "3",
+              "--max-steps", "100", "--out", str(tmp_path))
+    assert out.startswith("episodes ")
+    rows = open(os.path.join(tmp_path, "curve.csv")).read().splitlines()
+    assert rows[0] == "timesteps,return,length,status" and len(rows) >= 1 + 1024 // 100
+    for row in rows[1:]:
+        t, ret, length, status = row.split(",")
+        assert 0 < int(t) <= 1024 + 256 and math.isfinite(float(ret)) and int(length) >= 1
+        assert status in ("arrived", "collided", "stuck", "time_limit") and int(length) <= 100
+    from stable_baselines3 import PPO
+    model = PPO.load(os.path.join(tmp_path, "model.zip"), device="cpu")
+    env = mnav.gym_env(family="circle", agents=3, others="orca")
+    obs, _ = env.reset(seed=0)
+    action, _ = model.predict(obs, deterministic=True)
+    assert env.action_space.shape == action.shape
