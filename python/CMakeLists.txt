@@ -47,17 +47,20 @@ target_link_libraries(mnav_python PRIVATE mnav_core mnav_render mnav_sensors mna
 target_compile_options(mnav_python PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})
 
 # The pure-Python part, copied beside the extension (a change re-copies it).
-set(MNAV_PY_SOURCES __init__.py __main__.py env.py gym_env.py bench.py nets.py policy.py py.typed)
+set(MNAV_PY_SOURCES __init__.py __main__.py env.py gym_env.py bench.py nets.py policy.py py.typed _mnav.pyi)
 foreach(f ${MNAV_PY_SOURCES})
   configure_file(${CMAKE_CURRENT_SOURCE_DIR}/mnav/${f} ${MNAV_PY_DIR}/${f} COPYONLY)
 endforeach()
 
-if(SKBUILD)
-  set(MNAV_PYTHON_INSTALL_DIR .)
-endif()
 set(MNAV_PYTHON_INSTALL_DIR
     ${CMAKE_INSTALL_LIBDIR}/python${Python_VERSION_MAJOR}.${Python_VERSION_MINOR}/site-packages
     CACHE STRING "Where `cmake --install` puts the mnav package, relative to the prefix")
-install(TARGETS mnav_python LIBRARY DESTINATION ${MNAV_PYTHON_INSTALL_DIR}/mnav)
+# Under pip the install's prefix is site-packages/mnav itself.
+if(SKBUILD)
+  set(MNAV_PY_PACKAGE_DIR .)
+else()
+  set(MNAV_PY_PACKAGE_DIR ${MNAV_PYTHON_INSTALL_DIR}/mnav)
+endif()
+install(TARGETS mnav_python LIBRARY DESTINATION ${MNAV_PY_PACKAGE_DIR})
 list(TRANSFORM MNAV_PY_SOURCES PREPEND ${CMAKE_CURRENT_SOURCE_DIR}/mnav/)
-install(FILES ${MNAV_PY_SOURCES} DESTINATION ${MNAV_PYTHON_INSTALL_DIR}/mnav)
+install(FILES ${MNAV_PY_SOURCES} DESTINATION ${MNAV_PY_PACKAGE_DIR})

@@ -39,7 +39,8 @@ for _ in range(5):
 for name in ("deepmnavigate", "local-drl"):
     w = os.path.realpath(mnav.default_weights(name))
     assert w.startswith(venv) and os.path.getsize(w) > 0, w
-assert {"orca", "nh-orca", "deepmnavigate", "local-drl", "straight"} <= set(mnav.policies()), mnav.policies()
+names = {p["name"] for p in mnav.policies()}
+assert {"orca", "nh-orca", "deepmnavigate", "local-drl", "straight"} <= names, names
 m = mnav.run_episode(mnav.generate_scenario("circle", 6, 1), policy="deepmnavigate")
 assert m.agents == 6 and m.steps > 0
 from pettingzoo.test import parallel_api_test
