@@ -9,6 +9,7 @@ if(PROJECT_IS_TOP_LEVEL)
   option(MNAV_BUILD_BENCHMARKS "Build the Google Benchmark programs" ON)
   option(MNAV_BUILD_APPS "Build the mnav command-line tool" ON)
   option(MNAV_BUILD_PYTHON "Build the Python package (needs pybind11-dev, python3-dev)" ON)
+  option(MNAV_WITH_MPI "Use Open MPI when found: mpirun -np N mnav bench/compare/train (libopenmpi-dev)" ON)
   # ./dev test --sanitize: AddressSanitizer + UndefinedBehaviorSanitizer over
   # everything built here (docs/reliability.md). "thread" for ThreadSanitizer.
   set(MNAV_SANITIZE "" CACHE STRING "Sanitizers for the whole build: '', 'address,undefined' or 'thread'")

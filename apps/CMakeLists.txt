@@ -25,7 +25,8 @@ add_library(mnav_app_common OBJECT
   mnav/cmd_observe.cpp
   mnav/renderer.cpp
   mnav/replay.cpp
-  mnav/video.cpp)
+  mnav/video.cpp
+  mnav/distributed.cpp)
 target_include_directories(mnav_app_common PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/gen ${CMAKE_CURRENT_SOURCE_DIR}/mnav)
 target_compile_options(mnav_app_common PRIVATE ${MNAV_WARNINGS} ${MNAV_FP_FLAGS})
 target_link_libraries(mnav_app_common PRIVATE mnav_core mnav_sensors mnav_maps)
@@ -33,6 +34,18 @@ target_link_libraries(mnav_app_common PRIVATE mnav_core mnav_sensors mnav_maps)
 # headers, and the file name to open beside libmnav_core.
 target_include_directories(mnav_app_common PRIVATE $<TARGET_PROPERTY:mnav_render,INTERFACE_INCLUDE_DIRECTORIES>)
 target_compile_definitions(mnav_app_common PRIVATE MNAV_RENDER_SONAME="$<TARGET_SONAME_FILE_NAME:mnav_render>")
+# Open MPI, optional (MNAV_WITH_MPI): mpirun -np N mnav bench / compare /
+# train split their work over the ranks (docs/distributed.md).
+if(MNAV_WITH_MPI)
+  find_package(MPI COMPONENTS C)
+endif()
+if(MPI_C_FOUND)
+  target_link_libraries(mnav_app_common PUBLIC MPI::MPI_C)
+  target_compile_definitions(mnav_app_common PRIVATE MNAV_HAVE_MPI=1)
+  message(STATUS "mnav: MPI ${MPI_C_VERSION} (mpirun -np N mnav bench/compare/train)")
+else()
+  message(STATUS "mnav: built without MPI: one process (apt-get install libopenmpi-dev for mpirun)")
+endif()
 
 # main.cpp, cli.cpp (the registries), cmd_train.cpp and replay_record.cpp
 # (the learned policies' observations) differ between the two.
@@ -44,6 +57,9 @@ function(mnav_tool target full)
   target_compile_definitions(${target} PRIVATE MNAV_FULL_TOOL=${full})
   target_include_directories(${target} PRIVATE $<TARGET_PROPERTY:mnav_render,INTERFACE_INCLUDE_DIRECTORIES>)
   target_link_libraries(${target} PRIVATE mnav_core mnav_sensors mnav_maps ${CMAKE_DL_LIBS})
+  if(MPI_C_FOUND)
+    target_link_libraries(${target} PRIVATE MPI::MPI_C)
+  endif()
   add_dependencies(${target} mnav_render)
   set_target_properties(${target} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bin)
 endfunction()

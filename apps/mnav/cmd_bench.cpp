@@ -16,6 +16,7 @@
 #include <tuple>
 
 #include "cli.hpp"
+#include "distributed.hpp"
 #include "mnav/core/error.hpp"
 #include "mnav/core/hash.hpp"
 #include "mnav/core/io.hpp"
@@ -37,7 +38,70 @@ struct Job {
   double wall = 0.0;  // s
   double step_ms = 0.0;
   std::vector<PolicyProvenance> prov;  // the run's policy groups
+  dist::Files files;                   // at a rank other than 0: its run's outputs, for rank 0
 };
+
+void put_prov(dist::Pack& p, const std::vector<PolicyProvenance>& prov) {
+  auto pairs = [&](const std::vector<std::pair<std::string, std::string>>& v) {
+    p.u64(v.size());
+    for (const auto& [k, x] : v) p.str(k), p.str(x);
+  };
+  p.u64(prov.size());
+  for (const auto& g : prov) {
+    p.str(g.type);
+    pairs({g.given.begin(), g.given.end()});
+    pairs(g.resolved);
+    p.str(g.plugin);
+    p.str(g.plugin_id);
+    pairs(g.extra);
+    p.u64(g.agents);
+  }
+}
+
+std::vector<PolicyProvenance> get_prov(dist::Unpack& u) {
+  auto pairs = [&] {
+    std::vector<std::pair<std::string, std::string>> v(u.u64());
+    for (auto& [k, x] : v) k = u.str(), x = u.str();
+    return v;
+  };
+  std::vector<PolicyProvenance> prov(u.u64());
+  for (auto& g : prov) {
+    g.type = u.str();
+    for (auto& [k, x] : pairs()) g.given[k] = x;
+    g.resolved = pairs();
+    g.plugin = u.str();
+    g.plugin_id = u.str();
+    g.extra = pairs();
+    g.agents = u.u64();
+  }
+  return prov;
+}
+
+// A finished job's results, exactly (doubles by their bits).
+void put_job(dist::Pack& p, std::size_t k, const Job& j) {
+  p.u64(k);
+  p.u64(j.m.agents);
+  p.u64(j.m.steps);
+  for (double v : {j.m.success_rate, j.m.collision_rate, j.m.stuck_rate, j.m.extra_time, j.m.average_speed,
+                   j.m.makespan, j.m.sim_time, j.wall, j.step_ms})
+    p.f64(v);
+  put_prov(p, j.prov);
+  dist::put(p, j.files);
+}
+
+std::size_t get_job(dist::Unpack& u, std::vector<Job>& jobs) {
+  const std::uint64_t k = u.u64();
+  if (k >= jobs.size()) throw Error("", "mpi", "a rank sent results of an unknown episode");
+  Job& j = jobs[k];
+  j.m.agents = static_cast<std::uint32_t>(u.u64());
+  j.m.steps = u.u64();
+  for (double* v : {&j.m.success_rate, &j.m.collision_rate, &j.m.stuck_rate, &j.m.extra_time, &j.m.average_speed,
+                    &j.m.makespan, &j.m.sim_time, &j.wall, &j.step_ms})
+    *v = u.f64();
+  j.prov = get_prov(u);
+  j.files = dist::get_files(u);
+  return k;
+}
 
 std::string fmt(double v, int prec = 3) {
   if (!std::isfinite(v)) return "-";
@@ -174,7 +238,7 @@ int cmd_bench(const std::vector<std::string>& argv) {
     for (int n : ns)
       for (std::size_t v = 0; v < variants.size(); ++v)
         for (int k = 0; k < seeds; ++k)
-          jobs.push_back({variants[v].label, f, v, n, first + static_cast<std::uint64_t>(k), {}, 0.0, 0.0, {}});
+          jobs.push_back({variants[v].label, f, v, n, first + static_cast<std::uint64_t>(k), {}, 0.0, 0.0, {}, {}});
   // Generate every scenario up front so bad arguments fail before any run.
   std::map<std::tuple<std::string, int, std::uint64_t>, Scenario> scenes;
   std::map<std::tuple<std::string, int, std::uint64_t>, ScenarioSource> sources;  // provenance
@@ -187,9 +251,18 @@ int cmd_bench(const std::vector<std::string>& argv) {
                                          : family_source(j.family, j.agents, scenes.at(key)));
   }
 
+  // Under MPI, rank r runs the episodes k with k % ranks == r and rank 0
+  // gathers the results: the tables and files are those of one process.
+  // Every rank got this far without error, or none goes on.
+  dist::sync();
+  const auto& world = dist::world();
+  std::vector<std::size_t> mine;
+  for (std::size_t k = static_cast<std::size_t>(world.rank); k < jobs.size(); k += static_cast<std::size_t>(world.size))
+    mine.push_back(k);
+
   // Episodes in parallel, one thread each: results land in their own slot,
   // so the tables do not depend on the thread count.
-  const bool progress = !a.has("--no-progress") && isatty(STDERR_FILENO);
+  const bool progress = !a.has("--no-progress") && isatty(STDERR_FILENO) && dist::root();
   std::atomic<std::size_t> done{0};
   std::mutex print, staging;
   // A run's directory under DIR (index.html links it).
@@ -204,8 +277,8 @@ int cmd_bench(const std::vector<std::string>& argv) {
   // Interleave so that every worker gets a mix of small and large jobs.
   pool.parallel_for(threads, [&](std::size_t b, std::size_t e) {
     for (std::size_t w = b; w < e; ++w) {
-      for (std::size_t k = w; k < jobs.size(); k += threads) {
-        Job& j = jobs[k];
+      for (std::size_t i = w; i < mine.size(); i += threads) {
+        Job& j = jobs[mine[i]];
         RunOptions opt;
         opt.policy = variants[j.variant].name;
         opt.params = variants[j.variant].params;
@@ -229,24 +302,50 @@ int cmd_bench(const std::vector<std::string>& argv) {
         if (out) {
           const std::string page = replay_html(sim.scene(), sim.trajectory(), j.m, sc.name, sim.policy_label(), j.seed);
           const std::string dir = *out + "/" + run_dir(j);
-          std::lock_guard<std::mutex> lk(staging);
-          files.make_dir(dir, "--out");
-          files.add(dir + "/replay.html", page);
-          files.add(dir + "/metrics.json", run_json(j.m, sim.scene(), sc.name, sim.policy_label(), j.seed,
-                                                    sources.at({j.family, j.agents, j.seed}), j.prov, true));
+          std::string metrics = run_json(j.m, sim.scene(), sc.name, sim.policy_label(), j.seed,
+                                         sources.at({j.family, j.agents, j.seed}), j.prov, true);
+          if (dist::root()) {
+            std::lock_guard<std::mutex> lk(staging);
+            files.make_dir(dir, "--out");
+            files.add(dir + "/replay.html", page);
+            files.add(dir + "/metrics.json", metrics);
+          } else {
+            j.files = {{dir + "/replay.html", page}, {dir + "/metrics.json", std::move(metrics)}};
+          }
         }
         const std::size_t d = ++done;
         if (progress) {
+          // Rank 0's own share under MPI (the other ranks run theirs alongside).
           std::lock_guard<std::mutex> lk(print);
           const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-          std::fprintf(stderr, "\r[%zu/%zu] %s %s-%d seed %llu  %.0fs elapsed, ~%.0fs left   ", d, jobs.size(),
+          std::fprintf(stderr, "\r[%zu/%zu%s] %s %s-%d seed %llu  %.0fs elapsed, ~%.0fs left   ", d, mine.size(),
+                       world.size > 1 ? (" of rank 0, " + std::to_string(world.size) + " ranks").c_str() : "",
                        j.policy.c_str(), j.family.c_str(), j.agents, static_cast<unsigned long long>(j.seed), el,
-                       el / static_cast<double>(d) * static_cast<double>(jobs.size() - d));
+                       el / static_cast<double>(d) * static_cast<double>(mine.size() - d));
         }
       }
     }
   });
   if (progress) std::fprintf(stderr, "\n");
+  if (world.size > 1) {
+    dist::sync();  // every rank ran its share
+    dist::Pack pack;
+    if (!dist::root())
+      for (std::size_t k : mine) put_job(pack, k, jobs[k]);
+    const std::vector<std::string> parts = dist::gather(pack.bytes());
+    if (!dist::root()) return 0;  // rank 0 writes everything
+    for (std::size_t r = 1; r < parts.size(); ++r) {
+      dist::Unpack u(parts[r]);
+      while (!u.done()) {
+        Job& j = jobs[get_job(u, jobs)];
+        for (const auto& [path, content] : j.files) {
+          files.make_dir(std::filesystem::path(path).parent_path().string(), "--out");
+          files.add(path, content);
+        }
+        j.files.clear();
+      }
+    }
+  }
 
   // Aggregate per (family, agents, policy).
   std::map<std::tuple<std::string, int, std::string>, std::vector<const Job*>> groups;

@@ -8,6 +8,7 @@
 #include <memory>
 
 #include "cli.hpp"
+#include "distributed.hpp"
 #include "default_scenario.hpp"
 #include "mnav/core/error.hpp"
 #include "mnav/core/hash.hpp"
@@ -23,20 +24,32 @@ namespace {
 // Stages DIR's metrics.json, trajectories.csv, trajectories.png and .svg
 // and replay.html (with `obs` when observations were recorded) in `files`
 // (written all or nothing when it commits).
-void stage_outputs(OutputFiles& files, const std::string& dir, const Simulation& sim, const Scenario& sc,
-                   const ScenarioSource& src, bool policy_overridden, const Metrics& m,
-                   const RecordedObservations* obs = nullptr) {
-  files.make_dir(dir, "--out");
+// A run's output files, as (path, content).
+dist::Files run_outputs(const std::string& dir, const Simulation& sim, const Scenario& sc, const ScenarioSource& src,
+                        bool policy_overridden, const Metrics& m, const RecordedObservations* obs = nullptr) {
   const std::string label = sim.policy_label();
-  files.add(dir + "/metrics.json", run_json(m, sim.scene(), sc.name, label, sim.seed(), src, sim.provenance(),
-                                            policy_overridden, sim.wall_seconds()));
-  files.add(dir + "/trajectories.csv", trajectory_csv(sim.trajectory()));
+  dist::Files f;
+  f.emplace_back(dir + "/metrics.json", run_json(m, sim.scene(), sc.name, label, sim.seed(), src, sim.provenance(),
+                                                 policy_overridden, sim.wall_seconds()));
+  f.emplace_back(dir + "/trajectories.csv", trajectory_csv(sim.trajectory()));
   char title[256];
   std::snprintf(title, sizeof title, "%s | %s | success %.2f  collision %.2f  stuck %.2f", sc.name.c_str(),
                 label.c_str(), m.success_rate, m.collision_rate, m.stuck_rate);
-  files.add(dir + "/trajectories.png", renderer().trajectory_png(sim.scene(), sim.trajectory(), title));
-  files.add(dir + "/trajectories.svg", renderer().trajectory_svg(sim.scene(), sim.trajectory(), title));
-  files.add(dir + "/replay.html", replay_html(sim.scene(), sim.trajectory(), m, sc.name, label, sim.seed(), obs));
+  f.emplace_back(dir + "/trajectories.png", renderer().trajectory_png(sim.scene(), sim.trajectory(), title));
+  f.emplace_back(dir + "/trajectories.svg", renderer().trajectory_svg(sim.scene(), sim.trajectory(), title));
+  f.emplace_back(dir + "/replay.html", replay_html(sim.scene(), sim.trajectory(), m, sc.name, label, sim.seed(), obs));
+  return f;
+}
+
+void stage(OutputFiles& files, const std::string& dir, const dist::Files& f) {
+  files.make_dir(dir, "--out");
+  for (const auto& [path, content] : f) files.add(path, content);
+}
+
+void stage_outputs(OutputFiles& files, const std::string& dir, const Simulation& sim, const Scenario& sc,
+                   const ScenarioSource& src, bool policy_overridden, const Metrics& m,
+                   const RecordedObservations* obs = nullptr) {
+  stage(files, dir, run_outputs(dir, sim, sc, src, policy_overridden, m, obs));
 }
 
 // Where the scenario came from: the file named, or the built-in one.
@@ -188,50 +201,121 @@ int cmd_compare(const std::vector<std::string>& argv) {
       }
     }
   }
-  std::printf("Comparing %zu policies on %s (%zu agents, %zu obstacles", variants.size(), sc.name.c_str(),
-              sc.agents.size(), sc.obstacles.size());
-  if (seeds > 1)
-    std::printf("; means over seeds %llu..%llu", static_cast<unsigned long long>(first),
-                static_cast<unsigned long long>(first + static_cast<std::uint64_t>(seeds) - 1));
-  std::printf(")\n\n");
-  std::printf("| policy | success | collision | stuck | extra time (s) | avg speed (m/s) | makespan (s) |\n");
-  std::printf("|---|---|---|---|---|---|---|\n");
+  // The runs, (policy, seed) in order. Under MPI rank r runs the runs k with
+  // k % ranks == r, and rank 0 gathers their metrics and files: the table
+  // and the outputs are those of one process.
+  dist::sync();
+  const auto& world = dist::world();
+  struct RunResult {
+    Metrics m;
+    std::string dir;
+    dist::Files files;
+  };
+  std::vector<std::pair<std::size_t, int>> runs;
+  for (std::size_t k = 0; k < variants.size(); ++k)
+    for (int s = 0; s < static_cast<int>(sims[k].size()); ++s) runs.emplace_back(k, s);
+  std::vector<RunResult> results(runs.size());
+  auto header = [&] {
+    std::printf("Comparing %zu policies on %s (%zu agents, %zu obstacles", variants.size(), sc.name.c_str(),
+                sc.agents.size(), sc.obstacles.size());
+    if (seeds > 1)
+      std::printf("; means over seeds %llu..%llu", static_cast<unsigned long long>(first),
+                  static_cast<unsigned long long>(first + static_cast<std::uint64_t>(seeds) - 1));
+    std::printf(")\n\n");
+    std::printf("| policy | success | collision | stuck | extra time (s) | avg speed (m/s) | makespan (s) |\n");
+    std::printf("|---|---|---|---|---|---|---|\n");
+  };
   auto f = [](double v) {
     char b[32];
     if (!std::isfinite(v)) return std::string("-");
     std::snprintf(b, sizeof b, "%.3f", v);
     return std::string(b);
   };
-  for (std::size_t k = 0; k < variants.size(); ++k) {
-    const std::string& p = variants[k].label;
-    if (sims[k].empty()) {
-      std::printf("| %s | skipped: %s |||||\n", p.c_str(), skipped[k].c_str());
-      continue;
+  // Policy k's row: means over its seeds of the values that exist (extra
+  // time and speed are undefined when no agent arrived).
+  std::size_t next_row = 0;
+  auto rows_until = [&](std::size_t end) {
+    for (; next_row < end; ++next_row) {
+      const std::size_t k = next_row;
+      const std::string& p = variants[k].label;
+      if (sims[k].empty()) {
+        std::printf("| %s | skipped: %s |||||\n", p.c_str(), skipped[k].c_str());
+        continue;
+      }
+      double sum[6] = {0, 0, 0, 0, 0, 0};
+      int cnt[6] = {0, 0, 0, 0, 0, 0};
+      for (std::size_t r = 0; r < runs.size(); ++r) {
+        if (runs[r].first != k) continue;
+        const Metrics& m = results[r].m;
+        const double vals[6] = {m.success_rate, m.collision_rate, m.stuck_rate,
+                                m.extra_time,   m.average_speed,  m.makespan};
+        for (int q = 0; q < 6; ++q)
+          if (std::isfinite(vals[q])) sum[q] += vals[q], ++cnt[q];
+      }
+      double mean[6];
+      for (int q = 0; q < 6; ++q) mean[q] = cnt[q] ? sum[q] / cnt[q] : NAN;
+      std::printf("| %s | %s | %s | %s | %s | %s | %s |\n", p.c_str(), f(mean[0]).c_str(), f(mean[1]).c_str(),
+                  f(mean[2]).c_str(), f(mean[3]).c_str(), f(mean[4]).c_str(), f(mean[5]).c_str());
+      std::fflush(stdout);
     }
-    // Means over the seeds of the values that exist (extra time and speed
-    // are undefined when no agent arrived).
-    double sum[6] = {0, 0, 0, 0, 0, 0};
-    int cnt[6] = {0, 0, 0, 0, 0, 0};
-    for (int s = 0; s < seeds; ++s) {
-      std::unique_ptr<Simulation> simp = std::move(sims[k][static_cast<std::size_t>(s)]);
-      Simulation& sim = *simp;
-      sim.run();
-      for (const auto& w : sim.warnings()) std::fprintf(stderr, "mnav: warning: %s\n", one_line(w).c_str());
-      const Metrics m = compute_metrics(sim.scene());
-      const double vals[6] = {m.success_rate, m.collision_rate, m.stuck_rate,
-                              m.extra_time,   m.average_speed,  m.makespan};
-      for (int q = 0; q < 6; ++q)
-        if (std::isfinite(vals[q])) sum[q] += vals[q], ++cnt[q];
-      if (out)
-        stage_outputs(files, *out + "/" + dir_name(p) + (seeds > 1 ? "/seed-" + std::to_string(sim.seed()) : ""), sim, sc,
-                      src, true, m);
+  };
+  if (world.size == 1) header();
+  for (std::size_t r = 0; r < runs.size(); ++r) {
+    const auto [k, s] = runs[r];
+    std::unique_ptr<Simulation> simp = std::move(sims[k][static_cast<std::size_t>(s)]);
+    if (r % static_cast<std::size_t>(world.size) != static_cast<std::size_t>(world.rank)) continue;
+    Simulation& sim = *simp;
+    sim.run();
+    for (const auto& w : sim.warnings()) std::fprintf(stderr, "mnav: warning: %s\n", one_line(w).c_str());
+    RunResult& res = results[r];
+    res.m = compute_metrics(sim.scene());
+    if (out) {
+      res.dir = *out + "/" + dir_name(variants[k].label) + (seeds > 1 ? "/seed-" + std::to_string(sim.seed()) : "");
+      res.files = run_outputs(res.dir, sim, sc, src, true, res.m);
+      if (dist::root()) {
+        stage(files, res.dir, res.files);
+        res.files.clear();
+      }
     }
-    double mean[6];
-    for (int q = 0; q < 6; ++q) mean[q] = cnt[q] ? sum[q] / cnt[q] : NAN;
-    std::printf("| %s | %s | %s | %s | %s | %s | %s |\n", p.c_str(), f(mean[0]).c_str(), f(mean[1]).c_str(),
-                f(mean[2]).c_str(), f(mean[3]).c_str(), f(mean[4]).c_str(), f(mean[5]).c_str());
-    std::fflush(stdout);
+    // One process: each policy's row as soon as its last seed has run.
+    if (world.size == 1 && (r + 1 == runs.size() || runs[r + 1].first != k)) rows_until(k + 1);
   }
+  if (world.size > 1) {
+    dist::sync();  // every rank ran its share
+    dist::Pack pack;
+    if (!dist::root())
+      for (std::size_t r = static_cast<std::size_t>(world.rank); r < runs.size(); r += static_cast<std::size_t>(world.size)) {
+        const Metrics& m = results[r].m;
+        pack.u64(r);
+        pack.u64(m.agents);
+        pack.u64(m.steps);
+        for (double v : {m.success_rate, m.collision_rate, m.stuck_rate, m.extra_time, m.average_speed, m.makespan,
+                         m.sim_time})
+          pack.f64(v);
+        pack.str(results[r].dir);
+        dist::put(pack, results[r].files);
+      }
+    const std::vector<std::string> parts = dist::gather(pack.bytes());
+    if (!dist::root()) return 0;  // rank 0 prints and writes everything
+    for (std::size_t q = 1; q < parts.size(); ++q) {
+      dist::Unpack u(parts[q]);
+      while (!u.done()) {
+        const std::uint64_t r = u.u64();
+        if (r >= runs.size()) throw Error("", "mpi", "a rank sent results of an unknown run");
+        Metrics& m = results[r].m;
+        m.agents = static_cast<std::uint32_t>(u.u64());
+        m.steps = u.u64();
+        for (double* v : {&m.success_rate, &m.collision_rate, &m.stuck_rate, &m.extra_time, &m.average_speed,
+                          &m.makespan, &m.sim_time})
+          *v = u.f64();
+        results[r].dir = u.str();
+        const dist::Files fs = dist::get_files(u);
+        if (out) stage(files, results[r].dir, fs);
+      }
+    }
+    header();
+  }
+  rows_until(variants.size());
   files.commit();  // every policy's outputs, or none
   if (out) std::printf("\nper-policy metrics.json, trajectories.csv and trajectories.png in %s/\n", out->c_str());
   return 0;

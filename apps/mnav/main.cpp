@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cli.hpp"
+#include "distributed.hpp"
 #include "mnav/core/error.hpp"
 #include "mnav/core/provenance.hpp"
 #include "mnav/core/io.hpp"
@@ -65,8 +66,27 @@ int run_main(int argc, char** argv);
 int main(int argc, char** argv) {
   const int status = run_main(argc, argv);
   mnav::cleanup::yield_to_signal();
+  mnav::app::dist::finalize();
   return status;
 }
+
+namespace {
+
+// One error line; under MPI it names the rank, and the other ranks are
+// released from the check they wait in (they stop with status 2, silently).
+int report(const std::string& line) {
+  mnav::cleanup::yield_to_signal();
+  const auto& w = mnav::app::dist::world();
+  if (w.size > 1)
+    std::fprintf(stderr, "mnav: error: rank %d of %d: %s\n", w.rank, w.size, line.c_str());
+  else
+    std::fprintf(stderr, "mnav: error: %s\n", line.c_str());
+  std::fflush(stderr);
+  mnav::app::dist::fail();
+  return 2;
+}
+
+}  // namespace
 
 int run_main(int argc, char** argv) {
   // A file-size limit (ulimit -f) makes a write fail with EFBIG, reported as
@@ -129,6 +149,8 @@ int run_main(int argc, char** argv) {
     // From here on (after any exec of mnav-learned, which installs its own):
     // SIGINT, SIGTERM and SIGHUP remove the temporaries and stop the encoder.
     mnav::cleanup::handle_termination_signals("mnav");
+    // After the signal mask is set (MPI's own threads inherit it).
+    mnav::app::dist::init(argc, argv);
     mnav::app::load_plugins(plugins);
     if (cmd == "run") return mnav::app::cmd_run(rest);
     if (cmd == "compare") return mnav::app::cmd_compare(rest);
@@ -149,21 +171,16 @@ int run_main(int argc, char** argv) {
       return 0;
     }
     throw mnav::Error("", cmd, "unknown command (run, compare, bench, scenario, observe, saliency, train, plugins)");
+  } catch (const mnav::app::dist::Stopped&) {
+    mnav::cleanup::yield_to_signal();
+    return 2;
   } catch (const mnav::Error& e) {
-    mnav::cleanup::yield_to_signal();
-    std::fprintf(stderr, "mnav: error: %s\n", e.what());
-    return 2;
+    return report(e.what());
   } catch (const std::bad_alloc&) {
-    mnav::cleanup::yield_to_signal();
-    std::fprintf(stderr, "mnav: error: out of memory (input too large?)\n");
-    return 2;
+    return report("out of memory (input too large?)");
   } catch (const std::exception& e) {
-    mnav::cleanup::yield_to_signal();
-    std::fprintf(stderr, "mnav: error: %s\n", mnav::one_line(e.what()).c_str());
-    return 2;
+    return report(mnav::one_line(e.what()));
   } catch (...) {
-    mnav::cleanup::yield_to_signal();
-    std::fprintf(stderr, "mnav: error: unexpected exception of a non-standard type\n");
-    return 2;
+    return report("unexpected exception of a non-standard type");
   }
 }

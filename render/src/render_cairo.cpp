@@ -5,7 +5,9 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <span>
+#include <string>
 
 #include <cairo.h>
 #include <cairo-svg.h>
@@ -208,6 +210,35 @@ std::string trajectory_png(const Scene& scene, const Trajectory& tr, const std::
   return png_bytes(surf, "trajectory plot");
 }
 
+namespace {
+
+// Cairo names an SVG's groups after its process-wide surface counter
+// ("surface33"): how many surfaces the process made before. The same plot
+// must be the same bytes in any process (a second run, another MPI rank), so
+// the ids are renumbered in order of first appearance.
+std::string renumber_surface_ids(const std::string& svg) {
+  static const std::string kWord = "surface";
+  std::map<std::string, std::string> ids;
+  std::string out;
+  out.reserve(svg.size());
+  std::size_t at = 0;
+  for (std::size_t k; (k = svg.find(kWord, at)) != std::string::npos;) {
+    std::size_t e = k + kWord.size();
+    while (e < svg.size() && svg[e] >= '0' && svg[e] <= '9') ++e;
+    out.append(svg, at, k + kWord.size() - at);
+    if (e > k + kWord.size()) {
+      const std::string num = svg.substr(k + kWord.size(), e - k - kWord.size());
+      auto it = ids.emplace(num, std::to_string(ids.size() + 1)).first;
+      out += it->second;
+    }
+    at = e;
+  }
+  out.append(svg, at, std::string::npos);
+  return out;
+}
+
+}  // namespace
+
 std::string trajectory_svg(const Scene& scene, const Trajectory& tr, const std::string& title) {
   std::string out;
   cairo_surface_t* surf = cairo_svg_surface_create_for_stream(
@@ -223,7 +254,7 @@ std::string trajectory_svg(const Scene& scene, const Trajectory& tr, const std::
   const cairo_status_t st = cairo_surface_status(surf);
   cairo_surface_destroy(surf);
   if (st != CAIRO_STATUS_SUCCESS) throw Error("trajectory plot", "", std::string("cannot write SVG: ") + cairo_status_to_string(st));
-  return out;
+  return renumber_surface_ids(out);
 }
 
 namespace {
