@@ -69,6 +69,10 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
 find_package(Threads REQUIRED)
+if(MNAV_WITH_MPI)
+  find_package(MPI COMPONENTS C)
+  find_program(MNAV_MPIRUN NAMES mpirun mpiexec)
+endif()
 
 include(cmake/MnavPlugin.cmake)
 # The plugin ABI version, read from its one definition (plugin_loader.hpp),

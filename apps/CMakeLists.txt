@@ -34,11 +34,9 @@ target_link_libraries(mnav_app_common PRIVATE mnav_core mnav_sensors mnav_maps)
 # headers, and the file name to open beside libmnav_core.
 target_include_directories(mnav_app_common PRIVATE $<TARGET_PROPERTY:mnav_render,INTERFACE_INCLUDE_DIRECTORIES>)
 target_compile_definitions(mnav_app_common PRIVATE MNAV_RENDER_SONAME="$<TARGET_SONAME_FILE_NAME:mnav_render>")
-# Open MPI, optional (MNAV_WITH_MPI): mpirun -np N mnav bench / compare /
-# train split their work over the ranks (docs/distributed.md).
-if(MNAV_WITH_MPI)
-  find_package(MPI COMPONENTS C)
-endif()
+# Open MPI, optional (MNAV_WITH_MPI, found in the top CMakeLists.txt):
+# mpirun -np N mnav bench / compare split their work over the ranks
+# (docs/distributed.md).
 if(MPI_C_FOUND)
   target_link_libraries(mnav_app_common PUBLIC MPI::MPI_C)
   target_compile_definitions(mnav_app_common PRIVATE MNAV_HAVE_MPI=1)

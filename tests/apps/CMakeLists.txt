@@ -77,3 +77,9 @@ if(TARGET mnav_policies)
                                    ${CMAKE_CURRENT_BINARY_DIR}/mapplugin)
   set_tests_properties(map_plugin PROPERTIES LABELS "cli;plugin" TIMEOUT 900)
 endif()
+
+# mpirun -np 2 and 3 mnav bench / compare against one process (docs/distributed.md).
+if(MPI_C_FOUND AND MNAV_MPIRUN)
+  add_test(NAME mpi COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi.sh $<TARGET_FILE:mnav>)
+  set_tests_properties(mpi PROPERTIES LABELS "cli;mpi" TIMEOUT 600 RUN_SERIAL TRUE)
+endif()
