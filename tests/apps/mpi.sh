@@ -109,6 +109,11 @@ for f in episodes.csv summary.csv tables.md index.html; do
   [ ! -e killed/$f ] || bad "a killed rank: killed/$f was written"
 done
 
+# Commands that do not split over ranks refuse to run as several.
+"${MPIRUN[@]}" -np 2 "$MNAV" run good.yaml --policy orca --out runout >/dev/null 2>run.err && bad "run under -np 2: exit 0"
+grep -q "mnav run runs as one process" run.err || bad "run under -np 2: $(head -2 run.err)"
+[ ! -e runout ] || bad "run under -np 2 wrote its output"
+
 # Built without MPI and started as several processes: refused, one line.
 if [ -n "${MNAV_NO_MPI:-}" ]; then
   "${MPIRUN[@]}" -np 2 "$MNAV_NO_MPI" bench --policies straight --families circle --agents 4 --seeds 1 \
