@@ -10,6 +10,7 @@ Start from the shipped weights with --init shipped (fine-tuning).
 import argparse
 import csv
 import os
+from typing import Any, Dict, List, Optional
 
 import numpy as np
 import torch
@@ -38,6 +39,7 @@ torch.set_num_threads(1)
 rng = np.random.default_rng(args.seed)
 env = mnav.parallel_env(family=args.family, agents=args.agents, seed=args.seed)
 e = env.environment
+norm: Optional[Normalizer]
 if args.init == "shipped":
     net, norm = LocalDrl.load()
 else:
@@ -68,11 +70,15 @@ class RunningNorm:
 stats = RunningNorm(vec_size)
 if norm is not None:
     stats.mean, stats.var, stats.count = norm.mean.astype(np.float64), 1.0 / norm.inv_std.astype(np.float64) ** 2, 1e6
+_: Any  # the throwaway name holds values of several types
 obs, _ = env.reset(seed=args.seed)
 log = []
 for it in range(args.iterations):
     normalize = stats.normalizer()
     # ---- collect: one sequence of (vec, action, logp, value, reward, done) per robot and episode
+    seqs: List[Dict[str, Any]]
+    open_seq: Dict[str, int]
+    raws: List[np.ndarray]
     seqs, open_seq, raws = [], {}, []
     arrived = collided = 0
     for t in range(args.horizon):
@@ -118,6 +124,9 @@ for it in range(args.iterations):
             seqs[k]["last"] = float(net.value(v)[0])
     stats.update(np.concatenate(raws).astype(np.float64))
     # ---- advantages (GAE) per sequence
+    V: List[np.ndarray]
+    A: List[np.ndarray]
+    L: List[float]
     V, A, R, L, Ret = [], [], [], [], []
     for s in seqs:
         r, v = np.array(s["reward"]), np.array(s["value"] + [0.0 if s["done"] else s["last"]])

@@ -5,6 +5,7 @@ observations equal the C++ plugin's (mean action, guard and recovery off).
     PYTHONPATH=build/python python3 examples/python/shipped_weights.py
 """
 import argparse
+from typing import Any
 
 import numpy as np
 import torch
@@ -22,6 +23,7 @@ args = ap.parse_args()
 torch.set_num_threads(1)
 net, norm = LocalDrl.load(args.weights)
 env = mnav.parallel_env(family=args.family, agents=args.agents, seed=0)
+_: Any  # the throwaway name holds values of several types
 obs, _ = env.reset(seed=0)
 plugin = dict(stochastic=False, guard=0, recovery_after=0, goal_approach=0)  # the network's mean, nothing around it
 if args.weights:

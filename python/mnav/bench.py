@@ -2,11 +2,17 @@
 counts, policies and seeds, run side by side in threads (each episode runs
 in C++ with the GIL released), one row per episode."""
 
+from __future__ import annotations
+
 import math
 import time
 from concurrent.futures import ThreadPoolExecutor
+from typing import Any, Dict, Iterable, List, Optional, Tuple, Union
 
 from . import _mnav
+
+#: A policy as bench takes it: a name, a variant ("orca:time_horizon=5") or a PolicySpec.
+PolicyLike = Union[str, _mnav.PolicySpec]
 
 
 def _label(policy):
@@ -15,8 +21,10 @@ def _label(policy):
     return str(policy)
 
 
-def bench(policies=("straight", "orca", "nh-orca"), families=None, agents=None, seeds=1, first_seed=0,
-          threads=1, params=None):
+def bench(policies: Union[PolicyLike, Iterable[PolicyLike]] = ("straight", "orca", "nh-orca"),
+          families: Optional[Iterable[str]] = None,
+          agents: Union[int, Iterable[int], Dict[str, Iterable[int]], None] = None, seeds: int = 1,
+          first_seed: int = 0, threads: int = 1, params: Optional[Dict[str, Any]] = None) -> List[Dict[str, Any]]:
     """Runs every (family, agents, policy, seed) episode; returns a list of dicts
     with the columns of ``mnav bench``'s episodes.csv: policy, family, agents,
     seed, success_rate, collision_rate, stuck_rate, extra_time, average_speed,
@@ -26,7 +34,10 @@ def bench(policies=("straight", "orca", "nh-orca"), families=None, agents=None, 
     families: default every benchmark family; agents: an int, a list, or a
     dict {family: [counts]} (default the paper's counts); params: a dict
     given to every policy that declares the parameter (a variant's own value
-    wins), as ``--param`` on the command line.
+    wins), as ``--param`` on the command line. ``seeds`` episodes per
+    combination, seeds ``first_seed`` on; ``threads`` episodes at a time
+    (1..256). ValueError for a bad argument, policy, parameter, family or
+    count, before anything runs.
     """
     if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
         raise ValueError("seeds: expected an integer >= 1")
@@ -84,9 +95,14 @@ def bench(policies=("straight", "orca", "nh-orca"), families=None, agents=None, 
         return list(pool.map(run, jobs))
 
 
-def summarize(rows):
-    """Means per (family, agents, policy) over seeds: a list of dicts."""
-    groups = {}
+def summarize(rows: Iterable[Dict[str, Any]]) -> List[Dict[str, Any]]:
+    """Means per (family, agents, policy) over seeds: a list of dicts.
+
+    Each has family, agents, policy, episodes and the means of success_rate,
+    collision_rate, stuck_rate, extra_time and average_speed (NaN values
+    left out; NaN when none is left).
+    """
+    groups: Dict[Tuple[str, int, str], List[Dict[str, Any]]] = {}
     for r in rows:
         groups.setdefault((r["family"], r["agents"], r["policy"]), []).append(r)
     out = []

@@ -8,10 +8,14 @@ run on ``mnav._mnav.Environment``: the scene, the observation exactly as the
 learned policies see it, and the paper's reward, all in C++.
 """
 
+from __future__ import annotations
+
 import math
 import os
+from typing import Any, Dict, List, Optional, Tuple, Union
 
 import numpy as np
+import numpy.typing as npt
 from gymnasium import spaces as _spaces
 from pettingzoo.utils.env import ParallelEnv as _PettingZooParallelEnv
 
@@ -22,6 +26,12 @@ _ACTIVE = int(_mnav.AgentStatus.ACTIVE)
 _ARRIVED = int(_mnav.AgentStatus.ARRIVED)
 _COLLIDED = int(_mnav.AgentStatus.COLLIDED)
 _STUCK = int(_mnav.AgentStatus.STUCK)
+
+#: Where a scene comes from when it is not a generated family: a scenario
+#: file's path or an mnav.Scenario.
+ScenarioSource = Union[str, "os.PathLike[str]", _mnav.Scenario]
+#: One robot's observation: {"scan", "goal", "velocity"[, "map"]} arrays.
+Observation = Dict[str, np.ndarray]
 
 
 def _scenario_source(family, agents, scenario):
@@ -124,15 +134,19 @@ class ParallelEnv(_PettingZooParallelEnv):
     Episode k after ``reset(seed=s)`` uses scenario seed s + k.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "name": "mnav_v0", "is_parallelizable": True}
+    metadata: Dict[str, Any] = {"render_modes": ["rgb_array"], "name": "mnav_v0", "is_parallelizable": True}
+    possible_agents: List[str]
+    agents: List[str]
 
-    def __init__(self, family=None, agents=None, scenario=None, seed=0, observation="local-drl", params=None,
-                 reward=None, render_mode=None, render_size=(600, 600)):
+    def __init__(self, family: Optional[str] = None, agents: Optional[int] = None,
+                 scenario: Optional[ScenarioSource] = None, seed: int = 0, observation: str = "local-drl",
+                 params: Optional[Dict[str, Any]] = None, reward: Optional[Dict[str, float]] = None,
+                 render_mode: Optional[str] = None, render_size: Tuple[int, int] = (600, 600)) -> None:
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode: {render_mode!r} is not one of None, 'rgb_array'")
         self.render_mode = render_mode
         try:
-            self._render_size = tuple(int(x) for x in render_size)
+            self._render_size: Tuple[int, ...] = tuple(int(x) for x in render_size)
         except (TypeError, ValueError):
             self._render_size = ()
         if len(self._render_size) != 2 or not all(16 <= x <= 8192 for x in self._render_size):
@@ -170,36 +184,55 @@ class ParallelEnv(_PettingZooParallelEnv):
          self._space_keys) = self._agents_of(scenario)
 
     @property
-    def num_agents(self):
+    def num_agents(self) -> int:
+        """Robots still driving (``len(agents)``)."""
         return len(self.agents)
 
     @property
-    def max_num_agents(self):
+    def max_num_agents(self) -> int:
+        """Robots of the episode (``len(possible_agents)``)."""
         return len(self.possible_agents)
 
-    def observation_space(self, agent):
+    def observation_space(self, agent: str) -> _spaces.Dict:
+        """The robot's observation space: a Dict of ``scan``, ``goal``, ``velocity`` (and ``map``) Boxes.
+
+        The same object on every call while the robot's parameters stay the
+        same; ValueError for an unknown robot.
+        """
         try:
             return self._obs_spaces[agent]
         except KeyError:
             raise ValueError(f"observation_space: unknown agent {agent!r}") from None
 
-    def action_space(self, agent):
+    def action_space(self, agent: str) -> _spaces.Box:
+        """The robot's action space: Box([0, -w_max], [v_max, w_max]) of (v, w) (holonomic: (vx, vy)).
+
+        ValueError for an unknown robot.
+        """
         try:
             return self._act_spaces[agent]
         except KeyError:
             raise ValueError(f"action_space: unknown agent {agent!r}") from None
 
     @property
-    def scene(self):
+    def scene(self) -> _mnav.Scene:
         """The C++ scene (mnav.Scene): positions, statuses, queries."""
         return self._env.scene
 
     @property
-    def environment(self):
+    def environment(self) -> _mnav.Environment:
         """The underlying mnav._mnav.Environment (expert_actions, raw observation, state views)."""
         return self._env
 
-    def reset(self, seed=None, options=None):
+    def reset(self, seed: Optional[int] = None,
+              options: Optional[Dict[str, Any]] = None) -> Tuple[Dict[str, Observation], Dict[str, Dict[str, Any]]]:
+        """Starts an episode: (observations, infos), keyed by every robot.
+
+        Episode k after ``reset(seed=s)`` uses scenario seed s + k (without a
+        seed: the next episode). ``options={"scenario": path or Scenario}``
+        switches scenario from this episode on; other keys are ignored. A
+        refused reset (ValueError) changes nothing.
+        """
         # Everything is worked out first and committed only once the scene
         # has been reset: a refused reset changes nothing.
         base = self._seed if seed is None else _check_seed(seed)
@@ -225,7 +258,7 @@ class ParallelEnv(_PettingZooParallelEnv):
         return obs, infos
 
     @property
-    def state_space(self):
+    def state_space(self) -> _spaces.Box:
         """The space of state(): every possible robot's x, y, theta, v, w."""
         return _spaces.Box(-np.inf, np.inf, (len(self.possible_agents), 5), np.float32)
 
@@ -273,7 +306,17 @@ class ParallelEnv(_PettingZooParallelEnv):
             cmd[i] = arr
         return cmd
 
-    def step(self, actions):
+    def step(self, actions: Dict[str, Any]) -> Tuple[Dict[str, Observation], Dict[str, float], Dict[str, bool],
+                                                      Dict[str, bool], Dict[str, Dict[str, Any]]]:
+        """One step: (observations, rewards, terminations, truncations, infos).
+
+        ``actions`` maps robots to (v, w) commands (arrays, tuples or lists
+        of two numbers); a driving robot left out gets (0, 0), a finished
+        one's command is ignored. Every returned dict is keyed by the robots
+        driving before the step; ``infos[a]["status"]`` is "active",
+        "arrived", "collided" or "stuck". ValueError, before anything moves,
+        for an unknown robot or a command that is not two finite numbers.
+        """
         if not self._started:
             raise ValueError("step: call reset() first")
         if not self.agents:
@@ -292,7 +335,7 @@ class ParallelEnv(_PettingZooParallelEnv):
             self.agents = [a for a, keep in zip(before, still.tolist()) if keep]
         return obs, rew, terminations, truncations, infos
 
-    def expert_actions(self, policy, **params):
+    def expert_actions(self, policy: Union[str, _mnav.PolicySpec], **params: Any) -> Dict[str, np.ndarray]:
         """{agent: (v, w)} a registered policy (e.g. "nh-orca") gives the live robots now.
 
         float64, so that stepping with them reproduces the policy's own run
@@ -302,24 +345,27 @@ class ParallelEnv(_PettingZooParallelEnv):
         acts = self._env.expert_actions(policy, params or None)
         return {a: acts[self._index[a]] for a in self.agents}
 
-    def state(self):
+    def state(self) -> np.ndarray:
         """Global state: (n, 5) float32 of x, y, theta, v, w for every possible robot."""
         st = self._env.state()
         out = np.stack([st[k] for k in ("x", "y", "theta", "v", "w")], axis=1).astype(np.float32)
         del st
         return out
 
-    def render(self):
+    def render(self) -> Optional[np.ndarray]:
+        """The scene as an (h, w, 3) uint8 RGB image with ``render_mode="rgb_array"``; None otherwise."""
         if self.render_mode is None:
             return None
         w, h = self._render_size
         return self._env.scene.render(w, h)
 
-    def close(self):
+    def close(self) -> None:
+        """Nothing to release (the scene goes with the environment)."""
         pass
 
 
-def parallel_env(family=None, agents=None, scenario=None, seed=0, **kwargs):
+def parallel_env(family: Optional[str] = None, agents: Optional[int] = None,
+                 scenario: Optional[ScenarioSource] = None, seed: int = 0, **kwargs: Any) -> ParallelEnv:
     """mnav.parallel_env(family="circle", agents=30, seed=0) or mnav.parallel_env(scenario="file.yaml").
 
     Keyword arguments as ParallelEnv: observation ("local-drl" or
@@ -347,8 +393,10 @@ class BatchEnv:
     without a seed starts every scene's next episode.
     """
 
-    def __init__(self, num_envs=4, family=None, agents=None, scenario=None, seed=0, observation="local-drl",
-                 params=None, reward=None, autoreset=True):
+    def __init__(self, num_envs: int = 4, family: Optional[str] = None, agents: Optional[int] = None,
+                 scenario: Optional[ScenarioSource] = None, seed: int = 0, observation: str = "local-drl",
+                 params: Optional[Dict[str, Any]] = None, reward: Optional[Dict[str, float]] = None,
+                 autoreset: bool = True) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or not 1 <= num_envs <= 4096:
             raise ValueError("num_envs: expected an integer in 1..4096")
         self.num_envs = int(num_envs)
@@ -364,7 +412,8 @@ class BatchEnv:
         self._started = False
 
     @property
-    def environments(self):
+    def environments(self) -> List[_mnav.Environment]:
+        """The scenes' C++ environments (mnav._mnav.Environment), one per scene, in row order."""
         return self._envs
 
     def _reset_scene(self, e):
@@ -374,8 +423,12 @@ class BatchEnv:
         self._envs[e].reset(sc)
         self._episode[e] += 1
 
-    def reset(self, seed=None):
-        """Starts every scene's next episode (with seed: the first episodes of that seed)."""
+    def reset(self, seed: Optional[int] = None) -> Tuple[Dict[str, np.ndarray], Dict[str, np.ndarray]]:
+        """Starts every scene's next episode (with seed: the first episodes of that seed).
+
+        Returns (obs, info): obs as in the class docstring, info
+        ``{"active": (N,) bool}``.
+        """
         if seed is not None:
             self._seed = _check_seed(seed)
             self._episode = [0] * self.num_envs
@@ -395,7 +448,15 @@ class BatchEnv:
             env.observe(buf.scan[a:b], buf.goal[a:b], buf.velocity[a:b], None if buf.map is None else buf.map[a:b])
         return buf.fields()
 
-    def step(self, actions):
+    def step(self, actions: npt.ArrayLike) -> Tuple[Dict[str, np.ndarray], np.ndarray, np.ndarray, np.ndarray,
+                                                      Dict[str, Any]]:
+        """One step of every scene: (obs, rewards, terminated, truncated, info).
+
+        ``actions``: (N, 2) commands, one (v, w) per row (rows of robots not
+        active are ignored). The returned fields are described in the class
+        docstring. ValueError for a wrong shape or a non-finite command of an
+        active robot, before anything moves.
+        """
         if not self._started:
             raise ValueError("step: call reset() first")
         actions = np.ascontiguousarray(actions, dtype=np.float64)
@@ -422,7 +483,7 @@ class BatchEnv:
             truncated[a:b] = was[a:b] & (st == _STUCK)
             mask[a:b] = st == _ACTIVE
             finished[e] = not mask[a:b].any()
-        info = {"reset": finished}
+        info: Dict[str, Any] = {"reset": finished}
         if self.autoreset and finished.any():
             # The last observation of the robots whose scene starts again,
             # for bootstrapping truncated ones: rows info["final_rows"].
@@ -444,6 +505,6 @@ class BatchEnv:
         info["active"] = mask.copy()
         return self._observe(), rewards, terminated, truncated, info
 
-    def expert_actions(self, policy, **params):
+    def expert_actions(self, policy: Union[str, _mnav.PolicySpec], **params: Any) -> np.ndarray:
         """(N, 2) commands of a registered policy for every robot of every scene."""
         return np.concatenate([env.expert_actions(policy, params or None) for env in self._envs])

@@ -11,14 +11,14 @@ learning robot's entries of ``mnav.parallel_env``'s.
 
 from __future__ import annotations
 
-from typing import Any, Dict, Optional, Tuple
+from typing import Any, Dict, Optional, Tuple, Union
 
 import gymnasium
 import numpy as np
 
 from . import _mnav
-from .env import _ACTIVE, _ARRIVED, _COLLIDED, _STATUS_NAMES, _agent_spaces, _check_seed, _make_scenario, \
-    _scenario_source
+from .env import _ACTIVE, _ARRIVED, _COLLIDED, _STATUS_NAMES, ScenarioSource, _agent_spaces, _check_seed, \
+    _make_scenario, _scenario_source
 
 ENV_ID = "mnav/Navigate-v0"
 
@@ -43,19 +43,20 @@ class NavigateEnv(gymnasium.Env):
     scene, so that the same seed gives the same episode bit for bit.
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 10}
+    metadata: Dict[str, Any] = {"render_modes": ["rgb_array"], "render_fps": 10}
 
-    def __init__(self, family: Optional[str] = "circle", agents: Optional[int] = None, scenario: Any = None,
-                 others: Any = "orca", learner: int = 0, seed: int = 0, observation: str = "local-drl",
+    def __init__(self, family: Optional[str] = "circle", agents: Optional[int] = None,
+                 scenario: Optional[ScenarioSource] = None, others: Union[str, _mnav.PolicySpec] = "orca",
+                 learner: int = 0, seed: int = 0, observation: str = "local-drl",
                  params: Optional[Dict[str, Any]] = None, reward: Optional[Dict[str, float]] = None,
-                 render_mode: Optional[str] = None, render_size: Tuple[int, int] = (480, 480)):
+                 render_mode: Optional[str] = None, render_size: Tuple[int, int] = (480, 480)) -> None:
         if render_mode not in (None, "rgb_array"):
             raise ValueError(f"render_mode: {render_mode!r} is not one of None, 'rgb_array'")
         if scenario is not None and family == "circle":
             family = None  # the default family gives way to an explicit scenario
         self.render_mode = render_mode
         try:
-            self._render_size = tuple(int(x) for x in render_size)
+            self._render_size: Tuple[int, ...] = tuple(int(x) for x in render_size)
         except (TypeError, ValueError):
             self._render_size = ()
         if len(self._render_size) != 2 or not all(16 <= x <= 8192 for x in self._render_size):
@@ -76,12 +77,12 @@ class NavigateEnv(gymnasium.Env):
         self._done = False
 
     @property
-    def environment(self) -> "_mnav.Environment":
+    def environment(self) -> _mnav.Environment:
         """The underlying C++ environment (the whole scene, every robot)."""
         return self._env
 
     @property
-    def scene(self) -> "_mnav.Scene":
+    def scene(self) -> _mnav.Scene:
         """The C++ scene: positions, statuses, queries."""
         return self._env.scene
 
@@ -99,7 +100,15 @@ class NavigateEnv(gymnasium.Env):
             obs["map"] = maps[i].copy()
         return obs
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[Dict[str, Any]] = None):
+    def reset(self, *, seed: Optional[int] = None,
+              options: Optional[Dict[str, Any]] = None) -> Tuple[Dict[str, np.ndarray], Dict[str, Any]]:
+        """Starts an episode: (observation, info), info ``{"status": "active"}``.
+
+        Episode k after ``reset(seed=s)`` uses scenario seed s + k (without a
+        seed: the next episode). ``options={"scenario": path or Scenario}``
+        switches scenario from this episode on; other keys are ignored.
+        ValueError when the learner's robot is not in the new scene.
+        """
         super().reset(seed=seed)
         options = options or {}
         if not isinstance(options, dict):
@@ -121,7 +130,15 @@ class NavigateEnv(gymnasium.Env):
         self._started, self._done = True, False
         return self._observe(), {"status": "active"}
 
-    def step(self, action):
+    def step(self, action: Any) -> Tuple[Dict[str, np.ndarray], float, bool, bool, Dict[str, Any]]:
+        """One step: (observation, reward, terminated, truncated, info).
+
+        ``action`` is the learner's (v, w) (holonomic: (vx, vy)); the other
+        robots get their policy's commands. ``terminated``: the robot
+        arrived or collided; ``truncated``: the time limit passed;
+        ``info["status"]`` says which. ValueError for an action that is not
+        two finite numbers, before reset() or after the episode's end.
+        """
         if not self._started:
             raise ValueError("step: call reset() first")
         if self._done:
@@ -144,18 +161,21 @@ class NavigateEnv(gymnasium.Env):
         info = {"status": _STATUS_NAMES[status]}
         return self._observe(), float(rewards[self._learner]), terminated, truncated, info
 
-    def render(self):
+    # gymnasium.Env declares render() generic in its frame type; this one's frames are RGB arrays.
+    def render(self) -> Optional[np.ndarray]:  # type: ignore[override]
+        """The scene as an (h, w, 3) uint8 RGB image with ``render_mode="rgb_array"``; None otherwise."""
         if self.render_mode is None:
             return None
         w, h = self._render_size
         return self._env.scene.render(w, h)
 
     def close(self) -> None:
+        """Nothing to release (the scene goes with the environment)."""
         pass
 
 
-def gym_env(family: Optional[str] = "circle", agents: Optional[int] = None, others: Any = "orca", seed: int = 0,
-            **kwargs) -> NavigateEnv:
+def gym_env(family: Optional[str] = "circle", agents: Optional[int] = None,
+            others: Union[str, _mnav.PolicySpec] = "orca", seed: int = 0, **kwargs: Any) -> NavigateEnv:
     """mnav.gym_env(family="circle", agents=10, others="orca", seed=0): one learning robot
     among robots driven by ``others``; keyword arguments as ``NavigateEnv``."""
     return NavigateEnv(family=family, agents=agents, others=others, seed=seed, **kwargs)

@@ -16,7 +16,14 @@
     mnav.run_episode(sc, policy="seek")           # Simulation, bench and scenario files too
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any, Callable, Dict, List, Protocol, Type, Union
+
 from . import _mnav
+
+if TYPE_CHECKING:
+    import numpy.typing as npt
 
 
 class Policy:
@@ -38,15 +45,22 @@ class Policy:
       commands to each robot's limits; rows of inactive agents are ignored.
     """
 
-    def reset(self, seed, agents):
-        """Called before the first step of an episode."""
+    def reset(self, seed: int, agents: List[int]) -> None:
+        """Called before the first step of an episode with the group's seed and agent ids."""
 
-    def act(self, obs):
-        """One command per agent of the group; see the class docstring."""
+    def act(self, obs: Dict[str, Any]) -> npt.ArrayLike:
+        """One command per agent of the group, an (n, 2) array; see the class docstring."""
         raise NotImplementedError("a mnav.Policy subclass must define act(obs)")
 
 
-def register_policy(name, policy, description=""):
+class _Acting(Protocol):
+    """Anything with an ``act(obs)`` method."""
+
+    def act(self, obs: Dict[str, Any]) -> npt.ArrayLike: ...
+
+
+def register_policy(name: str, policy: Union[Type[Any], _Acting, Callable[[Dict[str, Any]], npt.ArrayLike]],
+                    description: str = "") -> None:
     """Registers a Python policy under ``name`` for every runner of this process.
 
     ``policy`` is a :class:`Policy` subclass (an instance per policy group), an
@@ -57,7 +71,7 @@ def register_policy(name, policy, description=""):
     parallel threads take turns in the callback.
     """
     is_class = isinstance(policy, type)
-    if is_class and not callable(getattr(policy, "act", None)):
+    if isinstance(policy, type) and not callable(getattr(policy, "act", None)):
         raise ValueError(f"policy: the class {policy.__name__} has no act(obs)")
     if not is_class and not callable(policy) and not callable(getattr(policy, "act", None)):
         raise ValueError("policy: expected a mnav.Policy subclass, an object with act(obs), or a callable")

@@ -259,12 +259,23 @@ py::tuple step_dicts(const py::list& names, py::array_t<std::int64_t, py::array:
 
 void bind_env(py::module_& m) {
   m.def("_raw_observation_dicts", &raw_observation_dicts, py::arg("names"), py::arg("rows"), py::arg("raw"),
-        py::arg("maps"), py::arg("frames"), py::arg("beams"), py::arg("channels"), py::arg("cells"));
-  m.def("_step_dicts", &step_dicts, py::arg("names"), py::arg("rows"), py::arg("rewards"), py::arg("status"));
-  m.def("_parse_commands", &parse_commands, py::arg("actions"), py::arg("index"), py::arg("live"));
+        py::arg("maps"), py::arg("frames"), py::arg("beams"), py::arg("channels"), py::arg("cells"),
+        "ParallelEnv's observations: per robot a dict of views of its row of\n"
+        "``raw`` (and ``maps``).");
+  m.def("_step_dicts", &step_dicts, py::arg("names"), py::arg("rows"), py::arg("rewards"), py::arg("status"),
+        "ParallelEnv's per-robot step dicts: (rewards, terminations, truncations,\n"
+        "infos, still active).");
+  m.def("_parse_commands", &parse_commands, py::arg("actions"), py::arg("index"), py::arg("live"),
+        "ParallelEnv's (n, 2) float64 commands from {robot: (v, w)}, or None when\n"
+        "one needs the general path.");
   py::class_<PyEnvironment>(m, "Environment",
-                            "One scene as a multi-agent environment: observations as the learned policies see "
-                            "them, the paper's reward, privileged experts (mnav/policies/environment.hpp)")
+                            "One scene as a multi-agent environment (mnav/policies/environment.hpp).\n\n"
+                            "Observations as the learned policies see them, the paper's reward,\n"
+                            "privileged experts. The C++ side of mnav.parallel_env, mnav.gym_env and\n"
+                            "mnav.BatchEnv, which are the ones to use; this is for arrays of all\n"
+                            "robots at once. Rows are robots, in scenario order. One call at a time\n"
+                            "per environment: a call from another thread while one runs raises\n"
+                            "ValueError.")
       .def(py::init([](const std::string& observation, py::object params, py::object reward) {
              policies::EnvironmentOptions o;
              o.observation = observation;
@@ -273,7 +284,13 @@ void bind_env(py::module_& m) {
              o.registries = &registries();  // a plugin's laser or map encoder the weights name
              return std::make_unique<PyEnvironment>(o);
            }),
-           py::arg("observation") = "local-drl", py::arg("params") = py::none(), py::arg("reward") = py::none())
+           py::arg("observation") = "local-drl", py::arg("params") = py::none(), py::arg("reward") = py::none(),
+           "``observation``: 'local-drl' (laser scans, goal, velocity) or\n"
+           "'deepmnavigate' (also the map); ``params``: the plugin's observation\n"
+           "parameters (weights, guide, ...), a dict; ``reward``: a dict overriding\n"
+           "the paper's terms (arrival 15, collision -15, approaching 2.5, smooth\n"
+           "-0.1, smooth_threshold 0.7). ValueError for an unknown observation, term\n"
+           "or parameter, or a bad weights file.")
       .def("reset", [](PyEnvironment& e, const Scenario& sc, std::optional<FloatOut> raw, std::optional<FloatOut> maps) {
         e.check_idle();
         e.views.check_no_views("reset", "starting an episode replaces the scene");
@@ -291,7 +308,11 @@ void bind_env(py::module_& m) {
         }
         e.started = true;
       }, py::arg("scenario"), py::arg("raw").noconvert() = py::none(), py::arg("maps").noconvert() = py::none(),
-         "starts an episode; with `raw` (and `maps`), senses into those float32 arrays (robots x vec_size)")
+         "Starts an episode on ``scenario`` and senses the first observation.\n\n"
+         "The scenario is validated as files are. With ``raw`` (robots x vec_size)\n"
+         "and, for an observation with a map, ``maps`` (robots x map_size),\n"
+         "writable C-contiguous float32 arrays, it senses into those. ValueError\n"
+         "for a bad scenario or array, or while state() views are alive.")
       .def("step", [](PyEnvironment& e, py::array_t<double, py::array::c_style | py::array::forcecast> actions,
                       FloatOut rewards, std::optional<FloatOut> raw, std::optional<FloatOut> maps) {
         e.check_started("step");
@@ -320,10 +341,18 @@ void bind_env(py::module_& m) {
         return py::make_tuple(rep.arrived, rep.collided, rep.stuck, rep.active);
       }, py::arg("actions"), py::arg("rewards").noconvert(), py::arg("raw").noconvert() = py::none(),
          py::arg("maps").noconvert() = py::none(),
-         "one step; writes the rewards into `rewards` (float32, one per robot) and, with `raw` (and `maps`), "
-         "senses the next observation into those arrays; (arrived, collided, stuck, active)")
-      .def_property_readonly("vec_size", [](PyEnvironment& e) { return e.env.observer().vec_size(); })
-      .def_property_readonly("map_size", [](PyEnvironment& e) { return e.env.observer().map_size(); })
+         "One step with ``actions``: (n, 2) commands, one (v, w) per robot.\n\n"
+         "Writes each robot's reward into ``rewards`` (float32, n; 0 for robots\n"
+         "not active before the step) and, with ``raw`` (and ``maps``), senses the\n"
+         "next observation into those arrays. Returns (arrived, collided, stuck,\n"
+         "active): robots that did in this step, and those still active.\n"
+         "ValueError for a wrong shape or a non-finite command of an active robot\n"
+         "(before anything moves).")
+      .def_property_readonly("vec_size", [](PyEnvironment& e) { return e.env.observer().vec_size(); },
+                             "Floats per robot of the vector observation: frames x beams scan values,\n"
+                             "goal distance and bearing, speed and turn rate.")
+      .def_property_readonly("map_size", [](PyEnvironment& e) { return e.env.observer().map_size(); },
+                             "Floats per robot of the map: channels x cells x cells (0 without a map).")
       .def("observe", [](PyEnvironment& e, FloatOut scan, FloatOut goal, FloatOut velocity, std::optional<FloatOut> map) {
         e.check_started("observe");
         const auto& ob = e.env.observer();
@@ -344,19 +373,26 @@ void bind_env(py::module_& m) {
         if (mp) std::memcpy(mp, e.env.maps().data(), n * ms * sizeof(float));
       }, py::arg("scan").noconvert(), py::arg("goal").noconvert(), py::arg("velocity").noconvert(),
          py::arg("map").noconvert() = py::none(),
-         "copies the observation sensed at the last reset/step into the given float32 arrays (rows = robots)")
+         "Copies the last sensed observation into the given arrays.\n\n"
+         "The observation sensed at the last reset or step, into writable\n"
+         "C-contiguous float32 arrays with one row per robot: ``scan`` (frames x\n"
+         "beams values, range / max range, oldest frame first), ``goal`` (distance\n"
+         "m, bearing rad), ``velocity`` (v m/s, w rad/s) and, for an observation\n"
+         "with a map, ``map`` (channels x cells x cells). ValueError for a wrong\n"
+         "array.")
       .def("status", [](PyEnvironment& e) {
         e.check_started("status");
         const auto st = e.env.scene().status();
         py::array_t<std::uint8_t> out(static_cast<py::ssize_t>(st.size()));
         std::memcpy(out.mutable_data(), st.data(), st.size());
         return out;
-      }, "every robot's AgentStatus value now (uint8, a copy)")
+      }, "Every robot's AgentStatus value now, a uint8 array (a copy).")
       .def("raw", [](PyEnvironment& e) {
         e.check_started("raw");
         const std::size_t n = e.env.num_agents(), vs = e.env.observer().vec_size();
         return py::array_t<float>({static_cast<py::ssize_t>(n), static_cast<py::ssize_t>(vs)}, e.env.raw().data());
-      }, "the observation vector as the networks' input before normalisation (a copy)")
+      }, "The vector observation of every robot as sensed, (n, vec_size) float32,\n"
+         "before the networks' normalisation (a copy).")
       .def("expert_actions", [](PyEnvironment& e, py::object policy, py::object params) {
         e.check_started("expert_actions");
         const PolicySpec spec = policy_spec(policy, params, "policy");
@@ -373,39 +409,68 @@ void bind_env(py::module_& m) {
         for (std::size_t i = 0; i < n; ++i) { p[2 * i] = a[i].a; p[2 * i + 1] = a[i].b; }
         return out;
       }, py::arg("policy"), py::arg("params") = py::none(),
-         "the commands a registered policy gives every robot now (n, 2); ask every step for policies with history")
-      .def("state", [](py::object self) {
-        auto& e = self.cast<PyEnvironment&>();
+         "The commands a registered policy gives every robot now, (n, 2).\n\n"
+         "A float64 array. ``policy``: a name, variant or PolicySpec; ``params``:\n"
+         "a dict merged in. A privileged expert (imitation): each expert keeps its\n"
+         "state through the episode, so ask policies with a history (the learned\n"
+         "ones) every step; at most 16 different experts per episode. ValueError\n"
+         "for an unknown policy or a bad parameter.")
+      .def("state", [](PyEnvironment& e) {
         e.check_started("state");
+        // The views' token keeps this environment alive: its Python object.
+        py::object self = py::cast(&e, py::return_value_policy::reference);
         return state_views(e.env.scene(), e.views.token(self));
-      }, "read-only numpy views of the per-agent state (see Simulation.state); valid until the next reset")
+      }, "Read-only numpy views of the per-agent state (keys as Simulation.state),\n"
+         "valid until the next reset (which raises ValueError while they are\n"
+         "alive).")
       .def_property_readonly("scene", [](PyEnvironment& e) -> const Scene& {
         e.check_started("scene");
         return e.env.scene();
-      }, py::return_value_policy::reference_internal)
-      .def_property_readonly("num_agents", [](PyEnvironment& e) { return e.started ? e.env.num_agents() : 0; })
-      .def_property_readonly("frames", [](PyEnvironment& e) { return e.env.observer().laser_frames(); })
-      .def_property_readonly("beams", [](PyEnvironment& e) { return e.env.observer().laser_beams(); })
-      .def_property_readonly("laser_range", [](PyEnvironment& e) { return e.env.observer().laser_range(); })
-      .def_property_readonly("laser_fov", [](PyEnvironment& e) { return e.env.observer().laser_fov(); })
-      .def_property_readonly("map_cells", [](PyEnvironment& e) { return e.env.observer().map_cells(); })
-      .def_property_readonly("map_channels", [](PyEnvironment& e) { return e.env.observer().map_channels(); });
+      }, py::return_value_policy::reference_internal,
+         "The scene of the current episode (ValueError before the first reset).")
+      .def_property_readonly("num_agents", [](PyEnvironment& e) { return e.started ? e.env.num_agents() : 0; },
+                             "Robots in the current episode (0 before the first reset).")
+      .def_property_readonly("frames", [](PyEnvironment& e) { return e.env.observer().laser_frames(); },
+                             "Laser frames kept per observation (the scan's rows).")
+      .def_property_readonly("beams", [](PyEnvironment& e) { return e.env.observer().laser_beams(); },
+                             "Laser beams per frame.")
+      .def_property_readonly("laser_range", [](PyEnvironment& e) { return e.env.observer().laser_range(); },
+                             "The laser's range, m (scan values are range / this).")
+      .def_property_readonly("laser_fov", [](PyEnvironment& e) { return e.env.observer().laser_fov(); },
+                             "The laser's field of view, rad, centred on the heading.")
+      .def_property_readonly("map_cells", [](PyEnvironment& e) { return e.env.observer().map_cells(); },
+                             "The map's side in cells (0 without a map).")
+      .def_property_readonly("map_channels", [](PyEnvironment& e) { return e.env.observer().map_channels(); },
+                             "The map's channels (0 without a map).");
 
   py::class_<policies::Observer>(m, "Observer",
-                                 "What local-drl / deepmnavigate feed their networks (mnav/policies/observer.hpp)")
+                                 "What local-drl and deepmnavigate feed their networks.\n\n"
+                                 "The laser frames, goal, velocity and map, normalised with a weights\n"
+                                 "file's statistics (mnav/policies/observer.hpp), for an embedder's own\n"
+                                 "model. Call reset(scene) once per episode, then observe(scene) once per\n"
+                                 "step.")
       .def(py::init([](const std::string& network, py::object params) {
              return std::make_unique<policies::Observer>(network, param_texts(params, "params"));
            }),
-           py::arg("network"), py::arg("params") = py::none())
-      .def_property_readonly("vec_size", &policies::Observer::vec_size)
-      .def_property_readonly("map_size", &policies::Observer::map_size)
-      .def_property_readonly("map_cells", &policies::Observer::map_cells)
-      .def_property_readonly("map_channels", &policies::Observer::map_channels)
+           py::arg("network"), py::arg("params") = py::none(),
+           "The observation of learned plugin ``network`` ('local-drl' or\n"
+           "'deepmnavigate') with ``params`` (a dict, the plugin's: weights, the\n"
+           "shipped model by default; guide, ...). ValueError for an unknown\n"
+           "network, a bad parameter or weights file.")
+      .def_property_readonly("vec_size", &policies::Observer::vec_size,
+                             "Floats per agent of the vector input: frames x beams scan values, goal\n"
+                             "distance (m) and bearing (rad), speed (m/s) and turn rate (rad/s).")
+      .def_property_readonly("map_size", &policies::Observer::map_size,
+                             "Floats per agent of the map input: channels x cells x cells (0 without a\n"
+                             "map).")
+      .def_property_readonly("map_cells", &policies::Observer::map_cells, "The map's side in cells (0 without a map).")
+      .def_property_readonly("map_channels", &policies::Observer::map_channels, "The map's channels (0 without a map).")
       .def("reset", [](policies::Observer& o, const Scene& s) {
         std::vector<AgentId> ids(s.num_agents());
         for (AgentId i = 0; i < ids.size(); ++i) ids[i] = i;
         o.reset(s, ids);
-      }, py::arg("scene"))
+      }, py::arg("scene"), "Starts an episode for every agent of ``scene``: clears the laser frame\n"
+                           "history.")
       .def("observe", [](policies::Observer& o, const Scene& s) {
         std::vector<AgentId> ids(s.num_agents());
         for (AgentId i = 0; i < ids.size(); ++i) ids[i] = i;
@@ -421,7 +486,11 @@ void bind_env(py::module_& m) {
                                          static_cast<py::ssize_t>(o.map_cells())},
                                         maps.data());
         return d;
-      }, py::arg("scene"), "one step's observation of every agent: raw, input (normalised), map");
+      }, py::arg("scene"),
+         "One step's observation of every agent of ``scene``, once per step: a\n"
+         "dict of float32 arrays, raw (n, vec_size) as sensed, input (n, vec_size)\n"
+         "normalised as the network is given it, and with a map map (n, channels,\n"
+         "cells, cells).");
 }
 
 }  // namespace mnav::python

@@ -171,7 +171,10 @@ void bind_policy(py::module_& m) {
       throw;
     }
     reg.policies.set_origin("built-in");
-  }, py::arg("name"), py::arg("target"), py::arg("is_class"), py::arg("description") = "");
+  }, py::arg("name"), py::arg("target"), py::arg("is_class"), py::arg("description") = "",
+        "Registers a Python policy as a registry entry (mnav.register_policy\n"
+        "checks its arguments and calls this). ValueError for an empty, malformed\n"
+        "or taken name.");
 }
 
 }  // namespace mnav::python
