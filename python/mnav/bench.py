@@ -24,7 +24,8 @@ def _label(policy):
 def bench(policies: Union[PolicyLike, Iterable[PolicyLike]] = ("straight", "orca", "nh-orca"),
           families: Optional[Iterable[str]] = None,
           agents: Union[int, Iterable[int], Dict[str, Iterable[int]], None] = None, seeds: int = 1,
-          first_seed: int = 0, threads: int = 1, params: Optional[Dict[str, Any]] = None) -> List[Dict[str, Any]]:
+          first_seed: int = 0, threads: int = 1, params: Optional[Dict[str, Any]] = None,
+          comm: Any = None) -> Optional[List[Dict[str, Any]]]:
     """Runs every (family, agents, policy, seed) episode; returns a list of dicts
     with the columns of ``mnav bench``'s episodes.csv: policy, family, agents,
     seed, success_rate, collision_rate, stuck_rate, extra_time, average_speed,
@@ -38,6 +39,11 @@ def bench(policies: Union[PolicyLike, Iterable[PolicyLike]] = ("straight", "orca
     combination, seeds ``first_seed`` on; ``threads`` episodes at a time
     (1..256). ValueError for a bad argument, policy, parameter, family or
     count, before anything runs.
+
+    comm: an mpi4py communicator (``from mpi4py import MPI; comm=MPI.COMM_WORLD``)
+    to split the episodes over its ranks, as ``mpirun -np N mnav bench``
+    does: rank r runs episode k when k % size == r, and rank 0 gets every
+    row, in the order one process gives them; the other ranks get None.
     """
     if isinstance(seeds, bool) or not isinstance(seeds, int) or seeds < 1:
         raise ValueError("seeds: expected an integer >= 1")
@@ -91,8 +97,24 @@ def bench(policies: Union[PolicyLike, Iterable[PolicyLike]] = ("straight", "orca
         row["wall_s"] = time.perf_counter() - t0
         return row
 
+    if comm is None:
+        with ThreadPoolExecutor(max_workers=threads) as pool:
+            return list(pool.map(run, jobs))
+    try:
+        rank, size = int(comm.Get_rank()), int(comm.Get_size())
+    except AttributeError:
+        raise ValueError("comm: expected an mpi4py communicator (Get_rank, Get_size, gather)") from None
+    mine = list(range(rank, len(jobs), size))
     with ThreadPoolExecutor(max_workers=threads) as pool:
-        return list(pool.map(run, jobs))
+        rows = list(pool.map(run, [jobs[index] for index in mine]))
+    parts = comm.gather(list(zip(mine, rows)), root=0)
+    if rank != 0:
+        return None
+    out: List[Optional[Dict[str, Any]]] = [None] * len(jobs)
+    for part in parts:
+        for index, row in part:
+            out[index] = row
+    return [r for r in out if r is not None]
 
 
 def summarize(rows: Iterable[Dict[str, Any]]) -> List[Dict[str, Any]]:

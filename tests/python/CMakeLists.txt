@@ -11,3 +11,11 @@ endforeach()
 add_test(NAME python_wheel_install
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/wheel_install.sh ${PROJECT_BINARY_DIR}/dist ${PROJECT_BINARY_DIR}/wheelhouse)
 set_tests_properties(python_wheel_install PROPERTIES LABELS "python" TIMEOUT 900)
+
+# mnav.bench(comm=MPI.COMM_WORLD) under mpirun -np 2 (docs/distributed.md).
+if(MNAV_MPIRUN)
+  add_test(NAME python_mpi_bench
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/mpi_bench.sh ${MNAV_PYTHON} ${PROJECT_SOURCE_DIR})
+  set_tests_properties(python_mpi_bench PROPERTIES LABELS "python;mpi" TIMEOUT 600
+    ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;OMP_NUM_THREADS=1")
+endif()
