@@ -3,7 +3,7 @@
 expert of imitation learning): the same episode `mnav run --policy nh-orca`
 runs, step for step.
 
-    PYTHONPATH=build/python python3 examples/python/expert_rollout.py --family room --agents 10
+    .venv/bin/python examples/python/expert_rollout.py --family room --agents 10
 """
 import argparse
 

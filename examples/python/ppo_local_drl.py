@@ -3,7 +3,7 @@
 et al. 2018) with the paper's reward. A compact, readable loop -- the C++
 trainer (`mnav train`) is the one that made the shipped models.
 
-    PYTHONPATH=build/python python3 examples/python/ppo_local_drl.py --iterations 50 --out /tmp/ppo
+    .venv/bin/python examples/python/ppo_local_drl.py --iterations 50 --out /tmp/ppo
 
 Start from the shipped weights with --init shipped (fine-tuning).
 """

@@ -2,7 +2,7 @@
 """Random robots: a parallel_env episode with actions sampled from each
 robot's action space (docs/python.md).
 
-    PYTHONPATH=build/python python3 examples/python/random_rollout.py --agents 20
+    .venv/bin/python examples/python/random_rollout.py --agents 20
 """
 import argparse
 

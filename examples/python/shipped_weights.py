@@ -2,7 +2,7 @@
 """The shipped local-drl network in PyTorch: its actions on parallel_env
 observations equal the C++ plugin's (mean action, guard and recovery off).
 
-    PYTHONPATH=build/python python3 examples/python/shipped_weights.py
+    .venv/bin/python examples/python/shipped_weights.py
 """
 import argparse
 from typing import Any
