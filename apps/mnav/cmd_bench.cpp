@@ -333,6 +333,7 @@ int cmd_bench(const std::vector<std::string>& argv) {
     if (!dist::root())
       for (std::size_t k : mine) put_job(pack, k, jobs[k]);
     const std::vector<std::string> parts = dist::gather(pack.bytes());
+    dist::end_collectives();  // rank 0 writes alone from here
     if (!dist::root()) return 0;  // rank 0 writes everything
     for (std::size_t r = 1; r < parts.size(); ++r) {
       dist::Unpack u(parts[r]);

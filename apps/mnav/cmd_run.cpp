@@ -296,6 +296,7 @@ int cmd_compare(const std::vector<std::string>& argv) {
         dist::put(pack, results[r].files);
       }
     const std::vector<std::string> parts = dist::gather(pack.bytes());
+    dist::end_collectives();  // rank 0 writes alone from here
     if (!dist::root()) return 0;  // rank 0 prints and writes everything
     for (std::size_t q = 1; q < parts.size(); ++q) {
       dist::Unpack u(parts[q]);

@@ -21,6 +21,7 @@ namespace {
 World g_world;
 bool g_started = false;
 int g_failed_rank = -1;
+bool g_collectives_ended = false;
 
 // The number of processes the launcher started, from its environment (0:
 // not under a launcher).
@@ -96,8 +97,10 @@ bool any_failed(bool failed) {
 
 int failed_rank() { return g_failed_rank; }
 
+void end_collectives() noexcept { g_collectives_ended = true; }
+
 void fail() noexcept {
-  if (g_world.size == 1) return;
+  if (g_world.size == 1 || g_collectives_ended) return;
   try {
     any_failed(true);
   } catch (...) {

@@ -43,6 +43,11 @@ int failed_rank();
 /// own: the failing rank prints one line naming itself).
 void fail() noexcept;
 
+/// After a command's last collective step (its gather): from here on a
+/// failing rank has no one to release, and fail() does nothing (the
+/// launcher sees its exit status).
+void end_collectives() noexcept;
+
 /// Thrown at a rank that stops because another rank failed: main() ends it
 /// with status 2 and no line of its own.
 struct Stopped {};

@@ -109,6 +109,18 @@ for f in episodes.csv summary.csv tables.md index.html; do
   [ ! -e killed/$f ] || bad "a killed rank: killed/$f was written"
 done
 
+# Rank 0 failing to write after the other ranks have sent their results
+# (a directory in the way of episodes.csv): one line, exit 2, no hang.
+mkdir -p blocked/episodes.csv
+timeout 120 "${MPIRUN[@]}" -np 2 "$MNAV" bench --policies orca --families circle --agents 4 --seeds 4 --no-progress \
+  --out blocked >/dev/null 2>blocked.err
+rc=$?
+[ $rc -ne 124 ] || bad "rank 0 failing at the end: the job hung"
+[ $rc -ne 0 ] || bad "rank 0 failing at the end: exit 0"
+grep -q "^mnav: error: rank 0 of 2: blocked/episodes.csv: a directory of this name is in the way" blocked.err \
+  || bad "rank 0 failing at the end: $(grep mnav: blocked.err)"
+[ -z "$(ls blocked | grep -v '^episodes.csv$')" ] || bad "rank 0 failing at the end left: $(ls blocked)"
+
 # Commands that do not split over ranks refuse to run as several.
 "${MPIRUN[@]}" -np 2 "$MNAV" run good.yaml --policy orca --out runout >/dev/null 2>run.err && bad "run under -np 2: exit 0"
 grep -q "mnav run runs as one process" run.err || bad "run under -np 2: $(head -2 run.err)"
