@@ -1,0 +1,245 @@
+// Scale: the time per step, the load time and the peak memory of large
+// circles, for the learned policies and for holonomic ORCA, at 1 and 2
+// threads, and RVO2 beside them when its driver has been built
+// (../shared/reference/build.sh). BENCHMARKS.md, "Scale".
+//
+//   build/bin/bench_scale                                   # every row, 100 steps, 3 repeats
+//   build/bin/bench_scale --rows orca:10000,orca:100000 --rvo2 /tmp/rvo2-ref
+//   build/bin/bench_scale --rows local-drl:90 --threads 1,2 --steps 50 --repeats 5
+//
+// Each row runs in a child process of its own (fork), so that its peak
+// memory (getrusage's maximum resident set) is its own. The scene: N robots on
+// a circle at 0.84 m spacing, each going to the antipodal point (RVO2's
+// circle_n driver uses the same), differential drive for the learned
+// policies, holonomic for ORCA. Timed: the construction of the Simulation
+// (the load: the scene, the policy, its weights) and then the steps; the
+// row's time per step is the median over the repeats of (steps' time /
+// steps). Not a Google Benchmark program: a row is a whole run, as a user
+// runs it.
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <memory>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "mnav/baselines/baselines.hpp"
+#include "mnav/core/scenario.hpp"
+#include "mnav/core/simulation.hpp"
+#if __has_include("mnav/policies/policies.hpp")
+#include "mnav/policies/policies.hpp"
+#define MNAV_BENCH_HAVE_POLICIES 1
+#endif
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+struct Row {
+  std::string policy;
+  int agents = 0;
+};
+
+struct Result {
+  double load_s = 0, ms_per_step = 0, peak_mb = 0;
+  bool ok = false;
+};
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::stringstream ss(s);
+  for (std::string x; std::getline(ss, x, sep);)
+    if (!x.empty()) out.push_back(x);
+  return out;
+}
+
+mnav::Scenario circle(int n, bool holonomic) {
+  mnav::Scenario sc;
+  sc.name = "circle-" + std::to_string(n);
+  sc.config.dt = 0.1;
+  sc.config.time_limit = 1e6;
+  if (holonomic) sc.robot.kinematics = mnav::Kinematics::Holonomic;
+  const double r = 0.84 * n / (2 * kPi);
+  for (int i = 0; i < n; ++i) {
+    const double a = 2 * kPi * i / n;
+    mnav::AgentSpec ag;
+    ag.start = {r * std::cos(a), r * std::sin(a)};
+    ag.goal = {-r * std::cos(a), -r * std::sin(a)};
+    ag.theta = a + kPi;  // facing the goal
+    ag.params = sc.robot;
+    sc.agents.push_back(ag);
+  }
+  return sc;
+}
+
+mnav::Registries& registries() {
+  static mnav::Registries r;
+  static const bool once = [] {
+    mnav::baselines::register_baselines(r);
+#if MNAV_BENCH_HAVE_POLICIES
+    mnav::policies::register_policies(r);
+#endif
+    return true;
+  }();
+  (void)once;
+  return r;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+// One row at one thread count, in this (child) process.
+Result run_row(const Row& row, std::size_t threads, int steps, int repeats) {
+  const bool holonomic = row.policy == "orca";
+  const mnav::Scenario sc = circle(row.agents, holonomic);
+  mnav::RunOptions o;
+  o.policy = row.policy;
+  o.threads = threads;
+  if (row.policy == "local-drl" || row.policy == "deepmnavigate")
+    o.params["torch_threads"] = "1";  // the learned policies' own thread option is not --threads
+  Result res;
+  std::vector<double> per_step;
+  for (int k = 0; k < repeats; ++k) {
+    const auto t0 = std::chrono::steady_clock::now();
+    auto sim = std::make_unique<mnav::Simulation>(sc, registries(), o);
+    const double load = seconds_since(t0);
+    if (k == 0) res.load_s = load;
+    const auto t1 = std::chrono::steady_clock::now();
+    int done = 0;
+    for (; done < steps && !sim->scene().done(); ++done) sim->step();
+    per_step.push_back(1e3 * seconds_since(t1) / std::max(1, done));
+  }
+  std::sort(per_step.begin(), per_step.end());
+  res.ms_per_step = per_step[per_step.size() / 2];
+  rusage ru{};
+  getrusage(RUSAGE_SELF, &ru);
+  res.peak_mb = static_cast<double>(ru.ru_maxrss) / 1024.0;  // KB on Linux
+  res.ok = true;
+  return res;
+}
+
+// The row in a child process; its result comes back through a pipe.
+Result in_child(const Row& row, std::size_t threads, int steps, int repeats) {
+  int fd[2];
+  if (pipe(fd) != 0) return {};
+  std::fflush(stdout);
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(fd[0]);
+    Result r;
+    try {
+      r = run_row(row, threads, steps, repeats);
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "bench_scale: %s:%d: %s\n", row.policy.c_str(), row.agents, e.what());
+    }
+    const ssize_t w = write(fd[1], &r, sizeof r);
+    _exit(w == static_cast<ssize_t>(sizeof r) ? 0 : 1);
+  }
+  close(fd[1]);
+  Result r;
+  const ssize_t got = read(fd[0], &r, sizeof r);
+  close(fd[0]);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  if (got != static_cast<ssize_t>(sizeof r)) return {};
+  return r;
+}
+
+// RVO2's circle_n driver: "N agents S steps T s X ms/step".
+double rvo2_ms(const std::string& exe, int n, int steps, int omp_threads) {
+  if (!std::filesystem::exists(exe)) return NAN;
+  const std::string cmd = "OMP_NUM_THREADS=" + std::to_string(omp_threads) + " '" + exe + "' " + std::to_string(n) +
+                          " " + std::to_string(steps);
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return NAN;
+  char line[256] = {0};
+  const bool read_ok = std::fgets(line, sizeof line, p) != nullptr;
+  pclose(p);
+  if (!read_ok) return NAN;
+  const char* at = std::strstr(line, " s ");
+  double ms = NAN;
+  if (at && std::sscanf(at + 3, "%lf ms/step", &ms) == 1) return ms;
+  return NAN;
+}
+
+std::string fmt(double v, int prec) {
+  if (!std::isfinite(v)) return "-";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", prec, v);
+  return b;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string rows_arg = "local-drl:90,deepmnavigate:90,local-drl:1000,deepmnavigate:1000,orca:10000,orca:100000";
+  std::string threads_arg = "1,2", rvo2_dir;
+  int steps = 100, repeats = 3;
+  for (int k = 1; k < argc; ++k) {
+    const std::string a = argv[k];
+    auto value = [&]() -> std::string {
+      if (k + 1 >= argc) {
+        std::fprintf(stderr, "bench_scale: %s needs a value\n", a.c_str());
+        std::exit(2);
+      }
+      return argv[++k];
+    };
+    if (a == "--rows") rows_arg = value();
+    else if (a == "--threads") threads_arg = value();
+    else if (a == "--steps") steps = std::atoi(value().c_str());
+    else if (a == "--repeats") repeats = std::atoi(value().c_str());
+    else if (a == "--rvo2") rvo2_dir = value();
+    else {
+      std::fprintf(stderr,
+                   "usage: bench_scale [--rows POLICY:N,...] [--threads 1,2] [--steps S] [--repeats R] [--rvo2 DIR]\n");
+      return 2;
+    }
+  }
+  if (steps < 1 || steps > 100000 || repeats < 1 || repeats > 100) {
+    std::fprintf(stderr, "bench_scale: --steps 1..100000, --repeats 1..100\n");
+    return 2;
+  }
+  std::vector<Row> rows;
+  for (const auto& r : split(rows_arg, ',')) {
+    const auto parts = split(r, ':');
+    const int n = parts.size() == 2 ? std::atoi(parts[1].c_str()) : 0;
+    if (n < 2 || n > 100000) {
+      std::fprintf(stderr, "bench_scale: --rows: '%s': expected POLICY:N with N in 2..100000\n", r.c_str());
+      return 2;
+    }
+    rows.push_back({parts[0], n});
+  }
+  std::vector<std::size_t> threads;
+  for (const auto& t : split(threads_arg, ',')) threads.push_back(static_cast<std::size_t>(std::max(1, std::atoi(t.c_str()))));
+
+  std::printf("| scene | policy | threads | load (s) | ms/step | µs per robot-step | peak RSS (MB) | RVO2 ms/step |\n");
+  std::printf("|---|---|---|---|---|---|---|---|\n");
+  for (const auto& row : rows) {
+    for (std::size_t t : threads) {
+      const Result r = in_child(row, t, steps, repeats);
+      std::string ref = "-";
+      if (row.policy == "orca" && !rvo2_dir.empty()) {
+        const double ms = t == 1 ? rvo2_ms(rvo2_dir + "/circle_n-serial", row.agents, steps, 1)
+                                 : rvo2_ms(rvo2_dir + "/circle_n-omp", row.agents, steps, static_cast<int>(t));
+        ref = fmt(ms, 2) + (t == 1 ? " serial" : " OpenMP") +
+              (std::isfinite(ms) && r.ok ? " (mnav " + fmt(r.ms_per_step / ms, 2) + "×)" : "");
+      }
+      std::printf("| circle %d%s | %s | %zu | %s | %s | %s | %s | %s |\n", row.agents,
+                  row.policy == "orca" ? ", holonomic" : "", row.policy.c_str(), t, r.ok ? fmt(r.load_s, 2).c_str() : "failed",
+                  fmt(r.ms_per_step, 2).c_str(), fmt(1e3 * r.ms_per_step / row.agents, 2).c_str(),
+                  fmt(r.peak_mb, 0).c_str(), ref.c_str());
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
