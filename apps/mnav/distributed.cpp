@@ -23,15 +23,24 @@ bool g_started = false;
 int g_failed_rank = -1;
 bool g_collectives_ended = false;
 
+long env_count(const char* v) {
+  if (const char* s = std::getenv(v)) {
+    char* end = nullptr;
+    const long n = std::strtol(s, &end, 10);
+    if (end != s && *end == '\0' && n > 0) return n;
+  }
+  return 0;
+}
+
 // The number of processes the launcher started, from its environment (0:
-// not under a launcher).
+// not under a launcher): mpirun's, or Slurm's srun with PMIx (which names
+// the rank, PMIX_RANK, and leaves the count to the step's task count).
 long launched_size() {
   for (const char* v : {"OMPI_COMM_WORLD_SIZE", "PMIX_SIZE", "PMI_SIZE"})
-    if (const char* s = std::getenv(v)) {
-      char* end = nullptr;
-      const long n = std::strtol(s, &end, 10);
-      if (end != s && *end == '\0' && n > 0) return n;
-    }
+    if (const long n = env_count(v)) return n;
+  if (std::getenv("PMIX_RANK"))
+    for (const char* v : {"SLURM_STEP_NUM_TASKS", "SLURM_NTASKS"})
+      if (const long n = env_count(v)) return n;
   return 0;
 }
 

@@ -29,6 +29,13 @@ assert rows(sys.argv[1]) == rows(sys.argv[2])
 PY
 echo "ci_jobs: bench.sbatch on 2 tasks: the same tables and episodes as one process"
 
+# srun starts the ranks itself (PMIx): one table, the same as one process's.
+timeout 600 srun --ntasks 2 "$MNAV" bench --policies $POLICIES --families $FAMILIES --agents $AGENTS --seeds $SEEDS \
+  --threads 1 --no-progress --out "$dir/srun" >"$dir/srun.txt" 2>"$dir/srun.out" || fail "srun -n 2 mnav bench: exit $?"
+cmp -s "$dir/one/tables.md" "$dir/srun.txt" || fail "srun -n 2 mnav bench printed other tables (or two)"
+cmp -s "$dir/one/tables.md" "$dir/srun/tables.md" || fail "srun -n 2 mnav bench: tables.md differs"
+echo "ci_jobs: srun -n 2 mnav bench: the same tables as one process"
+
 MNAV=$MNAV CONFIG=configs/train/smoke.yaml OUT=$dir/train \
   timeout 900 sbatch --wait --quiet --cpus-per-task 1 --chdir "$PWD" --output "$dir/train.out" examples/slurm/train.sbatch \
   || fail "train.sbatch: exit $?"
