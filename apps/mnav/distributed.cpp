@@ -4,6 +4,7 @@
 #include <climits>
 #include <cstdlib>
 #include <cstring>
+#include <vector>
 
 #include "mnav/core/error.hpp"
 
@@ -22,6 +23,7 @@ World g_world;
 bool g_started = false;
 int g_failed_rank = -1;
 bool g_collectives_ended = false;
+bool g_abort_on_failure = false;
 
 long env_count(const char* v) {
   if (const char* s = std::getenv(v)) {
@@ -107,9 +109,13 @@ bool any_failed(bool failed) {
 int failed_rank() { return g_failed_rank; }
 
 void end_collectives() noexcept { g_collectives_ended = true; }
+void abort_on_failure() noexcept { g_abort_on_failure = true; }
 
 void fail() noexcept {
   if (g_world.size == 1 || g_collectives_ended) return;
+#if MNAV_HAVE_MPI
+  if (g_abort_on_failure) MPI_Abort(MPI_COMM_WORLD, 2);
+#endif
   try {
     any_failed(true);
   } catch (...) {
@@ -143,6 +149,64 @@ std::vector<std::string> gather(const std::string& mine) {
       check(MPI_Send(mine.data() + at, part, MPI_CHAR, 0, 7, MPI_COMM_WORLD), "MPI_Send");
     }
   }
+  return out;
+#else
+  return {mine};
+#endif
+}
+
+void sum(double* data, std::size_t n) {
+  if (g_world.size == 1 || n == 0) return;
+#if MNAV_HAVE_MPI
+  std::vector<double> out(g_world.rank == 0 ? n : 0);
+  for (std::size_t at = 0; at < n; at += 1u << 28) {
+    const int part = static_cast<int>(std::min<std::size_t>(1u << 28, n - at));
+    check(MPI_Reduce(data + at, g_world.rank == 0 ? out.data() + at : nullptr, part, MPI_DOUBLE, MPI_SUM, 0,
+                     MPI_COMM_WORLD),
+          "MPI_Reduce");
+  }
+  if (g_world.rank == 0) std::copy(out.begin(), out.end(), data);
+  for (std::size_t at = 0; at < n; at += 1u << 28) {
+    const int part = static_cast<int>(std::min<std::size_t>(1u << 28, n - at));
+    check(MPI_Bcast(data + at, part, MPI_DOUBLE, 0, MPI_COMM_WORLD), "MPI_Bcast");
+  }
+#endif
+}
+
+void sum(float* data, std::size_t n) {
+  if (g_world.size == 1 || n == 0) return;
+#if MNAV_HAVE_MPI
+  std::vector<float> out(g_world.rank == 0 ? n : 0);
+  for (std::size_t at = 0; at < n; at += 1u << 28) {
+    const int part = static_cast<int>(std::min<std::size_t>(1u << 28, n - at));
+    check(MPI_Reduce(data + at, g_world.rank == 0 ? out.data() + at : nullptr, part, MPI_FLOAT, MPI_SUM, 0,
+                     MPI_COMM_WORLD),
+          "MPI_Reduce");
+  }
+  if (g_world.rank == 0) std::copy(out.begin(), out.end(), data);
+  for (std::size_t at = 0; at < n; at += 1u << 28) {
+    const int part = static_cast<int>(std::min<std::size_t>(1u << 28, n - at));
+    check(MPI_Bcast(data + at, part, MPI_FLOAT, 0, MPI_COMM_WORLD), "MPI_Bcast");
+  }
+#endif
+}
+
+std::vector<std::string> all_gather(const std::string& mine) {
+  if (g_world.size == 1) return {mine};
+#if MNAV_HAVE_MPI
+  // Small strings (digests): lengths, then the bytes.
+  const int n = g_world.size, len = static_cast<int>(mine.size());
+  std::vector<int> lens(static_cast<std::size_t>(n)), at(static_cast<std::size_t>(n), 0);
+  check(MPI_Allgather(&len, 1, MPI_INT, lens.data(), 1, MPI_INT, MPI_COMM_WORLD), "MPI_Allgather");
+  int total = 0;
+  for (int r = 0; r < n; ++r) at[static_cast<std::size_t>(r)] = total, total += lens[static_cast<std::size_t>(r)];
+  std::string all(static_cast<std::size_t>(total), '\0');
+  check(MPI_Allgatherv(mine.data(), len, MPI_CHAR, all.data(), lens.data(), at.data(), MPI_CHAR, MPI_COMM_WORLD),
+        "MPI_Allgatherv");
+  std::vector<std::string> out;
+  for (int r = 0; r < n; ++r)
+    out.push_back(all.substr(static_cast<std::size_t>(at[static_cast<std::size_t>(r)]),
+                             static_cast<std::size_t>(lens[static_cast<std::size_t>(r)])));
   return out;
 #else
   return {mine};

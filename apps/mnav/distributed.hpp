@@ -48,6 +48,18 @@ void fail() noexcept;
 /// launcher sees its exit status).
 void end_collectives() noexcept;
 
+/// From here on a failure at this rank ends the whole job at once
+/// (MPI_Abort, after its line): for commands whose ranks may be anywhere in
+/// a long sequence of collective steps (training) when one fails.
+void abort_on_failure() noexcept;
+
+/// In place, the element-wise sum over the ranks, the same bits at every
+/// rank (reduced at rank 0 in rank order, then broadcast).
+void sum(double* data, std::size_t n);
+void sum(float* data, std::size_t n);
+/// At every rank: every rank's `mine`, in rank order.
+std::vector<std::string> all_gather(const std::string& mine);
+
 /// Thrown at a rank that stops because another rank failed: main() ends it
 /// with status 2 and no line of its own.
 struct Stopped {};

@@ -151,10 +151,10 @@ int run_main(int argc, char** argv) {
     mnav::cleanup::handle_termination_signals("mnav");
     // After the signal mask is set (MPI's own threads inherit it).
     mnav::app::dist::init(argc, argv);
-    if (mnav::app::dist::world().size > 1 && cmd != "bench" && cmd != "compare")
+    if (mnav::app::dist::world().size > 1 && cmd != "bench" && cmd != "compare" && cmd != "train")
       throw mnav::Error("", "mpirun",
-                        "mnav " + cmd + " runs as one process: only bench and compare split their episodes over MPI "
-                        "ranks (docs/distributed.md)");
+                        "mnav " + cmd + " runs as one process: only bench, compare and train split their work over "
+                        "MPI ranks (docs/distributed.md)");
     mnav::app::load_plugins(plugins);
     if (cmd == "run") return mnav::app::cmd_run(rest);
     if (cmd == "compare") return mnav::app::cmd_compare(rest);

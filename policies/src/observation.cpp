@@ -255,8 +255,12 @@ void RunningNorm::update(std::span<const float> rows, std::size_t width) {
       bv[c] += d * d;
     }
   for (auto& v : bv) v /= static_cast<double>(n);
-  const double na = count, nb = static_cast<double>(n), tot = na + nb;
-  for (std::size_t c = 0; c < width; ++c) {
+  combine(bm, bv, static_cast<double>(n));
+}
+
+void RunningNorm::combine(const std::vector<double>& bm, const std::vector<double>& bv, double nb) {
+  const double na = count, tot = na + nb;
+  for (std::size_t c = 0; c < mean.size(); ++c) {
     const double delta = bm[c] - mean[c];
     const double m2 = var[c] * na + bv[c] * nb + delta * delta * na * nb / tot;
     mean[c] += delta * nb / tot;

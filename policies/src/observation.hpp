@@ -162,6 +162,9 @@ struct RunningNorm {
 
   explicit RunningNorm(std::size_t n = 0) : mean(n, 0.0), var(n, 1.0) {}
   void update(std::span<const float> rows, std::size_t width);
+  /// Chan's combination with a batch of `n` rows of these per-column means
+  /// and (population) variances: what update() does with its batch.
+  void combine(const std::vector<double>& batch_mean, const std::vector<double>& batch_var, double n);
   void apply(std::span<float> rows, std::size_t width) const;
 };
 

@@ -18,9 +18,11 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 #include <sstream>
 
 #include "mnav/core/error.hpp"
+#include "mnav/core/hash.hpp"
 #include "mnav/core/io.hpp"
 #include "mnav/core/neighbors.hpp"
 #include "mnav/core/parallel.hpp"
@@ -53,6 +55,7 @@ std::uint64_t mix(std::uint64_t a, std::uint64_t b, std::uint64_t c = 0, std::ui
 
 // One iteration's experience, flat; sequences are per agent-episode.
 struct Rollout {
+  std::vector<std::int64_t> slot;    // (nsample) step * envs + env: the one-process order of the samples
   std::size_t vs = 0;
   std::vector<float> vec, raw;       // (nsample x vs) normalised / raw
   std::vector<SparseMap> maps;       // (nsample) when the network has a map
@@ -80,8 +83,11 @@ struct Env {
 
 class Trainer {
  public:
-  Trainer(TrainConfig cfg, std::string out, bool quiet, const Registries* reg)
-      : cfg_(std::move(cfg)), out_(std::move(out)), quiet_(quiet), reg_(reg), norm_(cfg_.obs.vec_size()) {
+  Trainer(TrainConfig cfg, std::string out, bool quiet, const Registries* reg, Collective* coll)
+      : cfg_(std::move(cfg)), out_(std::move(out)), quiet_(quiet), reg_(reg), coll_(coll), norm_(cfg_.obs.vec_size()) {
+    if (coll_ && coll_->size() > 1) rank_ = coll_->rank(), size_ = coll_->size();
+    else coll_ = nullptr;
+    quiet_ = quiet_ || rank_ != 0;
     bool labels = false;
     for (const auto& st : cfg_.stages) labels = labels || st.needs_expert();
     if (labels) {
@@ -165,7 +171,7 @@ class Trainer {
 
   void run() {
     std::error_code ec;
-    fs::create_directories(fs::path(out_) / "checkpoints", ec);
+    if (root()) fs::create_directories(fs::path(out_) / "checkpoints", ec);
     if (ec) throw Error(out_, "--out", "cannot create directory: " + ec.message());
     const int total = cfg_.total_iterations();
     for (int it = start_; it < total; ++it) {
@@ -177,33 +183,43 @@ class Trainer {
       Rollout ro = collect(it, cfg_.stages[si]);
       gae(ro);
       // Statistics change only between iterations, from this iteration's data.
-      norm_.update(ro.raw, ro.vs);
+      if (coll_) update_norm_over_ranks(ro);
+      else norm_.update(ro.raw, ro.vs);
       const auto st = update(ro, it);
-      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-      agent_steps_ += static_cast<double>(ro.size());
-      char row[512];
       // Per agent-episode of this iteration (episodes cut by the horizon count
-      // as not arrived; their return is what they collected so far).
-      const double eps = static_cast<double>(ro.seqs.size());
+      // as not arrived; their return is what they collected so far), over
+      // every rank's environments.
       double rsum = 0;
       for (float r : ro.reward) rsum += r;
+      std::vector<double> tot{static_cast<double>(ro.size()), static_cast<double>(ro.seqs.size()), rsum,
+                              static_cast<double>(ro.arrived), static_cast<double>(ro.collided)};
+      sum(tot);
+      const double samples = tot[0], eps = tot[1];
+      rsum = tot[2];
+      ro.arrived = static_cast<decltype(ro.arrived)>(tot[3]);
+      ro.collided = static_cast<decltype(ro.collided)>(tot[4]);
+      const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      agent_steps_ += samples;
+      char row[512];
       const double mean_ret = eps ? rsum / eps : NAN;
       std::snprintf(row, sizeof row, "%d,%s,%.0f,%.1f,%.4f,%.4f,%.4f,%.0f,%.5f,%.5f,%.5f,%.6f,%.3f,%.5f", it,
-                    cfg_.stages[si].name.c_str(), agent_steps_, static_cast<double>(ro.size()) / secs, mean_ret,
+                    cfg_.stages[si].name.c_str(), agent_steps_, samples / secs, mean_ret,
                     eps ? ro.arrived / eps : NAN, eps ? ro.collided / eps : NAN, eps, st.pi, st.v, st.ent, st.kl, secs,
                     cfg_.stages[si].needs_expert() ? st.bc : NAN);
       log_rows_.emplace_back(row);
       if (!quiet_) {
         std::printf("[%s] it %d/%d  %.0f agent-steps/s  return %.2f  success %.3f  collision %.3f  "
                     "pi %.4f  v %.3f  ent %.3f  kl %.5f  bc %.4f\n",
-                    cfg_.stages[si].name.c_str(), it + 1, total, static_cast<double>(ro.size()) / secs, mean_ret,
+                    cfg_.stages[si].name.c_str(), it + 1, total, samples / secs, mean_ret,
                     eps ? ro.arrived / eps : NAN, eps ? ro.collided / eps : NAN, st.pi, st.v, st.ent, st.kl,
                     cfg_.stages[si].needs_expert() ? st.bc : NAN);
         std::fflush(stdout);
       }
-      write_log();
-      if ((it + 1) % cfg_.checkpoint_every == 0 || it + 1 == total) checkpoint(it + 1);
+      if (root()) write_log();
+      if (root() && ((it + 1) % cfg_.checkpoint_every == 0 || it + 1 == total)) checkpoint(it + 1);
     }
+    if (coll_) check_same_weights();
+    if (!root()) return;
     save_weights((fs::path(out_) / "model.pt").string(), net_, meta(total));
     write_log();
     plot();
@@ -345,9 +361,16 @@ class Trainer {
     const int horizon = st.horizon > 0 ? st.horizon : cfg_.horizon;
     std::vector<Env> envs(E);
     std::vector<int> episode(E, 0);
-    for (std::size_t e = 0; e < E; ++e) new_episode(envs[e], it, e, 0, st);
-    Rng noise(mix(cfg_.seed, it, 0xAC7), 31);
-    Rng choose(mix(cfg_.seed, it, 0xDA66E5), 37);  // imitation: whose action is executed
+    // Environment e is this rank's when e % size == rank (all of them in
+    // one process). Each draws its own noise and imitation choices, so
+    // that a rank can run its environments alone.
+    for (std::size_t e = 0; e < E; ++e)
+      if (owns(e)) new_episode(envs[e], it, e, 0, st);
+    std::vector<Rng> noise, choose;  // choose: imitation, whose action is executed
+    for (std::size_t e = 0; e < E; ++e) {
+      noise.emplace_back(mix(cfg_.seed, it, 0xAC7, e), 31);
+      choose.emplace_back(mix(cfg_.seed, it, 0xDA66E5, e), 37);
+    }
     const bool labels = st.needs_expert();
     double beta = 0.0;
     if (st.imitation) {
@@ -366,6 +389,7 @@ class Trainer {
       std::vector<std::pair<std::size_t, AgentId>> who;
       std::size_t first = ro.size();
       for (std::size_t e = 0; e < E; ++e) {
+        if (!owns(e)) continue;
         std::vector<AgentId> act;
         for (AgentId i : envs[e].ids)
           if (envs[e].scene.status(i) == AgentStatus::Active) act.push_back(i);
@@ -385,6 +409,8 @@ class Trainer {
         }
         for (AgentId i : act) who.emplace_back(e, i);
         ro.logp.resize(ro.logp.size() + act.size());
+        ro.slot.insert(ro.slot.end(), act.size(), static_cast<std::int64_t>(t) * static_cast<std::int64_t>(E) +
+                                                      static_cast<std::int64_t>(e));
       }
       const std::size_t n = who.size();
       std::vector<float> batch(ro.vec.begin() + static_cast<std::ptrdiff_t>(first * ro.vs), ro.vec.end());
@@ -397,10 +423,12 @@ class Trainer {
       const float* m = mean.data_ptr<float>();
       const float* v = val.data_ptr<float>();
       std::vector<std::vector<Action>> actions(E), expert(E);
-      for (std::size_t e = 0; e < E; ++e) actions[e].assign(envs[e].scene.num_agents(), Action{});
+      for (std::size_t e = 0; e < E; ++e)
+        if (owns(e)) actions[e].assign(envs[e].scene.num_agents(), Action{});
       if (labels) {
         // The expert acts on the same state (its whole group: every agent of the scene).
         for (std::size_t e = 0; e < E; ++e) {
+          if (!owns(e)) continue;
           expert[e].assign(envs[e].scene.num_agents(), Action{});
           if (envs[e].scene.done()) continue;
           SceneNeighbors neighbors;  // this state's index, built only if the expert asks
@@ -410,7 +438,7 @@ class Trainer {
       }
       for (std::size_t k = 0; k < n; ++k) {
         const auto [e, i] = who[k];
-        const double z0 = noise.normal(), z1 = noise.normal();
+        const double z0 = noise[e].normal(), z1 = noise[e].normal();
         double a0 = m[2 * k] + sd0 * z0, a1 = m[2 * k + 1] + sd1 * z1;
         if (labels) {
           const AgentParams& p = envs[e].scene.params(i);
@@ -419,7 +447,7 @@ class Trainer {
           const double e1 = std::clamp(std::isfinite(x.b) ? x.b / p.max_angular : 0.0, -1.0, 1.0);
           ro.expert.push_back(static_cast<float>(e0));
           ro.expert.push_back(static_cast<float>(e1));
-          if (st.imitation && choose.uniform() < beta) a0 = e0, a1 = e1;
+          if (st.imitation && choose[e].uniform() < beta) a0 = e0, a1 = e1;
         }
         ro.act.push_back(static_cast<float>(a0));
         ro.act.push_back(static_cast<float>(a1));
@@ -485,6 +513,7 @@ class Trainer {
     }
     // Horizon reached: bootstrap every sequence still open.
     for (std::size_t e = 0; e < E; ++e) {
+      if (!owns(e)) continue;
       std::vector<AgentId> open;
       for (AgentId i : envs[e].ids)
         if (envs[e].seq[i] >= 0) open.push_back(i);
@@ -518,15 +547,31 @@ class Trainer {
     const Stage& stage = cfg_.stages[cfg_.stage_of(it)];
     const bool labels = stage.needs_expert();
     Stats st;
-    const std::size_t n = ro.size();
+    // Over several ranks, the samples are numbered as one process numbers
+    // them (step, then environment, then agent), from every rank's count
+    // per (step, environment); n is then every rank's samples, nl this
+    // rank's, and global_of[k] the number of local sample k.
+    const std::size_t nl = ro.size();
+    std::vector<std::size_t> global_of(nl);
+    for (std::size_t k = 0; k < nl; ++k) global_of[k] = k;
+    std::size_t n = nl;
+    if (coll_) n = number_over_ranks(ro, global_of);
     if (n == 0) return st;
     double m = 0, v = 0;
     for (float a : ro.adv) m += a;
+    if (coll_) sum1(m);
     m /= static_cast<double>(n);
     for (float a : ro.adv) v += (a - m) * (a - m);
+    if (coll_) sum1(v);
     const double sdev = std::sqrt(v / static_cast<double>(n)) + 1e-8;
-    std::vector<float> adv(n);
-    for (std::size_t k = 0; k < n; ++k) adv[k] = static_cast<float>((ro.adv[k] - m) / sdev);
+    std::vector<float> adv(nl);
+    for (std::size_t k = 0; k < nl; ++k) adv[k] = static_cast<float>((ro.adv[k] - m) / sdev);
+    // local_of[g]: the local sample numbered g, or -1 (another rank's).
+    std::vector<std::int64_t> local_of;
+    if (coll_) {
+      local_of.assign(n, -1);
+      for (std::size_t k = 0; k < nl; ++k) local_of[global_of[k]] = static_cast<std::int64_t>(k);
+    }
     Rng order(mix(cfg_.seed, it, 0x5EED), 41);
     std::vector<std::size_t> idx(n);
     for (std::size_t k = 0; k < n; ++k) idx[k] = k;
@@ -541,9 +586,27 @@ class Trainer {
       for (std::size_t k = n; k > 1; --k) std::swap(idx[k - 1], idx[order.below(k)]);
       for (std::size_t b = 0; b + mb <= n || (b == 0 && n < mb); b += mb) {
         const std::size_t e = std::min(n, b + mb);
-        std::vector<std::size_t> sel(idx.begin() + static_cast<std::ptrdiff_t>(b),
-                                     idx.begin() + static_cast<std::ptrdiff_t>(e));
+        std::vector<std::size_t> sel;
+        if (!coll_) {
+          sel.assign(idx.begin() + static_cast<std::ptrdiff_t>(b), idx.begin() + static_cast<std::ptrdiff_t>(e));
+        } else {
+          // This rank's part of the minibatch, in the minibatch's order.
+          for (std::size_t q = b; q < e; ++q)
+            if (local_of[idx[q]] >= 0) sel.push_back(static_cast<std::size_t>(local_of[idx[q]]));
+        }
         const std::size_t B = sel.size();
+        const double Bg = static_cast<double>(e - b);  // the whole minibatch, every rank's part
+        if (coll_ && B == 0) {
+          // Nothing of this minibatch here: a zero gradient, the same steps.
+          opt_->zero_grad();
+          for (auto& p : held) p.mutable_grad() = torch::Tensor();
+          reduce_gradients(held, true);
+          torch::nn::utils::clip_grad_norm_(net_->parameters(), cfg_.max_grad_norm);
+          opt_->step();
+          ++batches;
+          if (e == n) break;
+          continue;
+        }
         std::vector<float> vec(B * ro.vs), act(2 * B), oldlp(B), A(B), R(B), X(labels ? 2 * B : 0);
         for (std::size_t j = 0; j < B; ++j) {
           const std::size_t s = sel[j];
@@ -568,13 +631,18 @@ class Trainer {
         auto lp = gaussian_log_prob(out.mean, net_->log_std, ta);
         auto ratio = torch::exp(lp - tol);
         auto surr = torch::min(ratio * tA, torch::clamp(ratio, 1.0 - cfg_.clip, 1.0 + cfg_.clip) * tA);
-        auto pi_loss = -surr.mean();
-        auto v_loss = (out.value - tR).pow(2).mean();
+        // Means over the minibatch; over several ranks, this rank's sum over
+        // the whole minibatch's size (the ranks' parts add up to the mean).
+        auto mean_of = [&](const torch::Tensor& x) { return coll_ ? x.sum() / Bg : x.mean(); };
+        auto pi_loss = -mean_of(surr);
+        auto v_loss = mean_of((out.value - tR).pow(2));
+        // The entropy depends on the parameters alone: counted once, at rank 0.
         auto entropy = (net_->log_std + 0.5 * std::log(2.0 * M_PI * M_E)).sum();
+        if (coll_ && !root()) entropy = entropy * 0.0;
         // Imitation: the expert's action's negative log-likelihood (fits the
         // mean to the labels and the std to what is left).
         torch::Tensor bc_loss;
-        if (labels) bc_loss = -gaussian_log_prob(out.mean, net_->log_std, torch::from_blob(X.data(), {Bi, 2})).mean();
+        if (labels) bc_loss = -mean_of(gaussian_log_prob(out.mean, net_->log_std, torch::from_blob(X.data(), {Bi, 2})));
         torch::Tensor loss = stage.imitation     ? bc_loss + cfg_.value_coef * v_loss
                              : stage.critic_only ? cfg_.value_coef * v_loss
                                                  : pi_loss + cfg_.value_coef * v_loss - cfg_.entropy * entropy;
@@ -585,18 +653,24 @@ class Trainer {
         // moments would move a parameter even on a zero gradient) skips it.
         if (stage.critic_only)
           for (auto& p : held) p.mutable_grad() = torch::Tensor();
+        if (coll_) reduce_gradients(held, false);
         torch::nn::utils::clip_grad_norm_(net_->parameters(), cfg_.max_grad_norm);
         opt_->step();
         st.pi += pi_loss.item<double>();
         st.v += v_loss.item<double>();
         st.ent += entropy.item<double>();
-        st.kl += (tol - lp).mean().item<double>();
+        st.kl += mean_of(tol - lp).item<double>();
         if (labels) st.bc += bc_loss.item<double>();
         ++batches;
         if (e == n) break;
       }
     }
     net_->eval();
+    if (coll_) {
+      std::vector<double> parts{st.pi, st.v, st.ent, st.kl, st.bc};
+      sum(parts);
+      st.pi = parts[0], st.v = parts[1], st.ent = parts[2], st.kl = parts[3], st.bc = parts[4];
+    }
     if (batches) {
       st.pi /= batches;
       st.v /= batches;
@@ -607,10 +681,117 @@ class Trainer {
     return st;
   }
 
+  bool owns(std::size_t env) const { return env % static_cast<std::size_t>(size_) == static_cast<std::size_t>(rank_); }
+  bool root() const { return rank_ == 0; }
+  void sum(std::vector<double>& v) {
+    if (coll_) coll_->sum(v.data(), v.size());
+  }
+  void sum1(double& x) {
+    if (coll_) coll_->sum(&x, 1);
+  }
+
+  // Every rank's count per (step, environment) slot, so that each numbers
+  // its samples as one process would; returns the number of all samples.
+  std::size_t number_over_ranks(const Rollout& ro, std::vector<std::size_t>& global_of) {
+    std::int64_t slots = 0;
+    for (std::int64_t x : ro.slot) slots = std::max(slots, x + 1);
+    const double most = static_cast<double>(slots);
+    // The number of slots: the largest over the ranks (each rank sends its
+    // own in its own entry).
+    std::vector<double> per_rank(static_cast<std::size_t>(size_), 0.0);
+    per_rank[static_cast<std::size_t>(rank_)] = most;
+    sum(per_rank);
+    std::size_t total_slots = 0;
+    for (double x : per_rank) total_slots = std::max(total_slots, static_cast<std::size_t>(x));
+    std::vector<double> count(total_slots, 0.0);
+    for (std::int64_t x : ro.slot) count[static_cast<std::size_t>(x)] += 1.0;
+    sum(count);
+    std::vector<std::size_t> first(total_slots + 1, 0);
+    for (std::size_t q = 0; q < total_slots; ++q) first[q + 1] = first[q] + static_cast<std::size_t>(count[q]);
+    std::vector<std::size_t> next(first.begin(), first.end() - 1);
+    for (std::size_t k = 0; k < ro.slot.size(); ++k) global_of[k] = next[static_cast<std::size_t>(ro.slot[k])]++;
+    return first.back();
+  }
+
+  // The minibatch's gradient: every rank's part, summed (a rank with no part
+  // sends zeros). `held`: the critic-only stage's frozen parameters, which
+  // keep no gradient.
+  void reduce_gradients(const std::vector<torch::Tensor>& held, bool zero) {
+    std::vector<torch::Tensor> params;
+    for (auto& p : net_->parameters()) {
+      bool frozen = false;
+      for (const auto& h : held) frozen = frozen || h.is_same(p);
+      if (!frozen) params.push_back(p);
+    }
+    std::size_t total = 0;
+    for (auto& p : params) total += static_cast<std::size_t>(p.numel());
+    std::vector<float> flat(total, 0.0f);
+    std::size_t at = 0;
+    for (auto& p : params) {
+      const auto k = static_cast<std::size_t>(p.numel());
+      if (!zero && p.grad().defined()) {
+        const auto g = p.grad().contiguous();
+        std::copy_n(g.data_ptr<float>(), k, flat.data() + at);
+      }
+      at += k;
+    }
+    coll_->sum(flat.data(), flat.size());
+    at = 0;
+    for (auto& p : params) {
+      const auto k = static_cast<std::size_t>(p.numel());
+      p.mutable_grad() = torch::from_blob(flat.data() + at, p.sizes(), torch::kFloat32).clone();
+      at += k;
+    }
+  }
+
+  // Normalisation statistics of every rank's samples: the batch's mean and
+  // variance over all of them, then Chan's combination as in one process.
+  void update_norm_over_ranks(const Rollout& ro) {
+    const std::size_t w = ro.vs, nl = ro.raw.size() / w;
+    std::vector<double> mean(w + 1, 0.0);
+    for (std::size_t r = 0; r < nl; ++r)
+      for (std::size_t c = 0; c < w; ++c) mean[c] += ro.raw[r * w + c];
+    mean[w] = static_cast<double>(nl);
+    sum(mean);
+    const double n = mean[w];
+    if (n == 0) return;
+    for (std::size_t c = 0; c < w; ++c) mean[c] /= n;
+    std::vector<double> var(w, 0.0);
+    for (std::size_t r = 0; r < nl; ++r)
+      for (std::size_t c = 0; c < w; ++c) {
+        const double d = ro.raw[r * w + c] - mean[c];
+        var[c] += d * d;
+      }
+    sum(var);
+    for (auto& x : var) x /= n;
+    mean.resize(w);
+    norm_.combine(mean, var, n);
+  }
+
+  // Every rank must hold the same weights after each update; checked at the
+  // end by their SHA-256.
+  void check_same_weights() {
+    std::string bytes;
+    for (const auto& p : net_->parameters()) {
+      const auto c = p.contiguous();
+      bytes.append(reinterpret_cast<const char*>(c.data_ptr<float>()), static_cast<std::size_t>(c.numel()) * 4);
+    }
+    const std::string mine = sha256_hex(bytes);
+    const auto all = coll_->all_gather(mine);
+    for (std::size_t r = 0; r < all.size(); ++r)
+      if (all[r] != all[0])
+        throw Error(out_, "mpi", "rank " + std::to_string(r) + " holds other weights than rank 0 (sha256 " + all[r] +
+                                     " against " + all[0] + ")");
+    if (!quiet_)
+      std::printf("all %d ranks hold the same weights (sha256 %s)\n", size_, mine.c_str());
+  }
+
   TrainConfig cfg_;
   std::string out_;
   bool quiet_;
   const Registries* reg_;
+  Collective* coll_ = nullptr;
+  int rank_ = 0, size_ = 1;
   ThreadPool pool_{1};
   LaserGuard guard_{cfg_.obs.laser};  // the expert's act() (one thread: labels independent of the machine)
   RunningNorm norm_;
@@ -632,9 +813,18 @@ void train(const TrainOptions& o) {
   if (o.threads > 0) cfg.threads = o.threads;
   torch::set_num_threads(cfg.threads);
   if (o.out_dir.empty()) throw Error("", "--out", "missing output directory");
-  const detail::DirLock lock(o.out_dir);  // one trainer per directory
-  if (!o.resume) detail::check_fresh_directory(o.out_dir);
-  Trainer t(cfg, o.out_dir, o.quiet, o.registries);
+  // Over several ranks: every rank has read its configuration before rank 0
+  // touches the directory (a rank that could not has ended the job).
+  if (o.collective && o.collective->size() > 1) {
+    double ready = 1.0;
+    o.collective->sum(&ready, 1);
+  }
+  // One trainer per directory (over MPI: rank 0 holds the lock and writes).
+  const bool root = !o.collective || o.collective->rank() == 0;
+  std::optional<detail::DirLock> lock;
+  if (root) lock.emplace(o.out_dir);
+  if (!o.resume && root) detail::check_fresh_directory(o.out_dir);
+  Trainer t(cfg, o.out_dir, o.quiet, o.registries, o.collective);
   if (o.resume) t.resume();
   t.run();
 }

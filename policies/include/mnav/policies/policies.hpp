@@ -5,7 +5,9 @@
 // sources; nothing here exposes it.
 #pragma once
 
+#include <cstddef>
 #include <string>
+#include <vector>
 
 #include "mnav/core/registry.hpp"
 #include "mnav/policies/export.hpp"
@@ -20,6 +22,22 @@ MNAV_POLICIES_API void register_policies(Registries& r);
 /// source tree's models/. Returns "" when none exists.
 MNAV_POLICIES_API std::string default_weights(const std::string& network);
 
+/// What data-parallel training needs from the processes it runs in (the
+/// mnav tool gives it one over MPI: docs/distributed.md). Every rank calls
+/// each function at the same point, in the same order.
+class Collective {
+ public:
+  virtual ~Collective() = default;
+  virtual int rank() const = 0;
+  virtual int size() const = 0;
+  /// In place, the element-wise sum over the ranks: the same bits at every
+  /// rank.
+  virtual void sum(double* data, std::size_t n) = 0;
+  virtual void sum(float* data, std::size_t n) = 0;
+  /// At every rank: every rank's `mine`, in rank order.
+  virtual std::vector<std::string> all_gather(const std::string& mine) = 0;
+};
+
 struct TrainOptions {
   std::string config;   ///< YAML training configuration
   std::string out_dir;  ///< checkpoints/, log.csv, reward.png, model.pt + model.json
@@ -29,6 +47,12 @@ struct TrainOptions {
   /// Where an imitation stage's expert policy is looked up (the recipe's
   /// `expert.policy`); required only by recipes that name an expert.
   const Registries* registries = nullptr;
+  /// Data-parallel training over several processes: each simulates its
+  /// share of the iteration's environments (environment e at rank e mod
+  /// size), and the gradients and normalisation statistics are summed, so
+  /// that every rank holds the same weights. Rank 0 alone writes the
+  /// directory. nullptr: one process.
+  Collective* collective = nullptr;
 };
 
 /// Runs PPO training (see docs/training.md). Throws mnav::Error for bad
