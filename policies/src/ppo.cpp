@@ -413,15 +413,27 @@ class Trainer {
                                                       static_cast<std::int64_t>(e));
       }
       const std::size_t n = who.size();
-      std::vector<float> batch(ro.vec.begin() + static_cast<std::ptrdiff_t>(first * ro.vs), ro.vec.end());
-      std::vector<std::size_t> idx;
-      if (cfg_.obs.use_map)
-        for (std::size_t k = 0; k < n; ++k) idx.push_back(first + k);
-      const auto out = net_->forward(to_tensor(batch, n), map_tensor(ro.maps, &idx));
-      const auto mean = out.mean.contiguous();
-      const auto val = out.value.contiguous();
-      const float* m = mean.data_ptr<float>();
-      const float* v = val.data_ptr<float>();
+      // One forward per environment: an environment's actions are then the
+      // same bits whichever rank runs it, and with whichever others (a
+      // batch's rows can round differently with the batch's size).
+      std::vector<float> mean_all(2 * n), value_all(n);
+      for (std::size_t k0 = 0; k0 < n;) {
+        std::size_t k1 = k0;
+        while (k1 < n && who[k1].first == who[k0].first) ++k1;
+        std::vector<float> batch(ro.vec.begin() + static_cast<std::ptrdiff_t>((first + k0) * ro.vs),
+                                 ro.vec.begin() + static_cast<std::ptrdiff_t>((first + k1) * ro.vs));
+        std::vector<std::size_t> idx;
+        if (cfg_.obs.use_map)
+          for (std::size_t k = k0; k < k1; ++k) idx.push_back(first + k);
+        const auto out = net_->forward(to_tensor(batch, k1 - k0), map_tensor(ro.maps, &idx));
+        const auto mean = out.mean.contiguous();
+        const auto val = out.value.contiguous();
+        std::copy_n(mean.data_ptr<float>(), 2 * (k1 - k0), mean_all.data() + 2 * k0);
+        std::copy_n(val.data_ptr<float>(), k1 - k0, value_all.data() + k0);
+        k0 = k1;
+      }
+      const float* m = mean_all.data();
+      const float* v = value_all.data();
       std::vector<std::vector<Action>> actions(E), expert(E);
       for (std::size_t e = 0; e < E; ++e)
         if (owns(e)) actions[e].assign(envs[e].scene.num_agents(), Action{});

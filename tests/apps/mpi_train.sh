@@ -38,6 +38,11 @@ for d in sys.argv[2:]:
     worst = max(float((ref[k] - w[k]).norm() / (ref[k].norm() + 1e-12)) for k in ref)
     assert worst < 1e-5, (d, worst)
 PY
+# The first iteration is one process's, to the log's precision.
+for d in two three; do
+  [ "$(sed -n 2p one/log.csv | cut -d, -f1-3,5-12)" = "$(sed -n 2p $d/log.csv | cut -d, -f1-3,5-12)" ] \
+    || bad "$d: the first iteration's logged losses differ from one process's"
+done
 # Rank 0 alone writes: one log, one set of checkpoints.
 [ "$(ls two/checkpoints | grep -c '^ckpt-')" -ge 1 ] || bad "-np 2: no checkpoint"
 [ "$(wc -l <two/log.csv)" = "$(wc -l <one/log.csv)" ] || bad "-np 2: log.csv rows differ from one process's"
