@@ -80,11 +80,9 @@ std::vector<PolicyProvenance> get_prov(dist::Unpack& u) {
 // A finished job's results, exactly (doubles by their bits).
 void put_job(dist::Pack& p, std::size_t k, const Job& j) {
   p.u64(k);
-  p.u64(j.m.agents);
-  p.u64(j.m.steps);
-  for (double v : {j.m.success_rate, j.m.collision_rate, j.m.stuck_rate, j.m.extra_time, j.m.average_speed,
-                   j.m.makespan, j.m.sim_time, j.wall, j.step_ms})
-    p.f64(v);
+  dist::put(p, j.m);
+  p.f64(j.wall);
+  p.f64(j.step_ms);
   put_prov(p, j.prov);
   dist::put(p, j.files);
 }
@@ -93,11 +91,9 @@ std::size_t get_job(dist::Unpack& u, std::vector<Job>& jobs) {
   const std::uint64_t k = u.u64();
   if (k >= jobs.size()) throw Error("", "mpi", "a rank sent results of an unknown episode");
   Job& j = jobs[k];
-  j.m.agents = static_cast<std::uint32_t>(u.u64());
-  j.m.steps = u.u64();
-  for (double* v : {&j.m.success_rate, &j.m.collision_rate, &j.m.stuck_rate, &j.m.extra_time, &j.m.average_speed,
-                    &j.m.makespan, &j.m.sim_time, &j.wall, &j.step_ms})
-    *v = u.f64();
+  j.m = dist::get_metrics(u);
+  j.wall = u.f64();
+  j.step_ms = u.f64();
   j.prov = get_prov(u);
   j.files = dist::get_files(u);
   return k;

@@ -285,13 +285,8 @@ int cmd_compare(const std::vector<std::string>& argv) {
     dist::Pack pack;
     if (!dist::root())
       for (std::size_t r = static_cast<std::size_t>(world.rank); r < runs.size(); r += static_cast<std::size_t>(world.size)) {
-        const Metrics& m = results[r].m;
         pack.u64(r);
-        pack.u64(m.agents);
-        pack.u64(m.steps);
-        for (double v : {m.success_rate, m.collision_rate, m.stuck_rate, m.extra_time, m.average_speed, m.makespan,
-                         m.sim_time})
-          pack.f64(v);
+        dist::put(pack, results[r].m);
         pack.str(results[r].dir);
         dist::put(pack, results[r].files);
       }
@@ -303,12 +298,7 @@ int cmd_compare(const std::vector<std::string>& argv) {
       while (!u.done()) {
         const std::uint64_t r = u.u64();
         if (r >= runs.size()) throw Error("", "mpi", "a rank sent results of an unknown run");
-        Metrics& m = results[r].m;
-        m.agents = static_cast<std::uint32_t>(u.u64());
-        m.steps = u.u64();
-        for (double* v : {&m.success_rate, &m.collision_rate, &m.stuck_rate, &m.extra_time, &m.average_speed,
-                          &m.makespan, &m.sim_time})
-          *v = u.f64();
+        results[r].m = dist::get_metrics(u);
         results[r].dir = u.str();
         const dist::Files fs = dist::get_files(u);
         if (out) stage(files, results[r].dir, fs);

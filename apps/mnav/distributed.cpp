@@ -265,6 +265,24 @@ void put(Pack& p, const Files& f) {
   }
 }
 
+void put(Pack& p, const Metrics& m) {
+  p.u64(m.agents);
+  p.u64(m.steps);
+  for (double v : {m.success_rate, m.collision_rate, m.stuck_rate, m.extra_time, m.average_speed, m.makespan,
+                   m.sim_time})
+    p.f64(v);
+}
+
+Metrics get_metrics(Unpack& u) {
+  Metrics m;
+  m.agents = static_cast<std::uint32_t>(u.u64());
+  m.steps = u.u64();
+  for (double* v : {&m.success_rate, &m.collision_rate, &m.stuck_rate, &m.extra_time, &m.average_speed, &m.makespan,
+                    &m.sim_time})
+    *v = u.f64();
+  return m;
+}
+
 Files get_files(Unpack& u) {
   Files f(u.u64());
   for (auto& [path, content] : f) {

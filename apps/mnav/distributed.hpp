@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "mnav/core/metrics.hpp"
+
 namespace mnav::app::dist {
 
 /// This process's place in the job: rank 0 of 1 when not under a launcher.
@@ -107,5 +109,8 @@ using Files = std::vector<std::pair<std::string, std::string>>;
 
 void put(Pack& p, const Files& f);
 Files get_files(Unpack& u);
+/// An episode's metrics, every field exactly.
+void put(Pack& p, const Metrics& m);
+Metrics get_metrics(Unpack& u);
 
 }  // namespace mnav::app::dist
