@@ -155,39 +155,39 @@ std::vector<std::string> gather(const std::string& mine) {
 #endif
 }
 
-void sum(double* data, std::size_t n) {
-  if (g_world.size == 1 || n == 0) return;
 #if MNAV_HAVE_MPI
-  std::vector<double> out(g_world.rank == 0 ? n : 0);
-  for (std::size_t at = 0; at < n; at += 1u << 28) {
-    const int part = static_cast<int>(std::min<std::size_t>(1u << 28, n - at));
-    check(MPI_Reduce(data + at, g_world.rank == 0 ? out.data() + at : nullptr, part, MPI_DOUBLE, MPI_SUM, 0,
-                     MPI_COMM_WORLD),
+namespace {
+// Reduced at rank 0 (in rank order), then broadcast: every rank gets rank
+// 0's bits. In pieces below INT_MAX elements (MPI counts are int).
+template <typename T>
+void sum_at_root_then_broadcast(T* data, std::size_t n, MPI_Datatype type) {
+  constexpr std::size_t kPiece = std::size_t{1} << 28;
+  std::vector<T> out(g_world.rank == 0 ? n : 0);
+  for (std::size_t at = 0; at < n; at += kPiece) {
+    const int part = static_cast<int>(std::min(kPiece, n - at));
+    check(MPI_Reduce(data + at, g_world.rank == 0 ? out.data() + at : nullptr, part, type, MPI_SUM, 0, MPI_COMM_WORLD),
           "MPI_Reduce");
   }
   if (g_world.rank == 0) std::copy(out.begin(), out.end(), data);
-  for (std::size_t at = 0; at < n; at += 1u << 28) {
-    const int part = static_cast<int>(std::min<std::size_t>(1u << 28, n - at));
-    check(MPI_Bcast(data + at, part, MPI_DOUBLE, 0, MPI_COMM_WORLD), "MPI_Bcast");
+  for (std::size_t at = 0; at < n; at += kPiece) {
+    const int part = static_cast<int>(std::min(kPiece, n - at));
+    check(MPI_Bcast(data + at, part, type, 0, MPI_COMM_WORLD), "MPI_Bcast");
   }
+}
+}  // namespace
+#endif
+
+void sum(double* data, std::size_t n) {
+  if (g_world.size == 1 || n == 0) return;
+#if MNAV_HAVE_MPI
+  sum_at_root_then_broadcast(data, n, MPI_DOUBLE);
 #endif
 }
 
 void sum(float* data, std::size_t n) {
   if (g_world.size == 1 || n == 0) return;
 #if MNAV_HAVE_MPI
-  std::vector<float> out(g_world.rank == 0 ? n : 0);
-  for (std::size_t at = 0; at < n; at += 1u << 28) {
-    const int part = static_cast<int>(std::min<std::size_t>(1u << 28, n - at));
-    check(MPI_Reduce(data + at, g_world.rank == 0 ? out.data() + at : nullptr, part, MPI_FLOAT, MPI_SUM, 0,
-                     MPI_COMM_WORLD),
-          "MPI_Reduce");
-  }
-  if (g_world.rank == 0) std::copy(out.begin(), out.end(), data);
-  for (std::size_t at = 0; at < n; at += 1u << 28) {
-    const int part = static_cast<int>(std::min<std::size_t>(1u << 28, n - at));
-    check(MPI_Bcast(data + at, part, MPI_FLOAT, 0, MPI_COMM_WORLD), "MPI_Bcast");
-  }
+  sum_at_root_then_broadcast(data, n, MPI_FLOAT);
 #endif
 }
 

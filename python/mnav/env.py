@@ -74,6 +74,19 @@ def _check_seed(seed, what="seed"):
     return int(seed)
 
 
+def _check_render(render_mode: Optional[str], render_size: Any) -> Tuple[Optional[str], Tuple[int, int]]:
+    """(render_mode, (width, height)), checked: ValueError naming the argument."""
+    if render_mode not in (None, "rgb_array"):
+        raise ValueError(f"render_mode: {render_mode!r} is not one of None, 'rgb_array'")
+    try:
+        size = tuple(int(x) for x in render_size)
+    except (TypeError, ValueError):
+        size = ()
+    if len(size) != 2 or not all(16 <= x <= 8192 for x in size):
+        raise ValueError(f"render_size: expected (width, height) in 16..8192 pixels, got {render_size!r}")
+    return render_mode, (size[0], size[1])
+
+
 def _agent_spaces(env, params):
     """(observation space, action space) of one robot with these AgentParams."""
     f, b = env.frames, env.beams
@@ -142,15 +155,7 @@ class ParallelEnv(_PettingZooParallelEnv):
                  scenario: Optional[ScenarioSource] = None, seed: int = 0, observation: str = "local-drl",
                  params: Optional[Dict[str, Any]] = None, reward: Optional[Dict[str, float]] = None,
                  render_mode: Optional[str] = None, render_size: Tuple[int, int] = (600, 600)) -> None:
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode: {render_mode!r} is not one of None, 'rgb_array'")
-        self.render_mode = render_mode
-        try:
-            self._render_size: Tuple[int, ...] = tuple(int(x) for x in render_size)
-        except (TypeError, ValueError):
-            self._render_size = ()
-        if len(self._render_size) != 2 or not all(16 <= x <= 8192 for x in self._render_size):
-            raise ValueError(f"render_size: expected (width, height) in 16..8192 pixels, got {render_size!r}")
+        self.render_mode, self._render_size = _check_render(render_mode, render_size)
         self._source = _scenario_source(family, agents, scenario)
         self._env = _mnav.Environment(observation, params, reward)
         self._seed = _check_seed(seed)

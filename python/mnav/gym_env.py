@@ -17,8 +17,8 @@ import gymnasium
 import numpy as np
 
 from . import _mnav
-from .env import _ACTIVE, _ARRIVED, _COLLIDED, _STATUS_NAMES, ScenarioSource, _agent_spaces, _check_seed, \
-    _make_scenario, _scenario_source
+from .env import (_ACTIVE, _ARRIVED, _COLLIDED, _STATUS_NAMES, ScenarioSource, _agent_spaces, _check_render,
+                  _check_seed, _make_scenario, _scenario_source)
 
 ENV_ID = "mnav/Navigate-v0"
 
@@ -50,17 +50,9 @@ class NavigateEnv(gymnasium.Env):
                  learner: int = 0, seed: int = 0, observation: str = "local-drl",
                  params: Optional[Dict[str, Any]] = None, reward: Optional[Dict[str, float]] = None,
                  render_mode: Optional[str] = None, render_size: Tuple[int, int] = (480, 480)) -> None:
-        if render_mode not in (None, "rgb_array"):
-            raise ValueError(f"render_mode: {render_mode!r} is not one of None, 'rgb_array'")
         if scenario is not None and family == "circle":
             family = None  # the default family gives way to an explicit scenario
-        self.render_mode = render_mode
-        try:
-            self._render_size: Tuple[int, ...] = tuple(int(x) for x in render_size)
-        except (TypeError, ValueError):
-            self._render_size = ()
-        if len(self._render_size) != 2 or not all(16 <= x <= 8192 for x in self._render_size):
-            raise ValueError(f"render_size: expected (width, height) in 16..8192 pixels, got {render_size!r}")
+        self.render_mode, self._render_size = _check_render(render_mode, render_size)
         self._source = _scenario_source(family, agents, scenario)
         self._others = others if isinstance(others, _mnav.PolicySpec) else _mnav.PolicySpec(str(others), {})
         _mnav._check_policy(self._others)

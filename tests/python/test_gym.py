@@ -24,6 +24,8 @@ def test_gymnasium_env_checker(others, observation):
     env = mnav.gym_env(family="circle", agents=5, others=others, observation=observation)
     with pytest.warns(UserWarning, match="maximum value is infinity"):
         # The goal distance is unbounded above; nothing else may warn.
+        # Rendering is left to test_render_rgb_array_shows_the_scene: this
+        # environment is made without a render mode.
         check_env(env, skip_render_check=True)
 
 

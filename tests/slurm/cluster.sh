@@ -86,7 +86,7 @@ live_pid() {
 our_pids() {
   local p
   {
-    live_pid "$1" "$2" || true
+    live_pid "$1" "$2" || true  # no pid file, or a stale one: the /proc scan below still finds it
     for p in /proc/[0-9]*; do
       p=${p#/proc/}
       if is_ours "$p" "$2"; then echo "$p"; fi
@@ -326,7 +326,7 @@ cmd_start() {
 # Fail the selftest unless file $1 has $2 lines matching the regex $3.
 expect_lines() {
   local n
-  n=$(grep -cxE "$3" "$1" || true)
+  n=$(grep -cxE "$3" "$1" || true)  # grep -c exits 1 on no match; the count (0) is what is checked
   ((n == $2)) || die "selftest: expected $2 lines '$3' in $1, found $n"
 }
 
