@@ -61,6 +61,7 @@ struct Rollout {
   std::vector<SparseMap> maps;       // (nsample) when the network has a map
   std::vector<float> act, logp, value, reward;  // act: (nsample x 2)
   std::vector<float> expert;                    // (nsample x 2) the expert's action, normalised; when labelled
+  std::vector<float> emphasis;                  // (nsample) weight in the imitation loss; when labelled
   std::vector<float> proximity;                 // (nsample) proximity term of the state observed
   std::vector<std::uint8_t> terminal;           // (nsample)
   std::vector<std::vector<std::size_t>> seqs;   // sample indices in time order
@@ -459,6 +460,9 @@ class Trainer {
           const double e1 = std::clamp(std::isfinite(x.b) ? x.b / p.max_angular : 0.0, -1.0, 1.0);
           ro.expert.push_back(static_cast<float>(e0));
           ro.expert.push_back(static_cast<float>(e1));
+          // The disagreement with the mean the learner acted with.
+          const double gap = std::hypot(e0 - m[2 * k], e1 - m[2 * k + 1]);
+          ro.emphasis.push_back(static_cast<float>(1.0 + st.emphasis * std::min(1.0, gap / 0.25)));
           if (st.imitation && choose[e].uniform() < beta) a0 = e0, a1 = e1;
         }
         ro.act.push_back(static_cast<float>(a0));
@@ -619,12 +623,13 @@ class Trainer {
           if (e == n) break;
           continue;
         }
-        std::vector<float> vec(B * ro.vs), act(2 * B), oldlp(B), A(B), R(B), X(labels ? 2 * B : 0);
+        std::vector<float> vec(B * ro.vs), act(2 * B), oldlp(B), A(B), R(B), X(labels ? 2 * B : 0), W(labels ? B : 0);
         for (std::size_t j = 0; j < B; ++j) {
           const std::size_t s = sel[j];
           if (labels) {
             X[2 * j] = ro.expert[2 * s];
             X[2 * j + 1] = ro.expert[2 * s + 1];
+            W[j] = ro.emphasis[s];
           }
           std::copy_n(ro.vec.data() + s * ro.vs, ro.vs, vec.data() + j * ro.vs);
           act[2 * j] = ro.act[2 * s];
@@ -654,7 +659,10 @@ class Trainer {
         // Imitation: the expert's action's negative log-likelihood (fits the
         // mean to the labels and the std to what is left).
         torch::Tensor bc_loss;
-        if (labels) bc_loss = -mean_of(gaussian_log_prob(out.mean, net_->log_std, torch::from_blob(X.data(), {Bi, 2})));
+        // Weighted by the disagreement (1 everywhere without emphasis).
+        if (labels)
+          bc_loss = -mean_of(gaussian_log_prob(out.mean, net_->log_std, torch::from_blob(X.data(), {Bi, 2})) *
+                             torch::from_blob(W.data(), {Bi}, torch::kFloat32));
         torch::Tensor loss = stage.imitation     ? bc_loss + cfg_.value_coef * v_loss
                              : stage.critic_only ? cfg_.value_coef * v_loss
                                                  : pi_loss + cfg_.value_coef * v_loss - cfg_.entropy * entropy;

@@ -237,7 +237,7 @@ TrainConfig load_train_config(const std::string& path) {
     std::int64_t total = 0;
     for (std::size_t k = 0; k < st.size(); ++k) {
       const std::string f = "stages[" + std::to_string(k) + "]";
-      in.keys(st[k], f, {"name", "iterations", "envs", "horizon", "lr", "imitation", "bc", "critic_only", "scenes"});
+      in.keys(st[k], f, {"name", "iterations", "envs", "horizon", "lr", "imitation", "bc", "emphasis", "critic_only", "scenes"});
       Stage s;
       s.name = st[k]["name"] ? in.text(st[k]["name"], f + ".name") : "stage" + std::to_string(k + 1);
       if (!st[k]["iterations"]) in.fail(f + ".iterations", "missing");
@@ -258,6 +258,11 @@ TrainConfig load_train_config(const std::string& path) {
       }
       if (st[k]["bc"]) s.bc = in.num(st[k]["bc"], f + ".bc", 0.0, 1e3);
       if (s.imitation && s.bc > 0.0) in.fail(f + ".bc", "an imitation stage has no PPO loss to add it to");
+      if (st[k]["emphasis"]) {
+        s.emphasis = in.num(st[k]["emphasis"], f + ".emphasis", 0.0, 1e3);
+        if (s.emphasis > 0.0 && !s.needs_expert())
+          in.fail(f + ".emphasis", "weights the imitation loss: needs imitation or bc in the stage");
+      }
       if (st[k]["critic_only"]) {
         s.critic_only = in.boolean(st[k]["critic_only"], f + ".critic_only");
         if (s.critic_only && s.needs_expert())

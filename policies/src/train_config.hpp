@@ -36,6 +36,13 @@ struct Stage {
   int anneal = 1;
   /// PPO stages: weight of the same imitation loss added to PPO's (0: none).
   double bc = 0.0;
+  /// Weight of the states where the expert and the learner disagree, in the
+  /// imitation loss (imitation stages and bc): a sample counts
+  /// 1 + emphasis * min(1, |expert - learner's mean| / 0.25), the distance in
+  /// normalised action units, the learner's mean the one it acted with. The
+  /// states where the expert's additions step in (a brake, a turn away) are
+  /// rare; with 0 they weigh as little as the rest.
+  double emphasis = 0.0;
   bool needs_expert() const { return imitation || bc > 0.0; }
   /// Only the critic learns (the actor, its log-std included, is held):
   /// a value function fitted to a changed observation or reward before PPO

@@ -161,6 +161,11 @@ TEST(Training, BadConfigurationsNameTheField) {
                      "scenes: [{family: free, agents: 2}]}]\n"),
             "stages[0].imitation.beta");
   EXPECT_EQ(field_of("expert: {params: {roadmap: true}}\n" + im), "expert.policy");
+  EXPECT_EQ(field_of("stages: [{iterations: 1, emphasis: 4, scenes: [{family: free, agents: 2}]}]\n"),
+            "stages[0].emphasis");  // nothing to weigh without an imitation loss
+  EXPECT_EQ(field_of("expert: {policy: nh-orca}\nstages: [{iterations: 1, bc: 0.1, emphasis: -1, "
+                     "scenes: [{family: free, agents: 2}]}]\n"),
+            "stages[0].emphasis");
   EXPECT_EQ(field_of("reward: {proximity_distance: 0}\n" + st), "reward.proximity_distance");
   EXPECT_EQ(field_of("guide: {clearance: -1}\n" + st), "guide.clearance");
   EXPECT_EQ(field_of("guide: {kind: potential}\n" + st), "guide.kind");
@@ -300,6 +305,36 @@ TEST(TrainingStatistical, ImitationLearnsTheExpert) {
   auto pa = wa.net->named_parameters(), pb = wb.net->named_parameters();
   for (const auto& p : pa) EXPECT_TRUE(torch::equal(p.value(), pb[p.key()])) << p.key();
   EXPECT_EQ(wa.meta.norm.mean, wb.meta.norm.mean);
+  fs::remove_all(d);
+}
+
+// The emphasis reaches the imitation loss: the same run with it on ends
+// with other weights, and it is as deterministic as without.
+TEST(Training, EmphasisWeighsTheImitationLoss) {
+  const fs::path d = temp_dir("emphasis");
+  Registries reg;
+  baselines::register_baselines(reg);
+  auto run = [&](const std::string& name, double emphasis) {
+    const std::string p = (d / (name + ".yaml")).string();
+    std::ofstream(p) << "network: local-drl\nseed: 5\nthreads: 1\ncheckpoint_every: 2\nenvs: 2\nhorizon: 32\n"
+                        "laser: {beams: 64, frames: 3, range: 4.0}\n"
+                        "ppo: {lr: 1.0e-3, epochs: 2, minibatch: 32}\n"
+                        "expert: {policy: nh-orca}\n"
+                        "stages:\n  - {name: im, iterations: 2, imitation: {beta: 0.5}, emphasis: "
+                     << emphasis << ", scenes: [{family: free, agents: 2}]}\n";
+    TrainOptions o{p, (d / name).string(), false, 1, true};
+    o.registries = &reg;
+    train(o);
+    return load_weights((d / name / "model.pt").string());
+  };
+  LoadedWeights plain = run("plain", 0.0), weighed = run("weighed", 4.0), again = run("again", 4.0);
+  bool differs = false;
+  auto pp = plain.net->named_parameters(), pw = weighed.net->named_parameters(), pa = again.net->named_parameters();
+  for (const auto& p : pw) {
+    differs = differs || !torch::equal(p.value(), pp[p.key()]);
+    EXPECT_TRUE(torch::equal(p.value(), pa[p.key()])) << p.key();
+  }
+  EXPECT_TRUE(differs);
   fs::remove_all(d);
 }
 
