@@ -173,26 +173,13 @@ class LearnedPolicy final : public Policy {
       for (std::size_t k = 0; k < n; ++k) std::copy_n(vec_.data() + k * vs + newest, beams, frames_.data() + k * beams);
     }
     w_.meta.norm.apply(vec_, vs);
-    if (torch::get_num_threads() != torch_threads_) torch::set_num_threads(torch_threads_);
-    torch::NoGradGuard ng;
-    auto vec = torch::from_blob(vec_.data(), {static_cast<int64_t>(n), static_cast<int64_t>(vs)}, torch::kFloat32);
-    MapWindow map;
-    if (w_.meta.obs.use_map)
-      map = make_window(maps_, static_cast<int>(w_.meta.obs.map.cells), w_.meta.obs.map_channels());
-    torch::Tensor mean;
+    forward_chunks(ctx.pool, n, vs);
+    const float* m = mean_.data();
+    torch::Tensor std_dev;
     {
-      // One forward at a time in the process: libtorch's dense layers call
-      // the system BLAS, and Debian's OpenBLAS (0.3.21, openblas-serial) is
-      // not safe to call from two threads at once: concurrent episodes
-      // (mnav bench --threads 2) then got different actions for
-      // bit-identical inputs, about one run in two (with
-      // the reference BLAS, LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/blas,
-      // never). Sensing, maps and the guard still run in parallel.
-      std::lock_guard<std::mutex> lock(forward_mutex());
-      mean = w_.net->mean(vec, map).contiguous();
+      torch::NoGradGuard ng;
+      std_dev = torch::exp(w_.net->log_std).contiguous();
     }
-    const float* m = mean.data_ptr<float>();
-    const auto std_dev = torch::exp(w_.net->log_std).contiguous();
     const float* sd = std_dev.data_ptr<float>();
     for (std::size_t k = 0; k < n; ++k) {
       double v = m[2 * k], w = m[2 * k + 1];
@@ -209,7 +196,41 @@ class LearnedPolicy final : public Policy {
   }
 
  private:
+  // The network's mean for the n agents of vec_ (and maps_) into mean_.
+  // The batch is cut into chunks of kChunk agents, in agent order, that are
+  // evaluated on the pool's threads: a chunk's result depends on its
+  // agents alone, never on which thread ran it, so the actions are the
+  // same at any thread count. Only the BLAS calls take turns (blas_lock).
+  void forward_chunks(ThreadPool& pool, std::size_t n, std::size_t vs) {
+    static constexpr std::size_t kChunk = 64;
+    mean_.resize(2 * n);
+    const std::size_t chunks = (n + kChunk - 1) / kChunk;
+    const bool map = w_.meta.obs.use_map;
+    const int cells = static_cast<int>(w_.meta.obs.map.cells), channels = w_.meta.obs.map_channels();
+    if (chunks > 1) w_.net->prepare_inference();  // the caches the chunks then only read
+    auto run = [&](std::size_t c) {
+      const std::size_t a = c * kChunk, b = std::min(n, a + kChunk);
+      // Intra-op threads are a per-thread setting of OpenMP's.
+      if (torch::get_num_threads() != torch_threads_) torch::set_num_threads(torch_threads_);
+      torch::NoGradGuard ng;
+      auto vec = torch::from_blob(vec_.data() + a * vs, {static_cast<int64_t>(b - a), static_cast<int64_t>(vs)},
+                                  torch::kFloat32);
+      MapWindow window;
+      if (map) window = make_window(std::span<const SparseMap>(maps_).subspan(a, b - a), cells, channels);
+      const torch::Tensor mean = w_.net->mean(vec, window).contiguous();
+      std::copy_n(mean.data_ptr<float>(), 2 * (b - a), mean_.data() + 2 * a);
+    };
+    if (chunks <= 1 || pool.size() <= 1) {
+      for (std::size_t c = 0; c < chunks; ++c) run(c);
+      return;
+    }
+    pool.parallel_for(chunks, [&](std::size_t lo, std::size_t hi) {
+      for (std::size_t c = lo; c < hi; ++c) run(c);
+    });
+  }
+
   LoadedWeights w_;
+  std::vector<float> mean_;
   bool stochastic_;
   double noise_;
   AssistConfig assist_config_;

@@ -475,12 +475,16 @@ torch::Tensor MapBranchImpl::forward_sparse(const SparseMapBatch& b, bool allow_
     const auto& w = convs[layer]->weight;  // [Co, Ci, 7, 7]
     const auto& bias = convs[layer]->bias;
     const int64_t co = w.size(0), ci = w.size(1);
-    const auto zc = torch::relu(bias + torch::mv(w.sum({2, 3}), u));  // the plane's value
+    torch::Tensor zc;  // the plane's value
+    {
+      const auto lock = blas_lock();
+      zc = torch::relu(bias + torch::mv(w.sum({2, 3}), u));
+    }
     std::vector<torch::Tensor> parts{zc.view({1, co}), torch::full({1, co}, -INFINITY)};
     if (L.r_conv > 0) {
       const auto wm = w.permute({0, 2, 3, 1}).reshape({co, 49 * ci});
       const auto patches = rows_of(x, L.conv_idx).view({L.r_conv, 49 * ci});
-      parts.push_back(torch::relu(torch::addmm(bias, patches, wm.t())));
+      parts.push_back(torch::relu(locked_linear(patches, wm, bias)));
     }
     const auto z = torch::cat(parts);
     std::vector<torch::Tensor> next{zc.view({1, co}), torch::zeros({1, co})};
@@ -490,7 +494,11 @@ torch::Tensor MapBranchImpl::forward_sparse(const SparseMapBatch& b, bool allow_
   }
   const auto& W = fc->weight;  // [128, 20 * n3 * n3]
   const int64_t out = W.size(0), C3 = u.size(0), n3 = Q.n3;
-  const auto common = fc->bias + torch::mv(W.view({out, C3, n3 * n3}).sum(2), u);  // FC(plane)
+  torch::Tensor common;  // FC(plane)
+  {
+    const auto lock = blas_lock();
+    common = fc->bias + torch::mv(W.view({out, C3, n3 * n3}).sum(2), u);
+  }
   const int64_t S = Q.shared + Q.maps;
   torch::Tensor bags;
   const int64_t rows = x.size(0) - 2;
@@ -500,15 +508,11 @@ torch::Tensor MapBranchImpl::forward_sparse(const SparseMapBatch& b, bool allow_
     if (torch::GradMode::is_enabled()) {
       const int64_t width = Q.fc_union * C3;
       const auto a = torch::zeros({S * width}).scatter(0, Q.fc_scatter, delta.reshape({-1})).view({S, width});
-      bags = torch::mm(a, rows_of(W.t(), Q.fc_cols));
+      const auto cols = rows_of(W.t(), Q.fc_cols);
+      const auto lock = blas_lock();
+      bags = torch::mm(a, cols);
     } else {
-      const int64_t version = W._version();
-      if (!fc_t_.defined() || fc_t_version_ != version || fc_t_src_ != W.data_ptr()) {
-        fc_t_ = W.t().contiguous();
-        fc_t_version_ = version;
-        fc_t_src_ = W.data_ptr();
-      }
-      wt = fc_t_;
+      wt = fc_transposed();
       bags = std::get<0>(torch::embedding_bag(wt, Q.fc_idx, Q.fc_off, false, 0, false, delta.reshape({-1})));
     }
   } else {
@@ -517,6 +521,23 @@ torch::Tensor MapBranchImpl::forward_sparse(const SparseMapBatch& b, bool allow_
   auto base = common + bags[0];
   for (int64_t s = 1; s < Q.shared; ++s) base = base + bags[s];
   return torch::relu(base + bags.narrow(0, Q.shared, Q.maps));
+}
+
+const torch::Tensor& MapBranchImpl::fc_transposed() {
+  const auto& W = fc->weight;
+  const int64_t version = W._version();
+  if (!fc_t_.defined() || fc_t_version_ != version || fc_t_src_ != W.data_ptr()) {
+    fc_t_ = W.t().contiguous();
+    fc_t_version_ = version;
+    fc_t_src_ = W.data_ptr();
+  }
+  return fc_t_;
+}
+
+void MapBranchImpl::prepare() {
+  torch::NoGradGuard ng;
+  background();
+  fc_transposed();
 }
 
 torch::Tensor SparseMapBatch::crop_tensor(int64_t r0, int64_t c0, int64_t h, int64_t w) const {

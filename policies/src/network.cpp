@@ -7,6 +7,25 @@ namespace mnav::policies {
 
 namespace F = torch::nn::functional;
 
+std::unique_lock<std::mutex> blas_lock() {
+  static std::mutex m;
+  return std::unique_lock<std::mutex>(m);
+}
+
+torch::Tensor locked_linear(const torch::nn::Linear& layer, const torch::Tensor& x) {
+  return locked_linear(x, layer->weight, layer->bias);
+}
+
+torch::Tensor locked_linear(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias) {
+  if (!torch::GradMode::is_enabled() && x.size(0) > 0) {
+    // Inference: oneDNN's inner product, which is safe on any number of
+    // threads at once (and about as fast as OpenBLAS's GEMM here).
+    return torch::mkldnn_linear(x.contiguous().to_mkldnn(), weight.contiguous(), bias).to_dense();
+  }
+  const auto lock = blas_lock();
+  return F::linear(x, weight, bias);
+}
+
 ScanBranchImpl::ScanBranchImpl(int frames, int beams) {
   conv1 = register_module("conv1", torch::nn::Conv1d(torch::nn::Conv1dOptions(frames, 32, 5).stride(2)));
   conv2 = register_module("conv2", torch::nn::Conv1d(torch::nn::Conv1dOptions(32, 32, 3).stride(2)));
@@ -15,9 +34,16 @@ ScanBranchImpl::ScanBranchImpl(int frames, int beams) {
 }
 
 torch::Tensor ScanBranchImpl::forward(const torch::Tensor& scan) {
-  auto x = torch::relu(conv1(scan));
-  x = torch::relu(conv2(x));
-  return torch::relu(fc(x.flatten(1)));
+  torch::Tensor x;
+  {
+    // A batch of one is convolved by libtorch's own im2col + BLAS GEMM
+    // (larger ones by oneDNN).
+    std::unique_lock<std::mutex> lock;
+    if (scan.size(0) < 2) lock = blas_lock();
+    x = torch::relu(conv1(scan));
+    x = torch::relu(conv2(x));
+  }
+  return torch::relu(locked_linear(fc, x.flatten(1)));
 }
 
 int MapBranchImpl::pooled(int cells) {
@@ -41,7 +67,7 @@ torch::Tensor MapBranchImpl::forward(const torch::Tensor& map) {
   auto x = F::max_pool2d(torch::relu(conv1(map)), pool);
   x = F::max_pool2d(torch::relu(conv2(x)), pool);
   x = F::max_pool2d(torch::relu(conv3(x)), pool);
-  return torch::relu(fc(x.flatten(1)));
+  return torch::relu(locked_linear(fc, x.flatten(1)));
 }
 
 namespace {
@@ -97,7 +123,7 @@ const MapBranchImpl::Background& MapBranchImpl::background() {
   b.act.push_back(x);
   x = F::max_pool2d(torch::relu(conv3(x)), pool);
   b.act.push_back(x);
-  b.fc_out = fc(x.flatten(1));
+  b.fc_out = locked_linear(fc, x.flatten(1));
   b.version = grad ? -1 : version;
   bg_ = std::move(b);
   return bg_;
@@ -143,6 +169,7 @@ torch::Tensor MapBranchImpl::forward(const MapWindow& w) {
   auto cc = torch::arange(c0, c1, torch::kLong).view({1, 1, -1});
   auto idx = (ch + rr + cc).flatten();
   auto wsub = fc->weight.index_select(1, idx);  // [128, C*h*w]
+  const auto lock = blas_lock();
   return torch::relu(bg.fc_out + torch::matmul(delta, wsub.t()));
 }
 
@@ -178,9 +205,13 @@ torch::Tensor ActorCriticImpl::features(ScanBranch& scan, MapBranch& map, const 
 }
 
 torch::Tensor ActorCriticImpl::mean(const torch::Tensor& vec, const MapWindow& map) {
-  auto a = torch::relu(actor_fc(features(actor_scan, actor_map, vec, map)));
-  auto o = actor_out(a);
+  auto a = torch::relu(locked_linear(actor_fc, features(actor_scan, actor_map, vec, map)));
+  auto o = locked_linear(actor_out, a);
   return torch::stack({torch::sigmoid(o.select(1, 0)), torch::tanh(o.select(1, 1))}, 1);
+}
+
+void ActorCriticImpl::prepare_inference() {
+  if (cfg.has_map()) actor_map->prepare();
 }
 
 ActorCriticImpl::Output ActorCriticImpl::forward(const torch::Tensor& vec, const MapWindow& map) {
@@ -188,8 +219,8 @@ ActorCriticImpl::Output ActorCriticImpl::forward(const torch::Tensor& vec, const
 }
 
 torch::Tensor ActorCriticImpl::value(const torch::Tensor& vec, const MapWindow& map) {
-  auto c = torch::relu(critic_fc(features(critic_scan, critic_map, vec, map)));
-  return critic_out(c).squeeze(1);
+  auto c = torch::relu(locked_linear(critic_fc, features(critic_scan, critic_map, vec, map)));
+  return locked_linear(critic_out, c).squeeze(1);
 }
 
 void ActorCriticImpl::init_from_local(ActorCriticImpl& local) {

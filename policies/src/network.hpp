@@ -5,6 +5,7 @@
 #include <torch/torch.h>
 
 #include <memory>
+#include <mutex>
 #include <span>
 #include <string>
 #include <vector>
@@ -12,6 +13,20 @@
 #include "mnav/core/policy.hpp"
 
 namespace mnav::policies {
+
+/// libtorch's dense layers (Linear, mm, addmm, mv; a batch-of-one Conv1d)
+/// call the system BLAS, and Debian's serial OpenBLAS (0.3.21,
+/// openblas-serial) is not safe with two callers at once: its level-3
+/// routines share one work buffer, and concurrent forwards got different
+/// actions for bit-identical inputs. Every such call of the networks holds
+/// this process-wide lock; the convolutions (oneDNN) and the gathers run
+/// unlocked, so forwards on several threads overlap everywhere else.
+std::unique_lock<std::mutex> blas_lock();
+/// x W^T + b without two BLAS callers at once: under blas_lock() when
+/// gradients are recorded, by oneDNN's inner product (thread-safe) in
+/// inference.
+torch::Tensor locked_linear(const torch::nn::Linear& layer, const torch::Tensor& x);
+torch::Tensor locked_linear(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias);
 
 struct NetConfig {
   std::string network = "local-drl";  ///< or "deepmnavigate"
@@ -91,6 +106,10 @@ struct MapBranchImpl : torch::nn::Module {
   /// the empty map's activations, exact, differentiable. `allow_dense`
   /// lets it evaluate densely when the maps are mostly non-empty.
   torch::Tensor forward_sparse(const SparseMapBatch& b, bool allow_dense = true);
+  /// Fills the inference caches (the empty map's activations, the
+  /// transposed FC weights) for the current weights, so that forwards on
+  /// several threads at once only read them. Without gradient recording.
+  void prepare();
   /// Cells per side after the three pools, and the flattened size.
   static int pooled(int cells);
   torch::nn::Conv2d conv1{nullptr}, conv2{nullptr}, conv3{nullptr};
@@ -107,6 +126,7 @@ struct MapBranchImpl : torch::nn::Module {
     int64_t version = -1;
   };
   const Background& background();
+  const torch::Tensor& fc_transposed();
   Background bg_;
   // fc->weight transposed for the sparse FC (inference: cached by version).
   torch::Tensor fc_t_;
@@ -132,6 +152,10 @@ struct ActorCriticImpl : torch::nn::Module {
   torch::Tensor value(const torch::Tensor& vec, const MapWindow& map);
   /// The actor's mean alone (inference).
   torch::Tensor mean(const torch::Tensor& vec, const MapWindow& map);
+  /// Before concurrent mean() calls on one network (inference, no
+  /// gradient): fills the map branches' caches (MapBranch::prepare), so
+  /// that the calls share nothing they write.
+  void prepare_inference();
   /// Dense convenience overloads.
   Output forward(const torch::Tensor& vec, const torch::Tensor& map) { return forward(vec, MapWindow{map, 0, 0, nullptr}); }
 

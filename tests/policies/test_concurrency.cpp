@@ -40,13 +40,13 @@ std::vector<std::uint64_t> run_episode(const Registries& reg, const Scenario& s,
 
 }  // namespace
 
-// Before the learned policies serialised their forwards,
-// this failed in about one process in two (round 0, where two deepmnavigate
-// episodes run in lockstep): Debian's OpenBLAS (openblas-serial 0.3.21),
-// which libtorch's dense layers call, is not safe to call from two threads
-// at once. With the reference BLAS (LD_LIBRARY_PATH=/usr/lib/x86_64-linux-
-// gnu/blas) it never failed; with the forward lock (learned_policy.cpp) it
-// has not failed since. More rounds: MNAV_CONCURRENCY_REPEATS=N. The
+// Before the networks kept their BLAS calls apart, this failed in about
+// one process in two (round 0, where two deepmnavigate episodes run in
+// lockstep): Debian's OpenBLAS (openblas-serial 0.3.21), which libtorch's
+// dense layers call, is not safe to call from two threads at once. With the
+// reference BLAS (LD_LIBRARY_PATH=/usr/lib/x86_64-linux-gnu/blas) it never
+// failed. Now the forwards overlap, and only the BLAS calls take turns
+// (blas_lock, network.hpp). More rounds: MNAV_CONCURRENCY_REPEATS=N. The
 // concurrent rounds come first, in fresh threads, before this process has
 // run any network.
 TEST(Concurrency, LearnedEpisodesOnTwoThreadsMatchSerialRuns) {
@@ -98,6 +98,36 @@ TEST(Concurrency, LearnedEpisodesOnTwoThreadsMatchSerialRuns) {
     differing += any;
   }
   std::printf("concurrent rounds differing from the serial run: %d of %d\n", differing, repeats);
+}
+
+// One group of more robots than one chunk of the batched forward (64):
+// the chunks run on the simulation's threads, and every step's state is
+// the same at 1, 2 and 3 threads, actions sampled (the default) or not.
+TEST(Concurrency, LearnedChunksOnSeveralThreadsMatchOneThread) {
+  Registries reg;
+  baselines::register_baselines(reg);
+  register_policies(reg);
+  const Scenario sc = generate_scenario("circle", 150, 3);
+  for (const std::string variant : {"deepmnavigate", "local-drl", "deepmnavigate:mean"}) {
+    const std::string policy = variant.substr(0, variant.find(':'));
+    std::vector<std::uint64_t> first;
+    for (std::size_t threads : {1, 2, 3}) {
+      RunOptions opt;
+      opt.policy = policy;
+      if (variant != policy) opt.params["stochastic"] = "false";
+      opt.seed = 7;
+      opt.threads = threads;
+      Simulation sim(sc, reg, opt);
+      std::vector<std::uint64_t> h;
+      for (int k = 0; k < 30; ++k) {
+        sim.step();
+        h.push_back(sim.scene().state_hash());
+      }
+      if (threads == 1) first = h;
+      for (std::size_t k = 0; k < h.size(); ++k)
+        ASSERT_EQ(h[k], first[k]) << variant << " at " << threads << " threads departs at step " << k + 1;
+    }
+  }
 }
 
 // The live simulation with the learned policies: agents added,
