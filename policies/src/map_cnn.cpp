@@ -261,6 +261,35 @@ std::shared_ptr<SparseMapPlan> build_sparse_plan(const SparseMapBatch& b, int64_
 
   const int64_t ch[4] = {C, 8, 12, 20};
   const std::size_t S = st.cells.size();
+  // The dense evaluation's cost.
+  for (int64_t layer = 0, n = n0; layer < 3; ++layer, n = (n + 1) / 2)
+    plan->cost_dense += static_cast<double>(b.n * n * n * 49 * ch[layer] * ch[layer + 1]);
+  // The windowed evaluation (network.cpp: the bounding window of every
+  // map's cells, oneDNN convolutions) on the same batch, estimated the same
+  // way; it wins when the maps' cells are few and close together (a compact
+  // global scene), the sparse one when they are spread out.
+  {
+    int64_t r0 = n0, r1 = 0, c0 = n0, c1 = 0;
+    const int64_t per = n0 * n0;
+    for (const auto idx : b.index) {
+      const int64_t rc = idx % per, r = rc / n0, c = rc % n0;
+      r0 = std::min(r0, r), r1 = std::max(r1, r + 1), c0 = std::min(c0, c), c1 = std::max(c1, c + 1);
+    }
+    if (r1 <= r0) r0 = c0 = 0, r1 = c1 = 1;
+    plan->win = {r0, c0, r1 - r0, c1 - c0};
+    if (2 * (r1 - r0) * (c1 - c0) > per) {
+      plan->cost_window = plan->cost_dense;
+    } else {
+      int64_t h = r1 - r0, w = c1 - c0, n = n0;
+      for (int layer = 0; layer < 3; ++layer) {
+        const int64_t hc = std::min(n, h + 8), wc = std::min(n, w + 8);
+        plan->cost_window += static_cast<double>(b.n * hc * wc * 49 * ch[layer] * ch[layer + 1]);
+        h = hc / 2 + 1, w = wc / 2 + 1, n = (n + 1) / 2;
+      }
+    }
+  }
+  const double factor = torch::GradMode::is_enabled() ? kWindowSpeedTrain : kWindowSpeed;
+
   // Pass 1: the active sets of every stage (cheap), then the choice of
   // method; pass 2: the index plans (only for the sparse evaluation).
   std::vector<Stage> ins, cvs;
@@ -269,7 +298,6 @@ std::shared_ptr<SparseMapPlan> build_sparse_plan(const SparseMapBatch& b, int64_
     const Stage& in_st = ins.back();
     const int64_t n = in_st.n, no = (n + 1) / 2;
     auto& L = plan->layer[layer];
-    plan->cost_dense += static_cast<double>(b.n * n * n * 49 * ch[layer] * ch[layer + 1]);
     // Convolution: active cells = the input's grown by 3 (+ the border for the empty map past layer 0).
     Stage cv;
     cv.n = n;
@@ -297,6 +325,9 @@ std::shared_ptr<SparseMapPlan> build_sparse_plan(const SparseMapBatch& b, int64_
     assign_rows(cv, shared);
     for (const auto& c : cv.cells) L.r_conv += static_cast<int64_t>(c.size());
     plan->cost_sparse += static_cast<double>(L.r_conv * 49 * ch[layer] * ch[layer + 1]);
+    // Already dearer than the windowed evaluation: forward_sparse will not
+    // use it, and the rest of the active sets would only confirm that.
+    if (!need_indices && plan->cost_sparse * factor > plan->cost_window) return plan;
     // Pool: output cells whose 3x3 window (input rows 2i-1 .. 2i+1) meets a conv active cell.
     Stage pl;
     pl.n = no;
@@ -322,32 +353,7 @@ std::shared_ptr<SparseMapPlan> build_sparse_plan(const SparseMapBatch& b, int64_
     cvs.push_back(std::move(cv));
     ins.push_back(std::move(pl));
   }
-  // The windowed evaluation (network.cpp: the bounding window of every
-  // map's cells, oneDNN convolutions) on the same batch, estimated the same
-  // way; it wins when the maps' cells are few and close together (a compact
-  // global scene), the sparse one when they are spread out.
-  {
-    int64_t r0 = n0, r1 = 0, c0 = n0, c1 = 0;
-    const int64_t per = n0 * n0;
-    for (const auto idx : b.index) {
-      const int64_t rc = idx % per, r = rc / n0, c = rc % n0;
-      r0 = std::min(r0, r), r1 = std::max(r1, r + 1), c0 = std::min(c0, c), c1 = std::max(c1, c + 1);
-    }
-    if (r1 <= r0) r0 = c0 = 0, r1 = c1 = 1;
-    plan->win = {r0, c0, r1 - r0, c1 - c0};
-    if (2 * (r1 - r0) * (c1 - c0) > per) {
-      plan->cost_window = plan->cost_dense;
-    } else {
-      int64_t h = r1 - r0, w = c1 - c0, n = n0;
-      for (int layer = 0; layer < 3; ++layer) {
-        const int64_t hc = std::min(n, h + 8), wc = std::min(n, w + 8);
-        plan->cost_window += static_cast<double>(b.n * hc * wc * 49 * ch[layer] * ch[layer + 1]);
-        h = hc / 2 + 1, w = wc / 2 + 1, n = (n + 1) / 2;
-      }
-    }
-  }
   // Indices only when the sparse evaluation will be used (forward_sparse's choice).
-  const double factor = torch::GradMode::is_enabled() ? kWindowSpeedTrain : kWindowSpeed;
   if (!need_indices && plan->cost_sparse * factor > plan->cost_window) return plan;
   plan->indexed = true;
   for (int layer = 0; layer < 3; ++layer) {
@@ -459,8 +465,12 @@ torch::Tensor MapBranchImpl::forward_sparse(const SparseMapBatch& b, bool allow_
     const bool grad = torch::GradMode::is_enabled();
     const SparseMapPlan& P = *b.plan;
     const double sparse = P.cost_sparse * (grad ? kWindowSpeedTrain : kWindowSpeed);
-    if (sparse > P.cost_window) {
-      if (P.cost_window >= P.cost_dense) return forward(b.dense());
+    // In inference the dense evaluation computes its first layer from the
+    // non-zero cells (first_layer_scattered), at almost no cost.
+    const bool scattered = !grad && C0 <= 2;
+    const double dense = scattered ? P.cost_dense - static_cast<double>(b.n) * cells * cells * 49 * C0 * 8 : P.cost_dense;
+    if (sparse > (scattered ? std::min(P.cost_window, dense) : P.cost_window)) {
+      if (P.cost_window >= dense) return forward(b.dense());
       return forward(b.crop(P.win[0], P.win[1], P.win[2], P.win[3]));
     }
   }

@@ -26,6 +26,51 @@ torch::Tensor locked_linear(const torch::Tensor& x, const torch::Tensor& weight,
   return F::linear(x, weight, bias);
 }
 
+torch::Tensor max_pool_3x3s2(const torch::Tensor& x, int pad) {
+  const auto torch_pool = [&] { return F::max_pool2d(x, F::MaxPool2dFuncOptions(3).stride(2).padding(pad)); };
+  if (torch::GradMode::is_enabled() || x.dim() != 4 || x.scalar_type() != torch::kFloat32 ||
+      x.size(2) + 2 * pad < 3 || x.size(3) + 2 * pad < 3)
+    return torch_pool();
+  const auto in = x.contiguous();
+  const int64_t planes = in.size(0) * in.size(1), H = in.size(2), W = in.size(3);
+  const float* src = in.data_ptr<float>();
+  {
+    // A NaN anywhere: libtorch's kernel, which propagates it (the loops
+    // below would drop it).
+    const int64_t total = planes * H * W;
+    int nan = 0;
+    for (int64_t i = 0; i < total; ++i) nan |= src[i] != src[i];
+    if (nan) return torch_pool();
+  }
+  const int64_t Ho = (H + 2 * pad - 3) / 2 + 1, Wo = (W + 2 * pad - 3) / 2 + 1;
+  auto out = torch::empty({in.size(0), in.size(1), Ho, Wo});
+  float* dst = out.data_ptr<float>();
+  std::vector<float> col(static_cast<std::size_t>(W));
+  float* v = col.data();
+  for (int64_t p = 0; p < planes; ++p) {
+    const float* plane = src + p * H * W;
+    for (int64_t oy = 0; oy < Ho; ++oy) {
+      // The maxima down each column over the window's (up to) three rows
+      // (contiguous: vectorised), then across each output cell's (up to)
+      // three columns.
+      const int64_t y0 = std::max<int64_t>(0, 2 * oy - pad), y1 = std::min<int64_t>(H, 2 * oy - pad + 3);
+      std::copy_n(plane + y0 * W, W, v);
+      for (int64_t y = y0 + 1; y < y1; ++y) {
+        const float* r = plane + y * W;
+        for (int64_t i = 0; i < W; ++i) v[i] = r[i] > v[i] ? r[i] : v[i];
+      }
+      float* o = dst + (p * Ho + oy) * Wo;
+      for (int64_t ox = 0; ox < Wo; ++ox) {
+        const int64_t lo = std::max<int64_t>(0, 2 * ox - pad), hi = std::min<int64_t>(W, 2 * ox - pad + 3);
+        float m = v[lo];
+        for (int64_t i = lo + 1; i < hi; ++i) m = v[i] > m ? v[i] : m;
+        o[ox] = m;
+      }
+    }
+  }
+  return out;
+}
+
 ScanBranchImpl::ScanBranchImpl(int frames, int beams) {
   conv1 = register_module("conv1", torch::nn::Conv1d(torch::nn::Conv1dOptions(frames, 32, 5).stride(2)));
   conv2 = register_module("conv2", torch::nn::Conv1d(torch::nn::Conv1dOptions(32, 32, 3).stride(2)));
@@ -63,10 +108,51 @@ MapBranchImpl::MapBranchImpl(int channels, int cells_) : cells(cells_) {
 }
 
 torch::Tensor MapBranchImpl::forward(const torch::Tensor& map) {
-  const auto pool = F::MaxPool2dFuncOptions(3).stride(2).padding(1);
-  auto x = F::max_pool2d(torch::relu(conv1(map)), pool);
-  x = F::max_pool2d(torch::relu(conv2(x)), pool);
-  x = F::max_pool2d(torch::relu(conv3(x)), pool);
+  if (!torch::GradMode::is_enabled() && map.dim() == 4 && map.scalar_type() == torch::kFloat32 &&
+      map.size(1) <= 2 && map.size(2) == cells && map.size(3) == cells &&
+      4 * torch::count_nonzero(map).item<int64_t>() <= map.numel())
+    return forward_after_first(first_layer_scattered(map));
+  return forward_after_first(conv1(map));
+}
+
+torch::Tensor MapBranchImpl::first_layer_scattered(const torch::Tensor& map) {
+  const auto in = map.contiguous(), w = conv1->weight.contiguous(), bias = conv1->bias.contiguous();
+  const int64_t N = in.size(0), ci = in.size(1), co = w.size(0), n = cells, per = n * n;
+  auto out = torch::empty({N, co, n, n});
+  const float* src = in.data_ptr<float>();
+  const float* wp = w.data_ptr<float>();
+  const float* bp = bias.data_ptr<float>();
+  float* dst = out.data_ptr<float>();
+  for (int64_t k = 0; k < N; ++k) {
+    for (int64_t o = 0; o < co; ++o) std::fill_n(dst + (k * co + o) * per, per, bp[o]);
+    // Every non-zero input cell adds its value times the kernel, mirrored,
+    // to the 7 x 7 outputs it reaches; cells in index order.
+    for (int64_t c = 0; c < ci; ++c)
+      for (int64_t cell = 0; cell < per; ++cell) {
+        const float v = src[(k * ci + c) * per + cell];
+        if (v == 0.0f) continue;
+        const int64_t r = cell / n, col = cell % n;
+        for (int64_t o = 0; o < co; ++o) {
+          float* plane = dst + (k * co + o) * per;
+          const float* kern = wp + (o * ci + c) * 49;
+          for (int64_t ky = 0; ky < 7; ++ky) {
+            const int64_t y = r - ky + 3;
+            if (y < 0 || y >= n) continue;
+            for (int64_t kx = 0; kx < 7; ++kx) {
+              const int64_t x = col - kx + 3;
+              if (x >= 0 && x < n) plane[y * n + x] += v * kern[ky * 7 + kx];
+            }
+          }
+        }
+      }
+  }
+  return out;
+}
+
+torch::Tensor MapBranchImpl::forward_after_first(const torch::Tensor& first) {
+  auto x = max_pool_3x3s2(torch::relu(first), 1);
+  x = max_pool_3x3s2(torch::relu(conv2(x)), 1);
+  x = max_pool_3x3s2(torch::relu(conv3(x)), 1);
   return torch::relu(locked_linear(fc, x.flatten(1)));
 }
 
@@ -113,15 +199,13 @@ const MapBranchImpl::Background& MapBranchImpl::background() {
   for (const auto& p : parameters()) version += p._version();
   const bool grad = torch::GradMode::is_enabled();
   if (!grad && bg_.version == version && !bg_.act.empty()) return bg_;
-  namespace F = torch::nn::functional;
-  const auto pool = F::MaxPool2dFuncOptions(3).stride(2).padding(1);
   Background b;
   auto x = torch::zeros({1, conv1->options.in_channels(), cells, cells});
-  x = F::max_pool2d(torch::relu(conv1(x)), pool);
+  x = max_pool_3x3s2(torch::relu(conv1(x)), 1);
   b.act.push_back(x);
-  x = F::max_pool2d(torch::relu(conv2(x)), pool);
+  x = max_pool_3x3s2(torch::relu(conv2(x)), 1);
   b.act.push_back(x);
-  x = F::max_pool2d(torch::relu(conv3(x)), pool);
+  x = max_pool_3x3s2(torch::relu(conv3(x)), 1);
   b.act.push_back(x);
   b.fc_out = locked_linear(fc, x.flatten(1));
   b.version = grad ? -1 : version;
@@ -157,7 +241,7 @@ torch::Tensor MapBranchImpl::forward(const MapWindow& w) {
     auto y = torch::relu(F::conv2d(inp, conv->weight, F::Conv2dFuncOptions().bias(conv->bias)));
     // Pool with -inf padding where the pool window leaves the map.
     y = F::pad(y, F::PadFuncOptions({pcs.pad_lo, pcs.pad_hi, pr.pad_lo, pr.pad_hi}).value(-INFINITY));
-    x = F::max_pool2d(y, F::MaxPool2dFuncOptions(3).stride(2));
+    x = max_pool_3x3s2(y, 0);
     r0 = pa; r1 = pb; c0 = pc; c1 = pd; n = n_out;
     in_bg = bg.act[static_cast<std::size_t>(layer)];
   }

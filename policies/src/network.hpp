@@ -28,6 +28,13 @@ std::unique_lock<std::mutex> blas_lock();
 torch::Tensor locked_linear(const torch::nn::Linear& layer, const torch::Tensor& x);
 torch::Tensor locked_linear(const torch::Tensor& x, const torch::Tensor& weight, const torch::Tensor& bias);
 
+/// 3x3 max-pooling with stride 2 and `pad` cells of implicit -inf padding
+/// (F::max_pool2d's result, bit for bit). Without gradient recording a
+/// separable loop over the planes, about 5x faster than libtorch's kernel
+/// (which also computes the indices for a backward pass); with it, or with
+/// a NaN in the input, F::max_pool2d.
+torch::Tensor max_pool_3x3s2(const torch::Tensor& x, int pad);
+
 struct NetConfig {
   std::string network = "local-drl";  ///< or "deepmnavigate"
   int frames = 3;
@@ -115,6 +122,15 @@ struct MapBranchImpl : torch::nn::Module {
   torch::nn::Conv2d conv1{nullptr}, conv2{nullptr}, conv3{nullptr};
   torch::nn::Linear fc{nullptr};
   int cells;
+  /// The first convolution of dense maps [N, C, cells, cells] computed from
+  /// their non-zero cells alone: the bias, plus each such cell's value times
+  /// the kernel at the 7 x 7 outputs it reaches (no gradient). Equal to
+  /// conv1 up to float rounding (tested); a motion map has a few dozen such
+  /// cells of its 1024, and oneDNN runs a one-channel 7 x 7 convolution at
+  /// a fraction of its speed on the deeper layers, so in inference the
+  /// dense forward takes this for maps of up to two channels whose cells
+  /// are at most a quarter non-zero.
+  torch::Tensor first_layer_scattered(const torch::Tensor& map);
 
  private:
   // Activations of the empty map after each of the three blocks, and
@@ -127,6 +143,7 @@ struct MapBranchImpl : torch::nn::Module {
   };
   const Background& background();
   const torch::Tensor& fc_transposed();
+  torch::Tensor forward_after_first(const torch::Tensor& first);  // from conv1's output on
   Background bg_;
   // fc->weight transposed for the sparse FC (inference: cached by version).
   torch::Tensor fc_t_;

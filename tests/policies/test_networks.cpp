@@ -352,6 +352,53 @@ torch::Tensor dense(const std::vector<SparseMap>& maps, int cells) {
 }
 }  // namespace
 
+// The inference max-pool is libtorch's, bit for bit: odd and even sizes,
+// both paddings, -inf padding cells and NaN among the inputs.
+TEST(Networks, MaxPoolEqualsLibtorchs) {
+  torch::manual_seed(3);
+  namespace F = torch::nn::functional;
+  torch::NoGradGuard ng;
+  for (int64_t h : {3, 4, 7, 16, 33})
+    for (int64_t w : {3, 5, 8, 31})
+      for (int pad : {0, 1}) {
+        auto x = torch::randn({2, 3, h, w});
+        x.index_put_({0, 1, 0, 0}, -INFINITY);
+        x.index_put_({1, 2, 1, w / 2}, NAN);  // a cell every window layout reads
+        const auto want = F::max_pool2d(x, F::MaxPool2dFuncOptions(3).stride(2).padding(pad));
+        const auto got = max_pool_3x3s2(x, pad);
+        ASSERT_EQ(got.sizes(), want.sizes()) << h << "x" << w << " pad " << pad;
+        const auto nan_want = torch::isnan(want), nan_got = torch::isnan(got);
+        EXPECT_TRUE(torch::equal(nan_got, nan_want)) << h << "x" << w << " pad " << pad;
+        EXPECT_GT(nan_want.sum().item<int64_t>(), 0);
+        EXPECT_TRUE(torch::equal(torch::where(nan_want, torch::zeros_like(want), want),
+                                 torch::where(nan_got, torch::zeros_like(got), got)))
+            << h << "x" << w << " pad " << pad;
+      }
+}
+
+// The first layer from the non-zero cells equals libtorch's convolution
+// up to float rounding: cells at the borders and corners, one and two
+// channels, negative values, an empty map.
+TEST(Networks, ScatteredFirstLayerEqualsTheConvolution) {
+  torch::manual_seed(5);
+  torch::NoGradGuard ng;
+  for (int channels : {1, 2}) {
+    MapBranch branch(channels, 32);
+    auto map = torch::zeros({4, channels, 32, 32});
+    const int64_t cells[][2] = {{0, 0}, {0, 31}, {31, 0}, {31, 31}, {16, 16}, {2, 29}, {30, 1}, {15, 3}};
+    for (int64_t k = 1; k < 4; ++k)
+      for (const auto& rc : cells)
+        for (int c = 0; c < channels; ++c)
+          map.index_put_({k, c, (rc[0] + 5 * k) % 32, (rc[1] + 3 * c) % 32}, torch::randn({}).item<float>());
+    const auto want = branch->conv1(map);
+    const auto got = branch->first_layer_scattered(map);
+    ASSERT_EQ(got.sizes(), want.sizes());
+    EXPECT_LE((got - want).abs().max().item<float>(), 1e-5f) << channels << " channels";
+    // Map 0 is empty: every output is the bias.
+    EXPECT_TRUE(torch::allclose(got[0], branch->conv1->bias.view({-1, 1, 1}).expand({-1, 32, 32}), 0, 0));
+  }
+}
+
 // The windowed evaluation of the map branch equals the dense one, for
 // windows in the middle, at the borders and corners, and its gradients do
 // too (training uses it).
