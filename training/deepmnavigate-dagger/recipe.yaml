@@ -15,6 +15,10 @@
 #   ppo:      PPO on the paper's reward (collision terminal, -15), the guard
 #             off, with the weighted imitation loss as a regulariser (bc 0.2).
 #
+# Stopped at iteration 76 (0.54 M agent-steps): alone it did worse than the
+# network it started from (docs/learning.md, "Training changes"), so its
+# checkpoint is not kept; the log is.
+#
 # Training families only (no benchmark family, no scenarios/tight scene).
 # Run from the repository root:
 #   mnav train training/deepmnavigate-dagger/recipe.yaml --out training/deepmnavigate-dagger --resume
