@@ -222,11 +222,16 @@ int main(int argc, char** argv) {
   std::vector<std::size_t> threads;
   for (const auto& t : split(threads_arg, ',')) threads.push_back(static_cast<std::size_t>(std::max(1, std::atoi(t.c_str()))));
 
-  std::printf("| scene | policy | threads | load (s) | ms/step | µs per robot-step | peak RSS (MB) | RVO2 ms/step |\n");
-  std::printf("|---|---|---|---|---|---|---|---|\n");
+  std::printf("| scene | policy | threads | load (s) | ms/step | µs per robot-step | peak RSS (MB) | KB per agent | RVO2 ms/step |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& row : rows) {
     for (std::size_t t : threads) {
       const Result r = in_child(row, t, steps, repeats);
+      // What the agents cost: the peak over that of the same run with two
+      // agents (the libraries' code and the process's fixed state).
+      const Result base = in_child({row.policy, 2}, t, 2, 1);
+      const double per_agent =
+          r.ok && base.ok ? 1024.0 * (r.peak_mb - base.peak_mb) / static_cast<double>(row.agents - 2) : NAN;
       std::string ref = "-";
       if (row.policy == "orca" && !rvo2_dir.empty()) {
         const double ms = t == 1 ? rvo2_ms(rvo2_dir + "/circle_n-serial", row.agents, steps, 1)
@@ -234,10 +239,10 @@ int main(int argc, char** argv) {
         ref = fmt(ms, 2) + (t == 1 ? " serial" : " OpenMP") +
               (std::isfinite(ms) && r.ok ? " (mnav " + fmt(r.ms_per_step / ms, 2) + "×)" : "");
       }
-      std::printf("| circle %d%s | %s | %zu | %s | %s | %s | %s | %s |\n", row.agents,
+      std::printf("| circle %d%s | %s | %zu | %s | %s | %s | %s | %s | %s |\n", row.agents,
                   row.policy == "orca" ? ", holonomic" : "", row.policy.c_str(), t, r.ok ? fmt(r.load_s, 2).c_str() : "failed",
                   fmt(r.ms_per_step, 2).c_str(), fmt(1e3 * r.ms_per_step / row.agents, 2).c_str(),
-                  fmt(r.peak_mb, 0).c_str(), ref.c_str());
+                  fmt(r.peak_mb, 0).c_str(), fmt(per_agent, 2).c_str(), ref.c_str());
       std::fflush(stdout);
     }
   }

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cstdint>
 #include <limits>
+#include <map>
 #include <vector>
 
 #include <fcl/broadphase/broadphase_dynamic_AABB_tree.h>
@@ -97,8 +98,13 @@ Scene::CollisionWorld::CollisionWorld(const Scene& scene) : impl(std::make_uniqu
   impl->agents.reserve(n);
   std::vector<fcl::CollisionObjectd*> objs;
   objs.reserve(n);
+  // One sphere per distinct radius, shared by its agents' objects (a
+  // geometry is immutable once built; the object carries the pose): at
+  // 100 000 agents a sphere each was about 0.1 KB per agent.
+  std::map<double, std::shared_ptr<fcl::Sphered>> spheres;
   for (std::size_t i = 0; i < n; ++i) {
-    auto sphere = std::make_shared<fcl::Sphered>(scene.radius(static_cast<AgentId>(i)));
+    auto& sphere = spheres[scene.radius(static_cast<AgentId>(i))];
+    if (!sphere) sphere = std::make_shared<fcl::Sphered>(scene.radius(static_cast<AgentId>(i)));
     auto obj = std::make_unique<fcl::CollisionObjectd>(sphere);
     obj->setTranslation(fcl::Vector3d(scene.px()[i], scene.py()[i], 0.0));
     obj->computeAABB();
