@@ -3,25 +3,31 @@
 
 #include "cli.hpp"
 #include "mnav/core/error.hpp"
+#include "mnav/core/limits.hpp"
 #include "mnav/core/scenario.hpp"
 
 namespace mnav::app {
 
 int cmd_scenario(const std::vector<std::string>& argv) {
-  Args a(argv, {}, {"--agents", "--seed", "--policy"}, {"--param"});
+  Args a(argv, {"--compact"}, {"--agents", "--seed", "--policy"}, {"--param"});
   if (a.positional().size() != 1)
     throw Error("", "FAMILY", "mnav scenario needs one family: circle, corridor, room, random, evacuation");
   const std::string family = a.positional()[0];
   paper_agent_counts(family);  // unknown family -> error listing them
   if (!a.has("--agents")) throw Error("", "--agents", "missing (number of agents)");
-  const int n = static_cast<int>(a.get_int("--agents", 0, 1, 100000));
+  const int n = static_cast<int>(a.get_int("--agents", 0, 1, static_cast<long long>(limits::kMaxAgents)));
   const auto seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, (1LL << 62)));
   Scenario s = generate_scenario(family, n, seed);
   if (auto p = a.get("--policy")) {
     registries().policies.at(*p, "--policy");
     s.policy = PolicySpec{*p, a.params()};
   }
-  std::fputs(to_yaml(s).c_str(), stdout);
+  // Beyond 100 000 agents the agent list would pass the file-size limit
+  // of a scenario: the compact form (the generator and its parameters).
+  const bool compact = a.has("--compact") || n > 100000;
+  if (compact && !a.has("--compact"))
+    std::fprintf(stderr, "mnav scenario: %d agents: written in the compact form (generate:)\n", n);
+  std::fputs((compact ? to_yaml_generated(s, family, n, seed) : to_yaml(s)).c_str(), stdout);
   return 0;
 }
 

@@ -69,8 +69,10 @@ const Help kHelp[] = {
      "  --out DIR                episodes.csv, summary.csv, tables.md, time_per_step.png, and\n"
      "                           index.html linking runs/POLICY/TABLE-N/seed-S/{replay.html,metrics.json}\n"},
     {"scenario",
-     "  scenario FAMILY --agents N [--seed S] [--policy NAME] [--param K=V]...\n"
-     "      write a benchmark scenario (circle, corridor, room, random, evacuation) to stdout\n",
+     "  scenario FAMILY --agents N [--seed S] [--policy NAME] [--param K=V]... [--compact]\n"
+     "      write a benchmark scenario (circle, corridor, room, random, evacuation) to stdout;\n"
+     "      --compact (and any N over 100000) writes the generator (generate:) instead of\n"
+     "      the agent list\n",
      "  --agents N               number of robots (required)\n"
      "  --seed S                 the family's randomness (default 0)\n"
      "  --policy NAME            the policy written into the file (default straight)\n"

@@ -110,7 +110,7 @@ namespace {
 using namespace gen;
 
 Scenario circle(int n, std::uint64_t seed) {
-  check_count("circle", n, 2, 1000);
+  check_count("circle", n, 2, 1000000);  // the circle grows with n: any count fits
   Scenario s = base("circle", n, seed);
   // The paper: 8 m up to 70 agents, 12 m for 80-90; beyond, keep 0.84 m of
   // arc per agent (the spacing of 90 agents on 12 m).

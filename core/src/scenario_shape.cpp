@@ -68,7 +68,7 @@ class ShapeCheck final : public YAML::EventHandler {
   static const std::vector<std::string>& known(Kind k) {
     static const std::vector<std::string> root = {"name",  "description", "dt",     "time_limit", "goal_tolerance",
                                                   "collision_tolerance", "robot", "agents", "obstacles", "policy",
-                                                  "seed"},
+                                                  "seed", "generate"},
                                           robot = {"radius", "max_speed", "max_angular", "kinematics"},
                                           agent = {"start", "goal", "radius", "max_speed", "max_angular",
                                                    "kinematics", "policy"},

@@ -239,7 +239,33 @@ Scenario read_scenario(const Reader& r, const YAML::Node& root, const ScenarioLi
   s.source = r.source();
   if (!root.IsMap()) r.fail("", std::string("a scenario is a mapping at top level, got ") + node_kind(root));
   r.check_keys(root, "", {"name", "description", "dt", "time_limit", "goal_tolerance", "collision_tolerance", "robot",
-                          "agents", "obstacles", "policy", "seed"});
+                          "agents", "obstacles", "policy", "seed", "generate"});
+  // The compact form: a family's generator places the agents and obstacles
+  // (docs/scenario-format.md, "Generated scenes"); the file's other keys
+  // override what the generator set.
+  const bool generated = static_cast<bool>(root["generate"]);
+  AgentParams generated_robot;
+  if (generated) {
+    const YAML::Node& g = root["generate"];
+    r.expect_map(g, "generate");
+    r.check_keys(g, "generate", {"family", "agents", "seed"});
+    for (const char* list : {"agents", "obstacles"})
+      if (root[list]) r.fail(list, "cannot be given with generate: (the generator places the agents and obstacles)");
+    if (!g["family"]) r.fail("generate.family", "missing (a scenario family: mnav scenario lists them)");
+    if (!g["agents"]) r.fail("generate.agents", "missing (number of agents)");
+    const std::string family = r.text(g["family"], "generate.family");
+    const std::uint64_t n = r.unsigned_int(g["agents"], "generate.agents");
+    if (n < 1 || n > lim.max_agents)
+      r.fail("generate.agents", std::to_string(n) + " agents: expected 1 to " + std::to_string(lim.max_agents));
+    const std::uint64_t seed = g["seed"] ? r.unsigned_int(g["seed"], "generate.seed") : 0;
+    try {
+      s = generate_scenario(family, static_cast<int>(n), seed);
+    } catch (const Error& e) {
+      r.fail(e.field() == "--agents" ? "generate.agents" : "generate.family", e.message());
+    }
+    s.source = r.source();
+    generated_robot = s.robot;
+  }
   if (root["name"]) s.name = r.text(root["name"], "name");
   if (root["dt"]) s.config.dt = r.positive(root["dt"], "dt", 10.0);
   if (root["time_limit"]) s.config.time_limit = r.positive(root["time_limit"], "time_limit", 1.0e7);
@@ -261,6 +287,18 @@ Scenario read_scenario(const Reader& r, const YAML::Node& root, const ScenarioLi
     read_robot_fields(r, rb, "robot", s.robot);
   }
   if (root["policy"]) s.policy = read_policy(r, root["policy"], "policy");
+  if (generated) {
+    // A robot given in the file replaces the generator's wherever an agent
+    // has the generator's value.
+    for (auto& a : s.agents) {
+      auto& p = a.params;
+      if (p.radius == generated_robot.radius) p.radius = s.robot.radius;
+      if (p.max_speed == generated_robot.max_speed) p.max_speed = s.robot.max_speed;
+      if (p.max_angular == generated_robot.max_angular) p.max_angular = s.robot.max_angular;
+      if (p.kinematics == generated_robot.kinematics) p.kinematics = s.robot.kinematics;
+    }
+    return s;
+  }
 
   if (!root["agents"]) r.fail("agents", "missing (a sequence of {start: [x, y, theta], goal: [x, y]})");
   const YAML::Node& agents = root["agents"];

@@ -37,7 +37,7 @@ python3 -c "print('agents: ' + '['*50000 + ']'*50000)" >deep.yaml
 truncate -s 70M huge.yaml
 printf 'agents:\n' >many.yaml
 python3 -c "
-for i in range(100001): print('  - {start: [%d, 0, 0], goal: [%d, 5]}' % (i, i))" >>many.yaml
+for i in range(1000001): print('  - {start: [%d, 0, 0], goal: [%d, 5]}' % (i, i))" >>many.yaml
 echo 'not a plugin' >fake.so
 mkdir -p plugdir && cp "$FIX/fixture_wrong_abi.so" plugdir/
 touch afile
@@ -60,7 +60,7 @@ expect_bad twovertices "twovertices.yaml: obstacles[0]: degenerate" -- "$MNAV" r
 expect_bad paramrange "paramrange.yaml: policy.params.speed" -- "$MNAV" run paramrange.yaml
 expect_bad deep "deep.yaml:" -- "$MNAV" run deep.yaml
 expect_bad huge "huge.yaml: file is absurdly large" -- "$MNAV" run huge.yaml
-expect_bad many "many.yaml: agents: more than 100000 agents is absurd (line 100002)" -- "$MNAV" run many.yaml
+expect_bad many "many.yaml: agents: more than 1000000 agents is absurd (line 1000002)" -- "$MNAV" run many.yaml
 # Large files are refused before yaml-cpp builds its nodes (about 470 bytes
 # each): an unknown field holding 4 M items, a known one holding them on
 # one line, or over many lines where one value belongs.

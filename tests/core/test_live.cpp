@@ -284,7 +284,7 @@ TEST(Live, AgentLimitHoldsForAddAgent) {
     scene.add_agent(p, {-5.0, -5.0}, 0.0, {0.0, 0.0});
     FAIL() << "the agent past the limit was accepted";
   } catch (const Error& e) {
-    EXPECT_NE(std::string(e.what()).find("at most 100000"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("at most 1000000"), std::string::npos) << e.what();
   }
   EXPECT_EQ(scene.num_agents(), limits::kMaxAgents);
 }

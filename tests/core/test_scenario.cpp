@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <tuple>
 
 #include "mnav/core/error.hpp"
 #include "mnav/core/geometry.hpp"
@@ -210,4 +211,55 @@ TEST(Families, UnknownFamilyAndBadCounts) {
   EXPECT_THROW(generate_scenario("maze", 10, 0), Error);
   EXPECT_THROW(generate_scenario("corridor", 1000, 0), Error);
   EXPECT_THROW(generate_scenario("circle", 0, 0), Error);
+}
+
+// The compact form loads as the generator's scene, agent for agent and
+// obstacle for obstacle, and round-trips through to_yaml_generated.
+TEST(Scenario, GeneratedFormIsTheGeneratorsScene) {
+  for (const auto& [family, n, seed] : {std::tuple{"circle", 50, 3}, std::tuple{"corridor", 12, 1},
+                                        std::tuple{"room", 10, 2}}) {
+    const Scenario want = generate_scenario(family, n, seed);
+    const Scenario got =
+        parse_scenario(to_yaml_generated(want, family, n, static_cast<std::uint64_t>(seed)), "gen.yaml");
+    EXPECT_EQ(got.name, want.name);
+    EXPECT_EQ(got.config.time_limit, want.config.time_limit);
+    ASSERT_EQ(got.agents.size(), want.agents.size()) << family;
+    for (std::size_t i = 0; i < got.agents.size(); ++i) {
+      EXPECT_EQ(got.agents[i].start.x, want.agents[i].start.x);
+      EXPECT_EQ(got.agents[i].start.y, want.agents[i].start.y);
+      EXPECT_EQ(got.agents[i].goal.x, want.agents[i].goal.x);
+      EXPECT_EQ(got.agents[i].theta, want.agents[i].theta);
+      EXPECT_EQ(got.agents[i].params.radius, want.agents[i].params.radius);
+    }
+    EXPECT_EQ(got.obstacles, want.obstacles) << family;
+  }
+  // The file's keys override the generator's: name, timing, robot, policy.
+  const Scenario s = parse_scenario(
+      "name: big\ntime_limit: 5\nrobot: {kinematics: holonomic, radius: 0.1}\npolicy: orca\n"
+      "generate: {family: circle, agents: 20, seed: 4}\n",
+      "gen.yaml");
+  EXPECT_EQ(s.name, "big");
+  EXPECT_EQ(s.config.time_limit, 5.0);
+  EXPECT_EQ(s.policy.type, "orca");
+  ASSERT_EQ(s.agents.size(), 20u);
+  for (const auto& a : s.agents) {
+    EXPECT_EQ(a.params.kinematics, Kinematics::Holonomic);
+    EXPECT_EQ(a.params.radius, 0.1);
+  }
+  // A million agents on a circle: the geometry allows any count.
+  EXPECT_EQ(generate_scenario("circle", 1000000, 0).agents.size(), 1000000u);
+}
+
+TEST(Scenario, GeneratedFormBadInputNamesTheField) {
+  EXPECT_EQ(error_field("generate: {family: circle, agents: 8}\nagents: []\n"), "agents");
+  EXPECT_EQ(error_field("generate: {family: circle, agents: 8}\nobstacles: []\n"), "obstacles");
+  EXPECT_EQ(error_field("generate: {family: maze, agents: 8}\n"), "generate.family");
+  EXPECT_EQ(error_field("generate: {agents: 8}\n"), "generate.family");
+  EXPECT_EQ(error_field("generate: {family: circle}\n"), "generate.agents");
+  EXPECT_EQ(error_field("generate: {family: circle, agents: 0}\n"), "generate.agents");
+  EXPECT_EQ(error_field("generate: {family: circle, agents: 2000000}\n"), "generate.agents");
+  EXPECT_EQ(error_field("generate: {family: corridor, agents: 5000}\n"), "generate.agents");
+  EXPECT_EQ(error_field("generate: {family: circle, agents: 8, sede: 1}\n"), "generate.sede");
+  EXPECT_EQ(error_field("generate: {family: circle, agents: 8, seed: -1}\n"), "generate.seed");
+  EXPECT_EQ(error_field("generate: circle\n"), "generate");
 }

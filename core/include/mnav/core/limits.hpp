@@ -16,8 +16,9 @@ struct AgentParams;
 
 namespace limits {
 
-/// Agents in one scene, counting removed ones (their ids stay).
-inline constexpr std::size_t kMaxAgents = 100000;
+/// Agents in one scene, counting removed ones (their ids stay). A million
+/// holonomic ORCA agents take about 1 GB (BENCHMARKS.md, "Scale").
+inline constexpr std::size_t kMaxAgents = 1000000;
 inline constexpr std::size_t kMaxObstacles = 100000;
 /// Obstacle vertices, summed over the obstacles.
 inline constexpr std::size_t kMaxVertices = 1000000;

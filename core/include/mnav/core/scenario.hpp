@@ -75,6 +75,13 @@ MNAV_CORE_API void validate_scenario(const Scenario& s, const ScenarioLimits& li
 /// Writes YAML that parse_scenario reads back to the same Scenario
 /// (numbers printed with 17 significant digits).
 MNAV_CORE_API std::string to_yaml(const Scenario& s);
+/// The compact form of generate_scenario(family, agents, seed) (or of `s`
+/// made from it with another name, policy, robot or timing): `s`'s header
+/// and `generate: {family, agents, seed}` instead of the agent and obstacle
+/// lists. Loading it runs the generator, so a million agents load as fast
+/// as the generator places them.
+MNAV_CORE_API std::string to_yaml_generated(const Scenario& s, const std::string& family, int agents,
+                                            std::uint64_t seed);
 
 /// Builds the Scene of a scenario (no policies).
 MNAV_CORE_API Scene make_scene(const Scenario& s);
