@@ -7,6 +7,8 @@
 #include <filesystem>
 #include <memory>
 
+#include <unistd.h>
+
 #include "cli.hpp"
 #include "distributed.hpp"
 #include "default_scenario.hpp"
@@ -25,13 +27,15 @@ namespace {
 // and replay.html (with `obs` when observations were recorded) in `files`
 // (written all or nothing when it commits).
 // A run's output files, as (path, content).
+// `streamed`: trajectories.csv was written during the run (staged apart).
 dist::Files run_outputs(const std::string& dir, const Simulation& sim, const Scenario& sc, const ScenarioSource& src,
-                        bool policy_overridden, const Metrics& m, const RecordedObservations* obs = nullptr) {
+                        bool policy_overridden, const Metrics& m, const RecordedObservations* obs = nullptr,
+                        bool streamed = false) {
   const std::string label = sim.policy_label();
   dist::Files f;
   f.emplace_back(dir + "/metrics.json", run_json(m, sim.scene(), sc.name, label, sim.seed(), src, sim.provenance(),
                                                  policy_overridden, sim.wall_seconds()));
-  f.emplace_back(dir + "/trajectories.csv", trajectory_csv(sim.trajectory()));
+  if (!streamed) f.emplace_back(dir + "/trajectories.csv", trajectory_csv(sim.trajectory()));
   char title[256];
   std::snprintf(title, sizeof title, "%s | %s | success %.2f  collision %.2f  stuck %.2f", sc.name.c_str(),
                 label.c_str(), m.success_rate, m.collision_rate, m.stuck_rate);
@@ -48,8 +52,8 @@ void stage(OutputFiles& files, const std::string& dir, const dist::Files& f) {
 
 void stage_outputs(OutputFiles& files, const std::string& dir, const Simulation& sim, const Scenario& sc,
                    const ScenarioSource& src, bool policy_overridden, const Metrics& m,
-                   const RecordedObservations* obs = nullptr) {
-  stage(files, dir, run_outputs(dir, sim, sc, src, policy_overridden, m, obs));
+                   const RecordedObservations* obs = nullptr, bool streamed = false) {
+  stage(files, dir, run_outputs(dir, sim, sc, src, policy_overridden, m, obs, streamed));
 }
 
 // Where the scenario came from: the file named, or the built-in one.
@@ -130,6 +134,17 @@ int cmd_run(const std::vector<std::string>& argv) {
     throw Error("", "--record-observations",
                 "at most 2e6 robot-samples (robots x time_limit / dt), got " + std::to_string(sc.agents.size()) +
                     " robots x " + std::to_string(static_cast<long long>(sc.config.time_limit / sc.config.dt + 1)));
+  // All or nothing: the video is encoded and checked first, then every
+  // output is renamed into place together. trajectories.csv is written as
+  // the run goes, under a temporary name (removed if the run fails), so a
+  // long run's memory does not grow with it.
+  OutputFiles files;
+  if (out) {
+    files.make_dir(*out, "--out");
+    const std::string path = *out + "/trajectories.csv";
+    opt.trajectory_file = path + ".tmp-" + std::to_string(::getpid());
+    files.adopt(path, opt.trajectory_file);
+  }
   Simulation sim(sc, registries(), opt);
   std::unique_ptr<ObservationRecorder> rec;
   if (record_obs) rec = std::make_unique<ObservationRecorder>(sc, opt, sim.scene());
@@ -146,11 +161,14 @@ int cmd_run(const std::vector<std::string>& argv) {
   for (const auto& w : sim.warnings()) std::fprintf(stderr, "mnav: warning: %s\n", one_line(w).c_str());
   const Metrics m = compute_metrics(sim.scene());
   std::fputs(metrics_table(m, sc.name, sim.policy_label(), sim.seed()).c_str(), stdout);
-  // All or nothing: the video is encoded and checked first, then every
-  // output is renamed into place together.
-  OutputFiles files;
+  try {
+    sim.close_trajectory();
+  } catch (const Error& e) {
+    throw Error(*out + "/trajectories.csv", "", e.message());  // the file the user asked for, not its temporary
+  }
   if (video) stage_video(files, *video, sim.scene(), sim.trajectory(), fps, vsize);
-  if (out) stage_outputs(files, *out, sim, sc, source_of(a), opt.policy.has_value(), m, rec ? &rec->data() : nullptr);
+  if (out)
+    stage_outputs(files, *out, sim, sc, source_of(a), opt.policy.has_value(), m, rec ? &rec->data() : nullptr, true);
   files.commit();
   return 0;
 }

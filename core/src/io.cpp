@@ -239,18 +239,26 @@ void write_file_atomic(const std::string& path, const std::string& content) {
   f.commit();
 }
 
-std::string trajectory_csv(const Trajectory& tr) {
-  std::string s = "t,agent,x,y,theta,v,w,status\n";
-  s.reserve(s.size() + tr.x.size() * 56);
+const char* const kTrajectoryCsvHeader = "t,agent,x,y,theta,v,w,status\n";
+
+void append_trajectory_rows(std::string& out, double t, std::size_t n, const float* x, const float* y,
+                            const float* theta, const float* v, const float* w, const AgentStatus* status) {
   char line[192];
+  for (std::size_t i = 0; i < n; ++i) {
+    const int len = std::snprintf(line, sizeof line, "%.4f,%zu,%.6g,%.6g,%.6g,%.6g,%.6g,%s\n", t, i, x[i], y[i],
+                                  theta[i], v[i], w[i], to_string(status[i]));
+    out.append(line, static_cast<std::size_t>(len));
+  }
+}
+
+std::string trajectory_csv(const Trajectory& tr) {
+  std::string s = kTrajectoryCsvHeader;
+  s.reserve(s.size() + tr.x.size() * 56);
   const std::size_t n = tr.agents;
   for (std::size_t k = 0; k < tr.samples(); ++k) {
-    for (std::size_t i = 0; i < n; ++i) {
-      const std::size_t j = k * n + i;
-      const int len = std::snprintf(line, sizeof line, "%.4f,%zu,%.6g,%.6g,%.6g,%.6g,%.6g,%s\n", tr.t[k], i,
-                                    tr.x[j], tr.y[j], tr.theta[j], tr.v[j], tr.w[j], to_string(tr.status[j]));
-      s.append(line, static_cast<std::size_t>(len));
-    }
+    const std::size_t j = k * n;
+    append_trajectory_rows(s, tr.t[k], n, tr.x.data() + j, tr.y.data() + j, tr.theta.data() + j, tr.v.data() + j,
+                           tr.w.data() + j, tr.status.data() + j);
   }
   return s;
 }

@@ -3,7 +3,9 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cerrno>
 #include <cstdio>
+#include <cstring>
 #include <deque>
 #include <condition_variable>
 #include <exception>
@@ -122,6 +124,18 @@ struct Simulation::Impl {
   std::uint64_t seed = 0;
   bool record = false;
   Trajectory traj;
+  // A streamed recording: the file, its name, the samples recorded so far,
+  // the first write error, and one sample's state in float (the rows).
+  std::FILE* stream = nullptr;
+  std::string stream_path;
+  std::size_t recorded = 0;
+  double kept_budget = kKeptStreamedSamples;
+  int stream_error = 0;
+  std::vector<float> row_x, row_y, row_theta, row_v, row_w;
+  std::string rows;
+  ~Impl() {
+    if (stream) std::fclose(stream);
+  }
 
   struct Group {
     PolicySpec spec;
@@ -205,9 +219,50 @@ struct Simulation::Impl {
 
   Impl(Scene s, std::size_t threads) : scene(std::move(s)), pool(threads) {}
 
+  void write_sample(std::size_t n) {
+    if (!stream) return;  // closed
+    row_x.resize(n), row_y.resize(n), row_theta.resize(n), row_v.resize(n), row_w.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      row_x[i] = static_cast<float>(scene.px()[i]);
+      row_y[i] = static_cast<float>(scene.py()[i]);
+      row_theta[i] = static_cast<float>(scene.theta()[i]);
+      row_v[i] = static_cast<float>(scene.v()[i]);
+      row_w[i] = static_cast<float>(scene.w()[i]);
+    }
+    rows.clear();
+    append_trajectory_rows(rows, scene.time(), n, row_x.data(), row_y.data(), row_theta.data(), row_v.data(),
+                           row_w.data(), scene.status().data());
+    if (!stream_error && std::fwrite(rows.data(), 1, rows.size(), stream) != rows.size()) stream_error = errno ? errno : EIO;
+  }
+  // Drops every other kept sample (the kept ones stay recorded samples
+  // 0, 2 stride, 4 stride, ...).
+  void thin() {
+    const std::size_t n = traj.agents, kept = traj.samples();
+    std::size_t to = 0;
+    for (std::size_t k = 0; k < kept; k += 2, ++to) {
+      traj.t[to] = traj.t[k];
+      for (auto* v : {&traj.x, &traj.y, &traj.theta, &traj.v, &traj.w})
+        std::copy_n(v->begin() + static_cast<std::ptrdiff_t>(k * n), n, v->begin() + static_cast<std::ptrdiff_t>(to * n));
+      std::copy_n(traj.status.begin() + static_cast<std::ptrdiff_t>(k * n), n,
+                  traj.status.begin() + static_cast<std::ptrdiff_t>(to * n));
+    }
+    traj.t.resize(to);
+    for (auto* v : {&traj.x, &traj.y, &traj.theta, &traj.v, &traj.w}) v->resize(to * n);
+    traj.status.resize(to * n);
+    traj.stride *= 2;
+  }
+
   void sample() {
     if (!record) return;
     const std::size_t n = scene.num_agents();
+    if (stream || !stream_path.empty()) {
+      write_sample(n);
+      // Keep every stride-th sample; past the budget, every other kept one
+      // goes and the stride doubles.
+      if (recorded++ % traj.stride != 0) return;
+      if (static_cast<double>(traj.x.size() + n) > kept_budget && traj.samples() > 1) thin();
+      if ((recorded - 1) % traj.stride != 0) return;
+    }
     traj.t.push_back(scene.time());
     for (std::size_t i = 0; i < n; ++i) {
       traj.x.push_back(static_cast<float>(scene.px()[i]));
@@ -222,17 +277,18 @@ struct Simulation::Impl {
 
 Simulation::Simulation(const Scenario& sc, const Registries& reg, const RunOptions& opt) {
   if (opt.record) {
-    // Recording keeps every step of every agent in memory (and trajectories
-    // .csv holds ~56 bytes per sample): refuse a run that could not finish,
-    // before it starts (time_limit 1e7 grew without bound).
+    // Recording keeps every step of every agent in memory, or streamed, on
+    // disk (trajectories.csv holds ~56 bytes per sample): refuse a run that
+    // could not finish, before it starts (time_limit 1e7 grew without bound).
     const double samples = std::floor(sc.config.time_limit / sc.config.dt) + 1.0;
     const double total = samples * static_cast<double>(sc.agents.size());
-    if (total > kMaxRecordedSamples) {
+    const double most = opt.trajectory_file.empty() ? kMaxRecordedSamples : kMaxStreamedSamples;
+    if (total > most) {
       char b[256];
       std::snprintf(b, sizeof b,
                     "recording %.0f steps x %zu agents = %.3g agent-samples exceeds %.0e (about %.0f GB of "
                     "trajectories.csv); lower time_limit or run without --out",
-                    samples, sc.agents.size(), total, kMaxRecordedSamples, total * 56e-9);
+                    samples, sc.agents.size(), total, most, total * 56e-9);
       throw Error(sc.source.empty() ? sc.name : sc.source, "time_limit", b);
     }
   }
@@ -243,6 +299,13 @@ Simulation::Simulation(const Scenario& sc, const Registries& reg, const RunOptio
   impl_->seed = opt.seed.value_or(sc.seed);
   impl_->record = opt.record;
   impl_->traj.agents = sc.agents.size();
+  if (opt.record && !opt.trajectory_file.empty()) {
+    impl_->stream_path = opt.trajectory_file;
+    impl_->kept_budget = opt.trajectory_kept;
+    impl_->stream = std::fopen(opt.trajectory_file.c_str(), "wb");
+    if (!impl_->stream) throw Error(opt.trajectory_file, "", std::string("cannot write: ") + std::strerror(errno));
+    if (std::fputs(kTrajectoryCsvHeader, impl_->stream) < 0) impl_->stream_error = errno ? errno : EIO;
+  }
 
   // The policy of each agent after --policy / --param.
   PolicySpec top = sc.policy;
@@ -397,6 +460,18 @@ void Simulation::run() {
 
 const Scene& Simulation::scene() const { return impl_->scene; }
 const Trajectory& Simulation::trajectory() const { return impl_->traj; }
+
+void Simulation::close_trajectory() {
+  auto& s = *impl_;
+  if (!s.stream) return;
+  const bool flushed = std::fflush(s.stream) == 0;
+  if (!flushed && !s.stream_error) s.stream_error = errno ? errno : EIO;
+  if (std::fclose(s.stream) != 0 && !s.stream_error) s.stream_error = errno ? errno : EIO;
+  s.stream = nullptr;
+  if (s.stream_error)
+    throw Error(s.stream_path, "", std::string("write failed (disk full or file-size limit?): ") +
+                                       std::strerror(s.stream_error));
+}
 std::uint64_t Simulation::seed() const { return impl_->seed; }
 double Simulation::wall_seconds() const { return impl_->wall; }
 const std::vector<std::string>& Simulation::warnings() const { return impl_->warnings; }

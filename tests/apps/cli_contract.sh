@@ -114,8 +114,10 @@ expect_bad hang "policy 'fault-hang': act() did not return within 0.5 s at step 
 expect_bad hangcompare "policy 'fault-hang': act() did not return within 0.5 s at step 3" -- timeout 60 "$MNAV" $FP compare good.yaml --policies fault-hang --step-timeout 0.5
 expect_bad steptimeout "--step-timeout: expected seconds in (0, 1e6], got 'nan'" -- "$MNAV" run good.yaml --step-timeout nan
 expect_bad plugpathmissing "MNAV_PLUGIN_PATH: '$T/no-such-dir' is not a directory" -- env MNAV_PLUGIN_PATH="$T/no-such-dir" "$MNAV" run good.yaml
-printf '%s\ntime_limit: 1e7\n' "$A" >longrec.yaml
-expect_bad longrec "longrec.yaml: time_limit: recording 100000001 steps x 2 agents" -- "$MNAV" run longrec.yaml
+# A recording streams to disk, so the bound is the disk's: 30 robots for
+# 1e8 steps would need 3e9 samples, about 170 GB of trajectories.csv.
+printf 'time_limit: 1e7\ngenerate: {family: circle, agents: 30}\n' >longrec.yaml
+expect_bad longrec "longrec.yaml: time_limit: recording 100000001 steps x 30 agents" -- "$MNAV" run longrec.yaml
 expect_bad_noout nocommand "no command given (see mnav --help)" -- "$MNAV"
 printf 'agents:\n  - {start: [0, 0, 0], goal: [2, 0]}\n"t\\u2028m\\x85e\\x1b": 1\n' >unicode.yaml
 expect_bad unicodeecho "t m e\\x1b: unknown field" -- "$MNAV" run unicode.yaml

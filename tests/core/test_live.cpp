@@ -3,13 +3,20 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+
+#include <unistd.h>
 
 #include "mnav/baselines/baselines.hpp"
 #include "mnav/core/error.hpp"
 #include "mnav/core/geometry.hpp"
+#include "mnav/core/io.hpp"
 #include "mnav/core/limits.hpp"
 #include "mnav/core/metrics.hpp"
 #include "mnav/core/policy.hpp"
+#include "mnav/core/scenario.hpp"
 #include "mnav/core/simulation.hpp"
 #include "mnav/sensors/laser2d.hpp"
 
@@ -365,4 +372,55 @@ TEST(Live, GoalsThatCheckWarnsAboutAreReported) {
   for (int k = 0; k < 500; ++k) sim.set_goal(0, {k % 2 ? 7.0 : 7.5, 0.0});
   EXPECT_EQ(sim.warnings().size(), 101u);
   EXPECT_NE(sim.warnings().back().find("not listed"), std::string::npos);
+}
+
+// A streamed recording writes exactly what trajectory_csv writes of the
+// whole recording, and keeps in memory every stride-th sample within its
+// budget; a write that fails (here: a full /dev/full) is one error naming
+// the file at close_trajectory().
+TEST(Live, StreamedTrajectoryIsTheRecordingAndItsMemoryIsBounded) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("mnav-stream-" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  const Scenario sc = generate_scenario("circle", 12, 1);
+  RunOptions full;
+  full.policy = "orca";
+  full.record = true;
+  Simulation a(sc, reg(), full);
+  a.run();
+  RunOptions streamed = full;
+  streamed.trajectory_file = (dir / "t.csv").string();
+  streamed.trajectory_kept = 12.0 * 10;  // ten samples of the twelve agents
+  Simulation b(sc, reg(), streamed);
+  b.run();
+  b.close_trajectory();
+  std::ifstream in(streamed.trajectory_file, std::ios::binary);
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(text, trajectory_csv(a.trajectory()));
+  const Trajectory& ta = a.trajectory();
+  const Trajectory& tb = b.trajectory();
+  ASSERT_GT(ta.samples(), 40u);  // long enough to be thinned more than once
+  EXPECT_LE(tb.samples(), 10u);
+  EXPECT_GE(tb.stride, 4u);
+  for (std::size_t k = 0; k < tb.samples(); ++k) {
+    const std::size_t r = k * tb.stride;
+    ASSERT_LT(r, ta.samples());
+    EXPECT_EQ(tb.t[k], ta.t[r]);
+    for (std::size_t i = 0; i < 12; ++i) EXPECT_EQ(tb.x[k * 12 + i], ta.x[r * 12 + i]);
+  }
+  EXPECT_EQ(b.scene().state_hash(), a.scene().state_hash());  // streaming changes nothing of the run
+  if (fs::exists("/dev/full")) {
+    RunOptions bad = full;
+    bad.trajectory_file = "/dev/full";
+    Simulation c(sc, reg(), bad);
+    c.run();
+    try {
+      c.close_trajectory();
+      ADD_FAILURE() << "a write to /dev/full went unreported";
+    } catch (const Error& e) {
+      EXPECT_EQ(e.file(), "/dev/full");
+      EXPECT_NE(std::string(e.what()).find("write failed"), std::string::npos) << e.what();
+    }
+  }
+  fs::remove_all(dir);
 }

@@ -49,6 +49,13 @@ class MNAV_CORE_API OutputFiles {
 /// trajectories.csv: header t,agent,x,y,theta,v,w,status, one row per agent
 /// per recorded sample.
 MNAV_CORE_API std::string trajectory_csv(const Trajectory& tr);
+/// The header line of trajectories.csv, and the rows of one sample (time t,
+/// n agents) appended to `out`: what trajectory_csv writes, for a recording
+/// that streams its samples.
+MNAV_CORE_API extern const char* const kTrajectoryCsvHeader;
+MNAV_CORE_API void append_trajectory_rows(std::string& out, double t, std::size_t n, const float* x, const float* y,
+                                          const float* theta, const float* v, const float* w,
+                                          const AgentStatus* status);
 
 /// What an interrupted or aborted run must not leave behind: the temporary
 /// files it is writing (OutputFiles registers its own) and the child

@@ -20,6 +20,12 @@ namespace mnav {
 /// need: 1000 agents for 2000 s at dt = 0.1 s. Larger recordings are
 /// refused before the run.
 inline constexpr double kMaxRecordedSamples = 2e7;
+/// The same for a recording streamed to a file (RunOptions::trajectory_file),
+/// whose bound is the disk: about 110 GB of trajectories.csv.
+inline constexpr double kMaxStreamedSamples = 2e9;
+/// A streamed recording keeps at most this many agent-samples in memory,
+/// every Trajectory::stride-th recorded sample, for the pictures.
+inline constexpr double kKeptStreamedSamples = 4e6;
 
 struct RunOptions {
   std::size_t threads = 1;  ///< workers for the act phase; results do not depend on it
@@ -29,6 +35,14 @@ struct RunOptions {
   std::map<std::string, std::string> params{};
   std::optional<std::uint64_t> seed{};  ///< replaces the scenario's seed
   bool record = false;                ///< keep every step's state (trajectories.csv); see kMaxRecordedSamples
+  /// With record: every recorded sample is appended to this file as
+  /// trajectories.csv rows while the run goes (trajectory_csv's format,
+  /// byte for byte), and trajectory() keeps a thinned copy of at most
+  /// kKeptStreamedSamples agent-samples, so memory stays flat however long
+  /// the run. Finish with close_trajectory(). Empty: all in memory.
+  std::string trajectory_file{};
+  /// A streamed recording's budget of agent-samples kept in memory.
+  double trajectory_kept = kKeptStreamedSamples;
   /// Seconds a policy's act() may take in one step (0: no limit). A policy
   /// that has not returned by then cannot be stopped safely from outside,
   /// so the process ends: one line on stderr naming the policy and the
@@ -44,6 +58,9 @@ struct Trajectory {
   std::vector<double> t;                     // (nsample)
   std::vector<float> x, y, theta, v, w;      // (nsample x nagent)
   std::vector<AgentStatus> status;           // (nsample x nagent)
+  /// Kept sample k is recorded sample k * stride (1 unless a streamed
+  /// recording was thinned).
+  std::size_t stride = 1;
   std::size_t samples() const { return t.size(); }
 };
 
@@ -84,6 +101,10 @@ class MNAV_CORE_API Simulation {
 
   const Scene& scene() const;
   const Trajectory& trajectory() const;
+  /// A streamed recording (RunOptions::trajectory_file): flushes and closes
+  /// the file; throws mnav::Error naming it if any write failed (a full
+  /// disk). Later samples are no longer written. No-op otherwise.
+  void close_trajectory();
   std::uint64_t seed() const;
   /// Wall-clock seconds spent in step() so far: the episode loop alone,
   /// after construction (policy and weights loading). A measurement, so the
