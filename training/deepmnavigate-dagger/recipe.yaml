@@ -17,7 +17,10 @@
 #
 # Stopped at iteration 76 (0.54 M agent-steps): alone it did worse than the
 # network it started from (docs/learning.md, "Training changes"), so its
-# checkpoint is not kept; the log is.
+# checkpoint is not kept; the log is. Its init, the first run's iteration
+# 298, is no longer in the tree either (the first run went on and keeps
+# only its latest checkpoint): git history holds it, at the commit that
+# added this recipe.
 #
 # Training families only (no benchmark family, no scenarios/tight scene).
 # Run from the repository root:
