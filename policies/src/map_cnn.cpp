@@ -288,7 +288,15 @@ std::shared_ptr<SparseMapPlan> build_sparse_plan(const SparseMapBatch& b, int64_
       }
     }
   }
-  const double factor = torch::GradMode::is_enabled() ? kWindowSpeedTrain : kWindowSpeed;
+  const bool grad = torch::GradMode::is_enabled();
+  const double factor = grad ? kWindowSpeedTrain : kWindowSpeed;
+  // What the sparse evaluation must beat to be chosen (forward_sparse):
+  // the windowed one, and in inference also the dense one whose first
+  // layer comes from the non-zero cells (first_layer_scattered).
+  const double to_beat = !grad && C <= 2
+                             ? std::min(plan->cost_window,
+                                        plan->cost_dense - static_cast<double>(b.n) * n0 * n0 * 49 * C * 8)
+                             : plan->cost_window;
 
   // Pass 1: the active sets of every stage (cheap), then the choice of
   // method; pass 2: the index plans (only for the sparse evaluation).
@@ -319,7 +327,7 @@ std::shared_ptr<SparseMapPlan> build_sparse_plan(const SparseMapBatch& b, int64_
         for (int64_t rr = std::max<int64_t>(0, r - 3); rr <= std::min(n - 1, r + 3); ++rr)
           for (int64_t cc = std::max<int64_t>(0, c - 3); cc <= std::min(n - 1, c + 3); ++cc) add(rr * n + cc);
       }
-      std::sort(out.begin(), out.end());
+      if (need_indices) std::sort(out.begin(), out.end());
       for (int32_t cell : out) mark[static_cast<std::size_t>(cell)] = 0;
     }
     assign_rows(cv, shared);
@@ -327,7 +335,7 @@ std::shared_ptr<SparseMapPlan> build_sparse_plan(const SparseMapBatch& b, int64_
     plan->cost_sparse += static_cast<double>(L.r_conv * 49 * ch[layer] * ch[layer + 1]);
     // Already dearer than the windowed evaluation: forward_sparse will not
     // use it, and the rest of the active sets would only confirm that.
-    if (!need_indices && plan->cost_sparse * factor > plan->cost_window) return plan;
+    if (!need_indices && plan->cost_sparse * factor > to_beat) return plan;
     // Pool: output cells whose 3x3 window (input rows 2i-1 .. 2i+1) meets a conv active cell.
     Stage pl;
     pl.n = no;
@@ -345,7 +353,7 @@ std::shared_ptr<SparseMapPlan> build_sparse_plan(const SparseMapBatch& b, int64_
             }
           }
       }
-      std::sort(out.begin(), out.end());
+      if (need_indices) std::sort(out.begin(), out.end());
       for (int32_t cell : out) mark[static_cast<std::size_t>(cell)] = 0;
     }
     for (const auto& c : pl.cells) L.r_pool += static_cast<int64_t>(c.size());
@@ -354,7 +362,16 @@ std::shared_ptr<SparseMapPlan> build_sparse_plan(const SparseMapBatch& b, int64_
     ins.push_back(std::move(pl));
   }
   // Indices only when the sparse evaluation will be used (forward_sparse's choice).
-  if (!need_indices && plan->cost_sparse * factor > plan->cost_window) return plan;
+  if (!need_indices && plan->cost_sparse * factor > to_beat) return plan;
+  if (!need_indices) {
+    // Pass 1 left the cells unsorted (the costs need only their counts).
+    for (std::size_t l = 0; l < cvs.size(); ++l) {
+      for (auto* st : {&cvs[l], &ins[l + 1]}) {
+        for (auto& c : st->cells) std::sort(c.begin(), c.end());
+        assign_rows(*st, shared);
+      }
+    }
+  }
   plan->indexed = true;
   for (int layer = 0; layer < 3; ++layer) {
     auto& L = plan->layer[layer];

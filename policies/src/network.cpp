@@ -253,8 +253,7 @@ torch::Tensor MapBranchImpl::forward(const MapWindow& w) {
   auto cc = torch::arange(c0, c1, torch::kLong).view({1, 1, -1});
   auto idx = (ch + rr + cc).flatten();
   auto wsub = fc->weight.index_select(1, idx);  // [128, C*h*w]
-  const auto lock = blas_lock();
-  return torch::relu(bg.fc_out + torch::matmul(delta, wsub.t()));
+  return torch::relu(bg.fc_out + locked_linear(delta, wsub, torch::Tensor()));
 }
 
 ActorCriticImpl::ActorCriticImpl(const NetConfig& c) : cfg(c) {
