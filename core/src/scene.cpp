@@ -9,6 +9,7 @@
 #include "mnav/core/error.hpp"
 #include "mnav/core/geometry.hpp"
 #include "mnav/core/limits.hpp"
+#include "mnav/core/parallel.hpp"
 
 namespace mnav {
 
@@ -203,7 +204,11 @@ void Scene::filter_by_depth(Contacts& c) const {
   });
 }
 
-StepReport Scene::step(std::span<const Action> actions) {
+StepReport Scene::step(std::span<const Action> actions) { return step_on(actions, nullptr); }
+
+StepReport Scene::step(std::span<const Action> actions, ThreadPool& pool) { return step_on(actions, &pool); }
+
+StepReport Scene::step_on(std::span<const Action> actions, ThreadPool* pool) {
   StepReport rep;
   if (actions.size() != num_agents())
     throw Error("", "actions", "step() needs one action per agent");
@@ -211,8 +216,10 @@ StepReport Scene::step(std::span<const Action> actions) {
   const double dt = config_.dt;
   const std::size_t n = num_agents();
 
-  // Integrate: every new pose depends on this agent's old state and command only.
-  for (std::size_t i = 0; i < n; ++i) {
+  // Integrate: every new pose depends on this agent's old state and command
+  // only (so any partition over threads gives the same result).
+  const auto integrate = [&](std::size_t begin, std::size_t end) {
+  for (std::size_t i = begin; i < end; ++i) {
     if (status_[i] != AgentStatus::Active) continue;
     const AgentParams& p = params_[i];
     const Action& a = actions[i];
@@ -260,6 +267,9 @@ StepReport Scene::step(std::span<const Action> actions) {
     vy_[i] = dy / dt;
     path_length_[i] += dist;
   }
+  };
+  if (pool && n >= kParallelIntegrate) pool->parallel_for(n, integrate);
+  else integrate(0, n);
   ++steps_;
   // Multiply rather than accumulate, so the clock does not drift.
   time_ = static_cast<double>(steps_) * dt;

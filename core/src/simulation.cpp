@@ -378,7 +378,7 @@ StepReport Simulation::step() {
     }
   }
   // Integrate, then collisions and termination.
-  StepReport r = s.scene.step(s.actions);
+  StepReport r = s.scene.step(s.actions, s.pool);
   s.sample();
   if (!s.handlers.empty()) {
     // Handlers registered during this dispatch hear the next step.

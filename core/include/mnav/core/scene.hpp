@@ -17,6 +17,8 @@
 
 namespace mnav {
 
+class ThreadPool;
+
 /// Physical description of one agent.
 struct AgentParams {
   double radius = 0.12;       ///< m, > 0
@@ -162,6 +164,10 @@ class MNAV_CORE_API Scene {
   /// are treated as zero (a holonomic command with an infinite component too).
   /// Differential agents move along the exact arc.
   StepReport step(std::span<const Action> actions);
+  /// The same, the integration on `pool`'s threads (every agent's new pose
+  /// depends on its own state and command only, so the result is the same
+  /// at any thread count).
+  StepReport step(std::span<const Action> actions, ThreadPool& pool);
 
   /// Pairs (i, j), i < j, of agent discs that overlap or touch, and pairs
   /// (i, k) of agent i touching obstacle k, at the current state, through
@@ -212,6 +218,10 @@ class MNAV_CORE_API Scene {
   std::uint64_t state_hash() const;
 
  private:
+  // Below this many agents the integration runs on the calling thread
+  // (a parallel_for costs more than it saves).
+  static constexpr std::size_t kParallelIntegrate = 4096;
+  StepReport step_on(std::span<const Action> actions, ThreadPool* pool);
   void ensure_collision_world() const;
   void check_id(AgentId i) const;  // mnav::Error for an index out of range
   void filter_by_depth(Contacts& c) const;
