@@ -41,10 +41,6 @@ void emit_policy(std::ostringstream& os, const PolicySpec& p) {
   os << "}";
 }
 
-}  // namespace
-
-namespace {
-
 // Everything of a scenario but its agents and obstacles.
 void emit_header(std::ostringstream& os, const Scenario& s) {
   os << "name: " << quoted(s.name) << "\n";
@@ -72,18 +68,8 @@ std::string to_yaml_generated(const Scenario& s, const std::string& family, int 
 
 std::string to_yaml(const Scenario& s) {
   std::ostringstream os;
-  os << "name: " << quoted(s.name) << "\n";
-  os << "dt: " << num(s.config.dt) << "\n";
-  os << "time_limit: " << num(s.config.time_limit) << "\n";
-  os << "goal_tolerance: " << num(s.config.goal_tolerance) << "\n";
-  if (s.config.collision_tolerance != 0.0) os << "collision_tolerance: " << num(s.config.collision_tolerance) << "\n";
-  os << "seed: " << s.seed << "\n";
-  os << "robot: {radius: " << num(s.robot.radius) << ", max_speed: " << num(s.robot.max_speed)
-     << ", max_angular: " << num(s.robot.max_angular) << ", kinematics: " << to_string(s.robot.kinematics)
-     << "}\n";
-  os << "policy: ";
-  emit_policy(os, s.policy);
-  os << "\nagents:\n";
+  emit_header(os, s);
+  os << "agents:\n";
   for (const auto& a : s.agents) {
     os << "  - {start: [" << num(a.start.x) << ", " << num(a.start.y) << ", " << num(a.theta)
        << "], goal: [" << num(a.goal.x) << ", " << num(a.goal.y) << "]";

@@ -1,5 +1,5 @@
 # Training recipe for local-drl, 0.1.0-dev.3: guarded PPO from the
-# 0.1.0-dev.2 local-drl (training/init/local-drl-session2/, its recipe and log
+# 0.1.0-dev.2 local-drl (training/init/local-drl-0.1.0-dev.2/, its recipe and log
 # beside it) on the training families only: no benchmark family and no
 # tight-space test scene is trained on. The learned plugins' laser guard
 # (guard: 0.25, docs/learning.md "Tight spaces") is part of the environment,
@@ -9,7 +9,7 @@
 # shipped weights). Run from the repository root:
 #   mnav train configs/train/local-drl.yaml --out runs/local-drl
 network: local-drl
-init: training/init/local-drl-session2/model.pt
+init: training/init/local-drl-0.1.0-dev.2/model.pt
 seed: 22
 threads: 1
 checkpoint_every: 5

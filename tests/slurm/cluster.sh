@@ -99,7 +99,7 @@ our_pids() {
 stop_pids() {
   local pid i alive=""
   (($# > 0)) || return 0
-  kill -TERM "$@" 2>/dev/null || true
+  kill -TERM "$@" 2>/dev/null || true  # some may have exited already; the loop below checks who is left
   for ((i = 0; i < 200; i++)); do
     alive=""
     for pid in "$@"; do
@@ -110,7 +110,7 @@ stop_pids() {
   done
   for pid in $alive; do
     say "pid $pid ($(cat "/proc/$pid/comm" 2>/dev/null)) did not exit on SIGTERM; killing it"
-    kill -KILL "$pid" 2>/dev/null || true
+    kill -KILL "$pid" 2>/dev/null || true  # it may exit between the check and the kill
   done
 }
 
@@ -245,7 +245,7 @@ cmd_stop() {
   # Cancel what is still queued or running, so that no job's processes
   # outlive the cluster (slurmd leaves its steps running when it exits).
   if live_pid "$SLURMCTLD_PID" slurmctld >/dev/null; then
-    timeout 10 scancel --user="$(id -un)" 2>/dev/null || true
+    timeout 10 scancel --user="$(id -un)" 2>/dev/null || true  # no jobs left is fine; leftovers are killed below
     local i
     for ((i = 0; i < 20; i++)); do
       [[ -z $(timeout 5 squeue -h -o %i 2>/dev/null) ]] && break

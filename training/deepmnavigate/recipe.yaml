@@ -1,5 +1,5 @@
 network: deepmnavigate
-init: training/init/deepmnavigate-session2/model.pt
+init: training/init/deepmnavigate-0.1.0-dev.2/model.pt
 seed: 21
 threads: 1
 checkpoint_every: 5

@@ -1,5 +1,5 @@
 network: local-drl
-init: training/init/local-drl-session2/model.pt
+init: training/init/local-drl-0.1.0-dev.2/model.pt
 seed: 22
 threads: 1
 checkpoint_every: 5

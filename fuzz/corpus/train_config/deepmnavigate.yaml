@@ -1,5 +1,5 @@
 # Training recipe for DeepMNavigate, 0.1.0-dev.3: guarded PPO from
-# the 0.1.0-dev.2 deepmnavigate (training/init/deepmnavigate-session2/, its
+# the 0.1.0-dev.2 deepmnavigate (training/init/deepmnavigate-0.1.0-dev.2/, its
 # recipe and log beside it; that one started from the 0.1.0-dev.2 local-drl)
 # on the training families only: no benchmark family and no tight-space test
 # scene is trained on. Same map as 0.1.0-dev.2 (robot-centred, 32 x 32 cells
@@ -12,7 +12,7 @@
 # repository root:
 #   mnav train configs/train/deepmnavigate.yaml --out runs/deepmnavigate
 network: deepmnavigate
-init: training/init/deepmnavigate-session2/model.pt
+init: training/init/deepmnavigate-0.1.0-dev.2/model.pt
 seed: 21
 threads: 1
 checkpoint_every: 5
