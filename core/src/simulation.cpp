@@ -255,7 +255,7 @@ struct Simulation::Impl {
   void sample() {
     if (!record) return;
     const std::size_t n = scene.num_agents();
-    if (stream || !stream_path.empty()) {
+    if (!stream_path.empty()) {  // streamed (the file may be closed already)
       write_sample(n);
       // Keep every stride-th sample; past the budget, every other kept one
       // goes and the stride doubles.
