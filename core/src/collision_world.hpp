@@ -1,7 +1,10 @@
 // Private: the FCL side of Scene. Only collision_fcl.cpp includes FCL.
 #pragma once
 
+#include <cstdint>
 #include <memory>
+#include <utility>
+#include <vector>
 
 #include "mnav/core/scene.hpp"
 
@@ -10,13 +13,11 @@ namespace mnav {
 struct Scene::CollisionWorld {
   explicit CollisionWorld(const Scene& scene);
   ~CollisionWorld();
-  /// Moves the agent spheres to the scene's current positions.
-  void update(const Scene& scene);
-  /// Fills sorted agent-agent and agent-obstacle contacts. With
-  /// depth_tolerance > 0, an agent pair counts only when the discs overlap
-  /// by more than it (Scene::filter_by_depth's test, on `scene`'s state),
-  /// decided in the plane without FCL's narrowphase.
-  void find(Scene::Contacts& out, const Scene& scene, double depth_tolerance) const;
+  /// Appends the pairs (i, k), sorted, of agent i in [begin, end) (present
+  /// ones) touching obstacle k at the scene's current state. Calls on
+  /// disjoint ranges may run at the same time.
+  void obstacle_contacts(const Scene& scene, std::size_t begin, std::size_t end,
+                         std::vector<std::pair<AgentId, std::uint32_t>>& out);
 
   struct Impl;
   std::unique_ptr<Impl> impl;

@@ -2,16 +2,13 @@
 // type information live in the core library, which plugins link).
 #include "mnav/core/policy.hpp"
 
-#include "mnav/core/error.hpp"
+#include "mnav/core/scene.hpp"
 #include "mnav/core/neighbors.hpp"
 
 namespace mnav {
 
 const NeighborIndex& StepContext::neighbors() const {
-  if (neighbor_cache == nullptr)
-    throw Error("", "neighbors",
-                "this StepContext has no neighbour index: give it a SceneNeighbors (a Simulation does)");
-  return neighbor_cache->get(scene);
+  return (neighbor_cache ? *neighbor_cache : scene.neighbor_cache()).get(scene);
 }
 
 Policy::~Policy() = default;

@@ -28,7 +28,10 @@ void NeighborIndex::build(std::span<const double> x, std::span<const double> y, 
   age_ = 0;
   nodes_.clear();
   nodes_.reserve(2 * (n / kLeaf + 1));
+  leaves_.clear();
   if (n > 0) build_node(0, n);
+  for (std::uint32_t k = 0; k < nodes_.size(); ++k)
+    if (nodes_[k].left == 0) leaves_.push_back(k);
 }
 
 void NeighborIndex::update(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status) {
@@ -213,6 +216,64 @@ void NeighborIndex::within(Vec2 p, double radius2, std::uint32_t self, std::vect
   std::sort(out.begin(), out.end());
 }
 
+void NeighborIndex::close_pairs(double distance2, std::size_t leaf_begin, std::size_t leaf_end,
+                                std::vector<std::pair<std::uint32_t, std::uint32_t>>& out) const {
+  if (!(distance2 >= 0.0)) return;
+  leaf_end = std::min(leaf_end, leaves_.size());
+  const Point* pts = pts_.data();
+  auto box_box_d2 = [](const Node& a, const Node& b) {
+    const double dx = a.x1 < b.x0 ? b.x0 - a.x1 : (b.x1 < a.x0 ? a.x0 - b.x1 : 0.0);
+    const double dy = a.y1 < b.y0 ? b.y0 - a.y1 : (b.y1 < a.y0 ? a.y0 - b.y1 : 0.0);
+    return dx * dx + dy * dy;
+  };
+  auto point_box_d2 = [](const Point& p, const Node& b) {
+    const double dx = p.x < b.x0 ? b.x0 - p.x : (p.x > b.x1 ? p.x - b.x1 : 0.0);
+    const double dy = p.y < b.y0 ? b.y0 - p.y : (p.y > b.y1 ? p.y - b.y1 : 0.0);
+    return dx * dx + dy * dy;
+  };
+  auto add = [&](std::uint32_t a, std::uint32_t b) { out.emplace_back(std::min(a, b), std::max(a, b)); };
+  std::uint32_t stack[64], stack_end[64];
+  for (std::size_t li = leaf_begin; li < leaf_end; ++li) {
+    const std::uint32_t me = leaves_[li];
+    const Node& L = nodes_[me];
+    // Pairs inside the leaf.
+    for (std::uint32_t a = L.begin; a < L.end; ++a)
+      for (std::uint32_t b = a + 1; b < L.end; ++b) {
+        const double dx = pts[b].x - pts[a].x, dy = pts[b].y - pts[a].y;
+        if (dx * dx + dy * dy <= distance2) add(pts[a].id, pts[b].id);
+      }
+    // Pairs with the leaves after it in pre-order (a pair of leaves is
+    // searched from the first of the two): the nodes near this leaf's box.
+    // In pre-order a node's subtree is [node, end), its left child's
+    // [node + 1, right), its right child's [right, end); a subtree whose
+    // nodes all come up to this leaf holds no later one.
+    std::size_t top = 0;
+    stack[top] = 0;
+    stack_end[top++] = static_cast<std::uint32_t>(nodes_.size());
+    while (top > 0) {
+      --top;
+      const std::uint32_t k = stack[top], end = stack_end[top];
+      if (end - 1 <= me) continue;
+      const Node& nd = nodes_[k];
+      if (box_box_d2(L, nd) > distance2) continue;
+      if (nd.left != 0) {
+        stack[top] = nd.right;
+        stack_end[top++] = end;
+        stack[top] = nd.left;
+        stack_end[top++] = nd.right;
+        continue;
+      }
+      for (std::uint32_t a = L.begin; a < L.end; ++a) {
+        if (point_box_d2(pts[a], nd) > distance2) continue;
+        for (std::uint32_t b = nd.begin; b < nd.end; ++b) {
+          const double dx = pts[b].x - pts[a].x, dy = pts[b].y - pts[a].y;
+          if (dx * dx + dy * dy <= distance2) add(pts[a].id, pts[b].id);
+        }
+      }
+    }
+  }
+}
+
 namespace {
 
 void check_query_point(Vec2 p, const char* what) {
@@ -244,11 +305,11 @@ std::vector<AgentId> NeighborIndex::nearest_agents(Vec2 p, std::size_t k, std::o
 }
 
 const NeighborIndex& SceneNeighbors::get(const Scene& scene) {
-  if (fresh_.load(std::memory_order_acquire)) return index_;
+  if (revision_.load(std::memory_order_acquire) == scene.revision()) return index_;
   std::lock_guard<std::mutex> lock(mutex_);
-  if (!fresh_.load(std::memory_order_relaxed)) {
+  if (revision_.load(std::memory_order_relaxed) != scene.revision()) {
     index_.update(scene.px(), scene.py(), scene.status());
-    fresh_.store(true, std::memory_order_release);
+    revision_.store(scene.revision(), std::memory_order_release);
   }
   return index_;
 }

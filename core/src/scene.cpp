@@ -1,6 +1,7 @@
 #include "mnav/core/scene.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstring>
@@ -9,6 +10,7 @@
 #include "mnav/core/error.hpp"
 #include "mnav/core/geometry.hpp"
 #include "mnav/core/limits.hpp"
+#include "mnav/core/neighbors.hpp"
 #include "mnav/core/parallel.hpp"
 
 namespace mnav {
@@ -28,10 +30,25 @@ const char* to_string(Kinematics k) {
   return k == Kinematics::Differential ? "differential" : "holonomic";
 }
 
-Scene::Scene(SceneConfig config) : config_(config) {}
+namespace {
+
+// Revisions are drawn from one counter for the whole process, so no two
+// states of any two scenes share one (0 is SceneNeighbors' "stale").
+std::atomic<std::uint64_t> g_revision{0};
+
+std::uint64_t next_revision() { return g_revision.fetch_add(1, std::memory_order_relaxed) + 1; }
+
+}  // namespace
+
+Scene::Scene(SceneConfig config)
+    : config_(config), revision_(next_revision()), neighbors_(std::make_unique<SceneNeighbors>()) {}
 Scene::~Scene() = default;
 Scene::Scene(Scene&&) noexcept = default;
 Scene& Scene::operator=(Scene&&) noexcept = default;
+
+void Scene::touch() { revision_ = next_revision(); }
+
+SceneNeighbors& Scene::neighbor_cache() const { return *neighbors_; }
 
 namespace {
 std::string agent_field(std::size_t i, const char* what) { return "agents[" + std::to_string(i) + "]." + what; }
@@ -96,6 +113,7 @@ AgentId Scene::add_agent(const AgentParams& p, Vec2 start, double theta, Vec2 go
   hit_.push_back({});
   ++active_count_;
   collision_.reset();
+  touch();
   return id;
 }
 
@@ -118,6 +136,7 @@ void Scene::set_pose(AgentId i, Vec2 position, double theta) {
   px_[i] = position.x;
   py_[i] = position.y;
   theta_[i] = wrap_angle(theta);
+  touch();
   if (params_[i].kinematics == Kinematics::Differential) {
     vx_[i] = v_[i] * std::cos(theta_[i]);
     vy_[i] = v_[i] * std::sin(theta_[i]);
@@ -149,6 +168,7 @@ void Scene::remove_agent(AgentId i) {
   if (status_[i] == AgentStatus::Active) --active_count_;
   status_[i] = AgentStatus::Removed;
   ++removed_;
+  touch();
   end_time_[i] = time_;
   v_[i] = w_[i] = vx_[i] = vy_[i] = 0.0;
 }
@@ -165,15 +185,66 @@ void Scene::ensure_collision_world() const {
 
 Scene::Contacts Scene::contacts() const { return find_contacts(0.0); }
 
-Scene::Contacts Scene::find_contacts(double depth_tolerance) const {
-  ensure_collision_world();
+Scene::Contacts Scene::find_contacts(double depth_tolerance, ThreadPool* pool) const {
   Contacts c;
-  collision_->update(*this);
-  collision_->find(c, *this, depth_tolerance);
-  if (removed_ > 0) {
-    std::erase_if(c.agent_agent, [&](const auto& p) { return !present(p.first) || !present(p.second); });
-    std::erase_if(c.agent_obstacle, [&](const auto& p) { return !present(p.first); });
+  const std::size_t n = num_agents();
+  if (n == 0) return c;
+  ensure_collision_world();
+  const NeighborIndex& index = neighbors_->get(*this);
+  double rmax = 0.0;
+  for (std::size_t i = 0; i < n; ++i)
+    if (status_[i] != AgentStatus::Removed) rmax = std::max(rmax, params_[i].radius);
+  // Whether discs i and j meet. Without a tolerance this is FCL's
+  // sphere-sphere test (sqrt of the squared distance against the sum of
+  // the radii; the squares of dx and -dx are equal); with one,
+  // filter_by_depth's.
+  const auto meet = [&](std::size_t i, std::size_t j) {
+    const double dx = px_[j] - px_[i], dy = py_[j] - py_[i];
+    if (depth_tolerance > 0.0) {
+      const double r = params_[i].radius + params_[j].radius - depth_tolerance;
+      return r > 0.0 && dx * dx + dy * dy < r * r;
+    }
+    return !(std::sqrt(dx * dx + dy * dy) > params_[i].radius + params_[j].radius);
+  };
+  // Agent pairs: every pair of centres within the largest reach (with a
+  // margin over the rounding of the squares), from blocks of the index's
+  // leaves; the exact test decides. Obstacles: blocks of agents.
+  const double reach = 2.0 * rmax * (1.0 + 1e-9);
+  const std::size_t leaf_blocks = (index.leaves() + kContactLeaves - 1) / kContactLeaves;
+  const std::size_t agent_blocks = obstacles_.empty() ? 0 : (n + kContactBlock - 1) / kContactBlock;
+  const std::size_t blocks = std::max(leaf_blocks, agent_blocks);
+  std::vector<Contacts> part(blocks);
+  const auto search = [&](std::size_t b0, std::size_t b1) {
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> close;
+    for (std::size_t b = b0; b < b1; ++b) {
+      if (b < leaf_blocks) {
+        close.clear();
+        index.close_pairs(reach * reach, b * kContactLeaves, (b + 1) * kContactLeaves, close);
+        for (const auto& [i, j] : close)
+          if (meet(i, j)) part[b].agent_agent.emplace_back(i, j);
+      }
+      if (b < agent_blocks) {
+        const std::size_t begin = b * kContactBlock;
+        collision_->obstacle_contacts(*this, begin, std::min(n, begin + kContactBlock), part[b].agent_obstacle);
+      }
+    }
+  };
+  if (pool && n >= kParallelIntegrate) pool->parallel_for(blocks, search);
+  else search(0, blocks);
+  std::size_t naa = 0, nao = 0;
+  for (const auto& p : part) {
+    naa += p.agent_agent.size();
+    nao += p.agent_obstacle.size();
   }
+  c.agent_agent.reserve(naa);
+  c.agent_obstacle.reserve(nao);
+  for (const auto& p : part) {
+    c.agent_agent.insert(c.agent_agent.end(), p.agent_agent.begin(), p.agent_agent.end());
+    c.agent_obstacle.insert(c.agent_obstacle.end(), p.agent_obstacle.begin(), p.agent_obstacle.end());
+  }
+  // The obstacle pairs come sorted (blocks of agents in order); the agent
+  // pairs in the leaves' order.
+  std::sort(c.agent_agent.begin(), c.agent_agent.end());
   return c;
 }
 
@@ -271,12 +342,13 @@ StepReport Scene::step_on(std::span<const Action> actions, ThreadPool* pool) {
   if (pool && n >= kParallelIntegrate) pool->parallel_for(n, integrate);
   else integrate(0, n);
   ++steps_;
+  touch();
   // Multiply rather than accumulate, so the clock does not drift.
   time_ = static_cast<double>(steps_) * dt;
 
   // Collisions first: an agent that touches something in the step it would
   // arrive has collided.
-  Contacts c = find_contacts(config_.collision_tolerance);
+  Contacts c = find_contacts(config_.collision_tolerance, pool);
   if (config_.collision_tolerance > 0.0) filter_by_depth(c);
   auto collide = [&](std::size_t i, CollisionPartner::Kind kind, std::uint32_t with) {
     if (status_[i] != AgentStatus::Active) return;

@@ -106,7 +106,6 @@ struct Simulation::Impl {
   std::unique_ptr<ActWatchdog> watchdog;  // with a step_timeout
   Scene scene;
   ThreadPool pool;
-  SceneNeighbors neighbors;  // StepContext::neighbors(), refitted on first use in a step
   GoalCheck goal_check;      // what mnav check warns about a goal, for live goals
   // A live goal that mnav check would warn about: a warning (the change is made).
   // At most kGoalWarnings are listed (a planner that sets goals all run
@@ -348,10 +347,11 @@ StepReport Simulation::step() {
   } clock{s.wall};
   if (!s.handlers.empty()) s.before.assign(s.scene.status().begin(), s.scene.status().end());
   // Act: every group reads the same (current) state; outputs are disjoint.
-  s.neighbors.invalidate();  // the state moved (a step, a live change) since the last act
   for (auto& g : s.groups) {
     if (g.agents.empty()) continue;  // every agent left it (the live simulation)
-    StepContext ctx{s.scene, s.pool, g.seed, &s.neighbors};
+    // The scene's own index: the last step's collision check refitted it
+    // (it is stale by itself after any change of the agents).
+    StepContext ctx{s.scene, s.pool, g.seed, &s.scene.neighbor_cache()};
     if (s.watchdog) s.watchdog->begin(g.spec.type, s.scene.steps() + 1);
     guarded(g.spec.type, [&] { return "act() failed at step " + std::to_string(s.scene.steps() + 1); },
             [&] {

@@ -168,8 +168,7 @@ void Environment::expert_actions(const PolicySpec& spec, const Registries& regis
     e = &m.experts.back();
   }
   for (auto& a : out) a = Action{};
-  SceneNeighbors neighbors;  // this state's index, built only if the expert asks
-  StepContext ctx{m.scene, m.pool, e->seed, &neighbors};
+  StepContext ctx{m.scene, m.pool, e->seed};  // the scene's own index, if the expert asks
   e->policy->act(ctx, m.ids, out);
 }
 

@@ -444,8 +444,8 @@ class Trainer {
           if (!owns(e)) continue;
           expert[e].assign(envs[e].scene.num_agents(), Action{});
           if (envs[e].scene.done()) continue;
-          SceneNeighbors neighbors;  // this state's index, built only if the expert asks
-          const StepContext ctx{envs[e].scene, pool_, envs[e].expert_seed, &neighbors};
+          // The scene's own neighbour index, if the expert asks.
+          const StepContext ctx{envs[e].scene, pool_, envs[e].expert_seed};
           envs[e].expert->act(ctx, envs[e].ids, expert[e]);
         }
       }

@@ -3,6 +3,8 @@
 // sampling), and the step context's shared index inside a Simulation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <atomic>
 #include <cmath>
 
@@ -57,6 +59,46 @@ TEST(NeighborIndex, SameAnswersAsTheScansOfTheScene) {
   EXPECT_TRUE(empty.nearest_agents({0, 0}, 5).empty());
   EXPECT_THROW(empty.agents_within({NAN, 0}, 1), Error);
   EXPECT_THROW(empty.agents_within({0, 0}, -1), Error);
+}
+
+// close_pairs: every pair within the distance (ties at exactly the distance
+// included: the coordinates are integers), each once, however the leaves
+// are split into ranges, on a fresh and on a refitted tree, removed agents
+// left out; against all pairs.
+TEST(NeighborIndex, ClosePairsAreEveryPairOnce) {
+  for (std::uint64_t seed = 0; seed < 10; ++seed) {
+    const std::size_t n = 1 + seed * 53 % 700;
+    Rng rng(seed, 11);
+    std::vector<double> x(n), y(n);
+    std::vector<AgentStatus> status(n, AgentStatus::Active);
+    for (std::size_t i = 0; i < n; ++i) {
+      x[i] = std::round(40 * rng.uniform() - 20);
+      y[i] = std::round(40 * rng.uniform() - 20);
+      if (seed % 2 == 0 && i % 7 == 1) status[i] = AgentStatus::Removed;
+    }
+    NeighborIndex idx;
+    idx.build(x, y, status);
+    for (int round = 0; round < 2; ++round) {
+      const double d2 = static_cast<double>(seed % 4 + 1);
+      std::vector<std::pair<std::uint32_t, std::uint32_t>> want;
+      for (std::uint32_t i = 0; i < n; ++i)
+        for (std::uint32_t j = i + 1; j < n; ++j) {
+          if (status[i] == AgentStatus::Removed || status[j] == AgentStatus::Removed) continue;
+          const double dx = x[j] - x[i], dy = y[j] - y[i];
+          if (dx * dx + dy * dy <= d2) want.emplace_back(i, j);
+        }
+      EXPECT_FALSE(n > 100 && want.empty());
+      for (std::size_t split : {std::size_t{1}, std::size_t{3}, idx.leaves() + 1}) {
+        std::vector<std::pair<std::uint32_t, std::uint32_t>> got;
+        for (std::size_t b = 0; b < idx.leaves(); b += split) idx.close_pairs(d2, b, b + split, got);
+        std::sort(got.begin(), got.end());
+        EXPECT_EQ(got, want) << "seed " << seed << " round " << round << " split " << split;
+      }
+      // Move a third of the points and refit (the boxes are refitted, not rebuilt).
+      for (std::size_t i = 0; i < n; i += 3) x[i] += 1.0;
+      idx.update(x, y, status);
+    }
+  }
 }
 
 // Refitting moved points (and the periodic rebuild) changes no answer.
@@ -140,24 +182,32 @@ TEST(ObstacleQueries, MatchSampledBoundary) {
   }
 }
 
-// A context made by hand has no index unless given one; given one, it
-// serves every thread of a parallel_for the same refreshed tree.
+// A context made by hand uses the scene's own index, or the one it is
+// given; either serves every thread of a parallel_for the same tree, and
+// goes stale by itself when an agent moves.
 TEST(StepContextNeighbors, SharedAcrossThreadsAndRefreshed) {
   Scene s = grid_scene(5, 400, 15.0);
   ThreadPool pool(4);
-  EXPECT_THROW(StepContext({s, pool, 0}).neighbors(), Error);
   SceneNeighbors cache;
-  const StepContext ctx{s, pool, 0, &cache};
-  std::vector<std::vector<AgentId>> got(s.num_agents());
-  pool.parallel_for(s.num_agents(), [&](std::size_t b, std::size_t e) {
-    for (std::size_t i = b; i < e; ++i)
-      got[i] = ctx.neighbors().nearest_agents(s.position(static_cast<AgentId>(i)), 6, static_cast<AgentId>(i));
-  });
-  for (AgentId i = 0; i < s.num_agents(); ++i) EXPECT_EQ(got[i], s.nearest_agents(s.position(i), 6, i));
-  // Moved: stale until invalidated, fresh after.
-  s.set_pose(0, {100.0, 100.0}, 0.0);
-  cache.invalidate();
-  EXPECT_EQ(ctx.neighbors().nearest_agents({100, 100}, 1), std::vector<AgentId>{0});
+  for (SceneNeighbors* given : {static_cast<SceneNeighbors*>(nullptr), &cache}) {
+    const StepContext ctx{s, pool, 0, given};
+    std::vector<std::vector<AgentId>> got(s.num_agents());
+    pool.parallel_for(s.num_agents(), [&](std::size_t b, std::size_t e) {
+      for (std::size_t i = b; i < e; ++i)
+        got[i] = ctx.neighbors().nearest_agents(s.position(static_cast<AgentId>(i)), 6, static_cast<AgentId>(i));
+    });
+    for (AgentId i = 0; i < s.num_agents(); ++i) EXPECT_EQ(got[i], s.nearest_agents(s.position(i), 6, i));
+    // Moved, and no one told the index: it refits at the next question.
+    const Vec2 away{100.0 + (given ? 50.0 : 0.0), 100.0};
+    s.set_pose(0, away, 0.0);
+    EXPECT_EQ(ctx.neighbors().nearest_agents(away, 1), std::vector<AgentId>{0});
+    // Removed: left out at once.
+    s.remove_agent(given ? 2 : 1);
+    EXPECT_EQ(ctx.neighbors().size(), s.num_agents() - (given ? 2 : 1));
+  }
+  // Two scenes of the same agents never share a revision.
+  Scene a = grid_scene(5, 400, 15.0), b = grid_scene(5, 400, 15.0);
+  EXPECT_NE(a.revision(), b.revision());
 }
 
 namespace {

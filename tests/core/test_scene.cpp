@@ -7,6 +7,7 @@
 
 #include "mnav/core/error.hpp"
 #include "mnav/core/geometry.hpp"
+#include "mnav/core/parallel.hpp"
 #include "mnav/core/rng.hpp"
 #include "mnav/core/scene.hpp"
 
@@ -183,6 +184,76 @@ TEST(Scene, ContactsMatchBruteForceOnRandomScenes) {
     EXPECT_EQ(c.agent_obstacle, ao) << "seed " << seed;
     EXPECT_GT(aa.size() + ao.size(), 0u);  // the scenes are dense enough to exercise both
   }
+}
+
+// The collision check of a large scene on several threads: the agents that
+// collide, and what each hit first (the lowest-index agent it overlaps,
+// else the lowest-index obstacle), by brute force over every pair; and the
+// same state as the check on one thread.
+TEST(Scene, ParallelCollisionCheckMatchesBruteForce) {
+  Rng rng(7, 3);
+  std::vector<Polygon> obs;
+  for (int k = 0; k < 8; ++k) {
+    const Vec2 c{rng.uniform(-40, 40), rng.uniform(-40, 40)};
+    obs.push_back(normalize_polygon({c + Vec2{-2, -1}, c + Vec2{2, -1}, c + Vec2{0, 2}}, "o"));
+  }
+  const int n = 6000;  // above the threshold for a parallel check, several blocks
+  std::vector<Vec2> pos;
+  std::vector<double> rad;
+  for (int i = 0; i < n; ++i) {
+    pos.push_back({rng.uniform(-45, 45), rng.uniform(-45, 45)});
+    rad.push_back(rng.uniform(0.05, 0.3));
+  }
+  auto make = [&] {
+    Scene s;
+    for (const auto& o : obs) s.add_obstacle(o);
+    for (int i = 0; i < n; ++i) {
+      AgentParams p;
+      p.radius = rad[i];
+      p.kinematics = Kinematics::Holonomic;
+      s.add_agent(p, pos[i], 0.0, pos[i] + Vec2{5, 0});
+    }
+    s.remove_agent(11);  // touches nothing, whatever overlaps it
+    return s;
+  };
+  std::vector<CollisionPartner> want(n);
+  for (int i = 0; i < n; ++i) {
+    if (i == 11) continue;
+    for (int j = 0; j < n && want[i].kind == CollisionPartner::Kind::None; ++j)
+      if (j != i && j != 11 && norm(pos[i] - pos[j]) <= rad[i] + rad[j]) want[i] = {CollisionPartner::Kind::Agent, static_cast<std::uint32_t>(j)};
+    for (std::uint32_t k = 0; k < obs.size() && want[i].kind == CollisionPartner::Kind::None; ++k)
+      if (disc_meets_polygon(pos[i], rad[i], obs[k])) want[i] = {CollisionPartner::Kind::Obstacle, k};
+  }
+  const std::vector<Action> still(n, Action::velocity({0.0, 0.0}));
+  Scene one = make(), three = make();
+  ThreadPool pool(3);
+  one.step(still);
+  three.step(still, pool);
+  EXPECT_EQ(one.state_hash(), three.state_hash());
+  int agents = 0, obstacles = 0;
+  for (AgentId i = 0; i < static_cast<AgentId>(n); ++i) {
+    const CollisionPartner got = three.collision_partner(i);
+    EXPECT_EQ(static_cast<int>(got.kind), static_cast<int>(want[i].kind)) << "agent " << i;
+    EXPECT_EQ(got.index, want[i].index) << "agent " << i;
+    EXPECT_EQ(three.status(i) == AgentStatus::Collided, want[i].kind != CollisionPartner::Kind::None);
+    agents += want[i].kind == CollisionPartner::Kind::Agent;
+    obstacles += want[i].kind == CollisionPartner::Kind::Obstacle;
+  }
+  EXPECT_GT(agents, 100);  // dense enough for both kinds, sparse enough for free agents
+  EXPECT_GT(obstacles, 10);
+  EXPECT_LT(agents + obstacles, n / 2);
+}
+
+// Exactly touching discs are in contact (the distance equals the sum of the
+// radii); a little apart they are not.
+TEST(Scene, TouchingDiscsAreAContact) {
+  Scene s;
+  s.add_agent({}, {0.0, 0.0}, 0.0, {1, 0});
+  s.add_agent({}, {0.24, 0.0}, 0.0, {1, 0});
+  s.add_agent({}, {0.0, 1.0}, 0.0, {1, 0});
+  s.add_agent({}, {0.0, 1.2400001}, 0.0, {1, 0});
+  const auto c = s.contacts();
+  EXPECT_EQ(c.agent_agent, (std::vector<std::pair<AgentId, AgentId>>{{0, 1}}));
 }
 
 TEST(Scene, StateHashSeesEveryBit) {

@@ -55,6 +55,17 @@ class MNAV_CORE_API NeighborIndex {
   /// first, into `out` (cleared first). O(log n + hits).
   void within(Vec2 p, double radius2, std::uint32_t self, std::vector<Hit>& out) const;
 
+  /// The tree's leaves (at most 16 points each), in pre-order: the unit
+  /// that close_pairs() splits its work by.
+  std::size_t leaves() const { return leaves_.size(); }
+  /// Every pair (a, b), a < b, of indexed points whose squared distance is
+  /// <= distance2, each found from exactly one leaf: those found from the
+  /// leaves [leaf_begin, leaf_end) are appended to `out`, in no particular
+  /// order. Calls on disjoint ranges may run at the same time; all leaves
+  /// together give every pair once. One tree search per leaf, not per point.
+  void close_pairs(double distance2, std::size_t leaf_begin, std::size_t leaf_end,
+                   std::vector<std::pair<std::uint32_t, std::uint32_t>>& out) const;
+
   /// Scene::agents_within's answer: the agents whose centre is within
   /// `radius` of `p` (distance <= radius), nearest first, ties by index.
   std::vector<AgentId> agents_within(Vec2 p, double radius, std::optional<AgentId> exclude = {}) const;
@@ -75,25 +86,30 @@ class MNAV_CORE_API NeighborIndex {
   };
   std::vector<Point> pts_;      // the centres, permuted so that each node owns a contiguous range
   std::vector<Node> nodes_;     // pre-order: children after their parent
+  std::vector<std::uint32_t> leaves_;  // the leaf nodes, in pre-order
   std::size_t input_size_ = 0;  // x.size() at the last build
   unsigned age_ = 0;            // updates since the last build
 };
 
 /// The index of one scene's current state, refreshed on demand: what a
-/// Simulation hands its policies through StepContext::neighbors(). get()
-/// is thread-safe (the first caller after invalidate() builds, the others
-/// wait), so it may be called from inside ThreadPool::parallel_for.
+/// Simulation hands its policies through StepContext::neighbors() (the
+/// scene's own, Scene::neighbor_cache()). It is fresh while the scene's
+/// revision() is the one it was refitted at, so it goes stale by itself
+/// when the agents move, come or go. get() is thread-safe (the first caller
+/// after a change refits, the others wait), so it may be called from
+/// inside ThreadPool::parallel_for.
 class MNAV_CORE_API SceneNeighbors {
  public:
   /// The index of the scene's state as it is now (refitted from the last
   /// one when the agents are the same).
   const NeighborIndex& get(const Scene& scene);
-  /// The state changed (a step, a live change): the next get() refits.
-  void invalidate() { fresh_.store(false, std::memory_order_release); }
+  /// Forgets the state it was refitted at: the next get() refits.
+  void invalidate() { revision_.store(kStale, std::memory_order_release); }
 
  private:
+  static constexpr std::uint64_t kStale = 0;  // no scene's revision
   std::mutex mutex_;
-  std::atomic<bool> fresh_{false};
+  std::atomic<std::uint64_t> revision_{kStale};
   NeighborIndex index_;
 };
 

@@ -27,9 +27,9 @@ struct MNAV_CORE_API StepContext {
   /// Seed of this episode for this policy group (policy-owned randomness
   /// derives from it, e.g. through mnav::Rng).
   std::uint64_t seed;
-  /// Where neighbors() comes from; a Simulation sets it. Code that calls
-  /// act() itself may leave it null (neighbors() then throws) or point it
-  /// at a SceneNeighbors it invalidates after every change of the scene.
+  /// Where neighbors() comes from: null (the default) is the scene's own,
+  /// Scene::neighbor_cache(), which a Simulation uses too. Any other
+  /// SceneNeighbors goes stale by itself when the scene changes.
   SceneNeighbors* neighbor_cache = nullptr;
 
   /// The k-d tree over the scene's agents at this step (mnav/core/neighbors.hpp):

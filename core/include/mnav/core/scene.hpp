@@ -18,6 +18,7 @@
 namespace mnav {
 
 class ThreadPool;
+class SceneNeighbors;
 
 /// Physical description of one agent.
 struct AgentParams {
@@ -164,19 +165,35 @@ class MNAV_CORE_API Scene {
   /// are treated as zero (a holonomic command with an infinite component too).
   /// Differential agents move along the exact arc.
   StepReport step(std::span<const Action> actions);
-  /// The same, the integration on `pool`'s threads (every agent's new pose
-  /// depends on its own state and command only, so the result is the same
-  /// at any thread count).
+  /// The same, the integration and the collision check on `pool`'s
+  /// threads (every agent's new pose depends on its own state and command
+  /// only, and the contacts are a set, so the result is the same at any
+  /// thread count).
   StepReport step(std::span<const Action> actions, ThreadPool& pool);
 
   /// Pairs (i, j), i < j, of agent discs that overlap or touch, and pairs
-  /// (i, k) of agent i touching obstacle k, at the current state, through
-  /// FCL's broadphase and narrowphase. Sorted. Removed agents touch nothing.
+  /// (i, k) of agent i touching obstacle k, at the current state. Sorted.
+  /// Removed agents touch nothing. Two discs touch when the distance of
+  /// their centres, sqrt(dx^2 + dy^2) in double, is at most the sum of the
+  /// radii (FCL's sphere-sphere test), found through the neighbour index;
+  /// a disc and an obstacle through FCL's broadphase and narrowphase
+  /// against the obstacle's exact triangles.
   struct Contacts {
     std::vector<std::pair<AgentId, AgentId>> agent_agent;
     std::vector<std::pair<AgentId, std::uint32_t>> agent_obstacle;
   };
   Contacts contacts() const;
+
+  /// Changes with every change of the agents' positions or presence (a
+  /// step, set_pose, add_agent, remove_agent), and is never the same for
+  /// two states of any two scenes in the process: a cache keyed by it is
+  /// fresh exactly when the revision is the one it was built at.
+  std::uint64_t revision() const { return revision_; }
+  /// The neighbour index of the current state (mnav/core/neighbors.hpp),
+  /// refitted on demand and shared by everything that reads this scene:
+  /// the collision check builds it after a step, and the next step's
+  /// policies get it from StepContext::neighbors() without another pass.
+  SceneNeighbors& neighbor_cache() const;
 
   // ---- spatial queries at the current state ----------------------
   // Exact, by direct evaluation over the agents and the obstacles' edges:
@@ -221,14 +238,20 @@ class MNAV_CORE_API Scene {
   // Below this many agents the integration runs on the calling thread
   // (a parallel_for costs more than it saves).
   static constexpr std::size_t kParallelIntegrate = 4096;
+  // The contacts are searched in fixed blocks of this many agents (against
+  // the obstacles) and of this many leaves of the neighbour index (agent
+  // pairs), one result list each, joined in order.
+  static constexpr std::size_t kContactBlock = 1024;
+  static constexpr std::size_t kContactLeaves = 64;
   StepReport step_on(std::span<const Action> actions, ThreadPool* pool);
+  void touch();  // a new revision
   void ensure_collision_world() const;
   void check_id(AgentId i) const;  // mnav::Error for an index out of range
   void filter_by_depth(Contacts& c) const;
   // contacts(); with depth_tolerance > 0 the agent pairs not deeper than it
-  // are dropped already in the broadphase's callback (what
-  // filter_by_depth would drop), which skips FCL's narrowphase for them.
-  Contacts find_contacts(double depth_tolerance) const;
+  // are left out already (what filter_by_depth would drop). On `pool`'s
+  // threads when given.
+  Contacts find_contacts(double depth_tolerance, ThreadPool* pool = nullptr) const;
 
   SceneConfig config_;
   double time_ = 0.0;
@@ -246,6 +269,8 @@ class MNAV_CORE_API Scene {
 
   struct CollisionWorld;  // FCL lives behind this
   mutable std::unique_ptr<CollisionWorld> collision_;
+  std::uint64_t revision_ = 0;
+  std::unique_ptr<SceneNeighbors> neighbors_;  // never null (but in a moved-from scene)
 };
 
 }  // namespace mnav
