@@ -1,5 +1,5 @@
-// Spatial queries for ORCA (internal): the agents' k-d tree of the core
-// (NeighborIndex) and a uniform grid over static obstacle edges.
+// Spatial queries for ORCA (internal): a uniform grid over static obstacle
+// edges. (The agents' k-d tree is the scene's: mnav/core/neighbors.hpp.)
 #pragma once
 
 #include <cstdint>
@@ -15,8 +15,6 @@ namespace mnav::baselines::detail {
 
 /// (squared distance, id), ordered by distance then id.
 using Hit = NeighborIndex::Hit;
-/// The agents' k-d tree is the public one (mnav/core/neighbors.hpp).
-using AgentTree = NeighborIndex;
 
 class EdgeGrid {
  public:

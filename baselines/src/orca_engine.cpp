@@ -33,7 +33,6 @@ void OrcaEngine::reset(const Scene& s, std::span<const AgentId> group) {
   index_obstacles(s);
   in_group_.clear();  // a new episode may bring a new group
   field_.clear();
-  tree_.build(s.px(), s.py(), s.status());
   last_kth_.clear();
   prepare(s, group);
 }
@@ -46,7 +45,7 @@ void OrcaEngine::prepare(const Scene& s, std::span<const AgentId> group) {
     for (AgentId i : group) in_group_[i] = 1;
   }
   if (opt_.roadmap && (new_obstacles || field_.size() != s.num_agents())) build_roadmap(s, group);
-  tree_.update(s.px(), s.py(), s.status());
+  tree_ = &s.neighbor_cache().get(s);
   if (last_kth_.size() != s.num_agents()) last_kth_.assign(s.num_agents(), std::numeric_limits<double>::infinity());
   max_step_ = 0.0;
   for (std::size_t i = 0; i < s.num_agents(); ++i)
@@ -110,8 +109,8 @@ LpResult OrcaEngine::solve(const Scene& s, AgentId i, Vec2 pref, double inflate,
     const double g = std::sqrt(last_kth_[i]) + 2.0 * max_step_;
     guess = std::min(range2, g * g * 1.01);
   }
-  tree_.nearest(p, guess, k, i, w.hits);
-  if (w.hits.size() < k && guess < range2) tree_.nearest(p, range2, k, i, w.hits);
+  tree_->nearest(p, guess, k, i, w.hits);
+  if (w.hits.size() < k && guess < range2) tree_->nearest(p, range2, k, i, w.hits);
   if (i < last_kth_.size()) last_kth_[i] = w.hits.size() == k && k > 0 ? w.hits.back().first : range2;
   const auto status = s.status();
   for (const Hit& h : w.hits) {

@@ -19,7 +19,7 @@ class OrcaEngine {
 
   /// Obstacle index (static), group membership.
   void reset(const Scene& s, std::span<const AgentId> group);
-  /// Per step: the agent tree (and the obstacle index if reset was skipped).
+  /// Per step: the scene's agent index (and the obstacle index if reset was skipped).
   void prepare(const Scene& s, std::span<const AgentId> group);
 
   struct Scratch {
@@ -59,7 +59,10 @@ class OrcaEngine {
   void build_roadmap(const Scene& s, std::span<const AgentId> group);
 
   OrcaOptions opt_;
-  AgentTree tree_;
+  // The scene's neighbour index (Scene::neighbor_cache()) at the step's
+  // state, set by prepare(): the collision check after the last step
+  // refitted it already.
+  const NeighborIndex* tree_ = nullptr;
   std::vector<ObstacleVertex> verts_;
   EdgeGrid grid_;
   std::size_t indexed_obstacles_ = static_cast<std::size_t>(-1);

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "mnav/core/error.hpp"
+#include "mnav/core/parallel.hpp"
 #include "mnav/core/scene.hpp"
 
 namespace mnav {
@@ -17,60 +18,107 @@ constexpr unsigned kRebuild = 8;     // update() builds afresh every kRebuild-th
 
 }  // namespace
 
+namespace {
+
+// The nodes of a subtree over `size` points: its shape depends on the count
+// alone (a median split, leaves of at most kLeaf points).
+std::uint32_t subtree_nodes(std::uint32_t size) {
+  return size <= kLeaf ? 1 : 1 + subtree_nodes(size / 2) + subtree_nodes(size - size / 2);
+}
+
+// Below this many points the tree is built and refitted on one thread.
+constexpr std::size_t kParallelPoints = 8192;
+
+}  // namespace
+
 void NeighborIndex::build(const Scene& scene) { build(scene.px(), scene.py(), scene.status()); }
 
-void NeighborIndex::build(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status) {
+void NeighborIndex::build(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status,
+                          ThreadPool* pool) {
   pts_.clear();
   for (std::uint32_t i = 0; i < x.size(); ++i)
     if (status.empty() || status[i] != AgentStatus::Removed) pts_.push_back({x[i], y[i], i});
   const auto n = static_cast<std::uint32_t>(pts_.size());
   input_size_ = x.size();
   age_ = 0;
-  nodes_.clear();
-  nodes_.reserve(2 * (n / kLeaf + 1));
+  nodes_.assign(n > 0 ? subtree_nodes(n) : 0, Node{});
   leaves_.clear();
-  if (n > 0) build_node(0, n);
+  if (n == 0) return;
+  if (pool && pool->size() > 1 && n >= kParallelPoints) {
+    // The top levels here, then their subtrees on the pool's threads: each
+    // node is split as build_node splits it, into the slots it would fill,
+    // so the tree is the same as on one thread.
+    struct Task {
+      std::uint32_t begin, end, slot;
+    };
+    std::vector<Task> tasks{{0, n, 0}};
+    for (std::size_t width = 1; width < pool->size(); width *= 2) {
+      std::vector<Task> next;
+      for (const Task& t : tasks) {
+        if (t.end - t.begin <= kLeaf) {
+          next.push_back(t);
+          continue;
+        }
+        split_node(t.begin, t.end, t.slot);
+        const Node& nd = nodes_[t.slot];
+        const std::uint32_t mid = t.begin + (t.end - t.begin) / 2;
+        next.push_back({t.begin, mid, nd.left});
+        next.push_back({mid, t.end, nd.right});
+      }
+      tasks.swap(next);
+    }
+    pool->parallel_for(tasks.size(), [&](std::size_t b, std::size_t e) {
+      for (std::size_t k = b; k < e; ++k) build_node(tasks[k].begin, tasks[k].end, tasks[k].slot);
+    });
+  } else {
+    build_node(0, n, 0);
+  }
   for (std::uint32_t k = 0; k < nodes_.size(); ++k)
     if (nodes_[k].left == 0) leaves_.push_back(k);
 }
 
-void NeighborIndex::update(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status) {
+void NeighborIndex::update(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status,
+                           ThreadPool* pool) {
   std::size_t live = 0;
   for (const AgentStatus st : status) live += st != AgentStatus::Removed;
   if (x.size() != input_size_ || live != pts_.size() || ++age_ >= kRebuild || nodes_.empty()) {
-    build(x, y, status);
+    build(x, y, status, pool);
     return;
   }
-  for (Point& q : pts_) {
-    q.x = x[q.id];
-    q.y = y[q.id];
-  }
-  // Children come after their parent, so one backward pass refits bottom-up.
-  for (std::size_t k = nodes_.size(); k-- > 0;) {
-    Node& nd = nodes_[k];
-    if (nd.left == 0) {
+  // The leaves: their points' new positions and boxes (each leaf owns its
+  // points, so in any order), then the inner nodes bottom-up (children come
+  // after their parent, so one backward pass).
+  const auto refit_leaves = [&](std::size_t b, std::size_t e) {
+    for (std::size_t l = b; l < e; ++l) {
+      Node& nd = nodes_[leaves_[l]];
       nd.x0 = nd.y0 = std::numeric_limits<double>::infinity();
       nd.x1 = nd.y1 = -std::numeric_limits<double>::infinity();
       for (std::uint32_t j = nd.begin; j < nd.end; ++j) {
-        nd.x0 = std::min(nd.x0, pts_[j].x);
-        nd.x1 = std::max(nd.x1, pts_[j].x);
-        nd.y0 = std::min(nd.y0, pts_[j].y);
-        nd.y1 = std::max(nd.y1, pts_[j].y);
+        Point& q = pts_[j];
+        q.x = x[q.id];
+        q.y = y[q.id];
+        nd.x0 = std::min(nd.x0, q.x);
+        nd.x1 = std::max(nd.x1, q.x);
+        nd.y0 = std::min(nd.y0, q.y);
+        nd.y1 = std::max(nd.y1, q.y);
       }
-    } else {
-      const Node& l = nodes_[nd.left];
-      const Node& r = nodes_[nd.right];
-      nd.x0 = std::min(l.x0, r.x0);
-      nd.x1 = std::max(l.x1, r.x1);
-      nd.y0 = std::min(l.y0, r.y0);
-      nd.y1 = std::max(l.y1, r.y1);
     }
+  };
+  if (pool && pool->size() > 1 && pts_.size() >= kParallelPoints) pool->parallel_for(leaves_.size(), refit_leaves);
+  else refit_leaves(0, leaves_.size());
+  for (std::size_t k = nodes_.size(); k-- > 0;) {
+    Node& nd = nodes_[k];
+    if (nd.left == 0) continue;
+    const Node& l = nodes_[nd.left];
+    const Node& r = nodes_[nd.right];
+    nd.x0 = std::min(l.x0, r.x0);
+    nd.x1 = std::max(l.x1, r.x1);
+    nd.y0 = std::min(l.y0, r.y0);
+    nd.y1 = std::max(l.y1, r.y1);
   }
 }
 
-std::uint32_t NeighborIndex::build_node(std::uint32_t begin, std::uint32_t end) {
-  const auto me = static_cast<std::uint32_t>(nodes_.size());
-  nodes_.push_back({});
+void NeighborIndex::split_node(std::uint32_t begin, std::uint32_t end, std::uint32_t slot) {
   Node nd{};
   nd.x0 = nd.y0 = std::numeric_limits<double>::infinity();
   nd.x1 = nd.y1 = -std::numeric_limits<double>::infinity();
@@ -94,11 +142,20 @@ std::uint32_t NeighborIndex::build_node(std::uint32_t begin, std::uint32_t end) 
     else
       std::nth_element(first, nth, last,
                        [](const Point& a, const Point& b) { return a.y < b.y || (a.y == b.y && a.id < b.id); });
-    nd.left = build_node(begin, mid);
-    nd.right = build_node(mid, end);
+    // Pre-order: the left subtree right after this node, then the right one.
+    nd.left = slot + 1;
+    nd.right = slot + 1 + subtree_nodes(mid - begin);
   }
-  nodes_[me] = nd;
-  return me;
+  nodes_[slot] = nd;
+}
+
+void NeighborIndex::build_node(std::uint32_t begin, std::uint32_t end, std::uint32_t slot) {
+  split_node(begin, end, slot);
+  const Node nd = nodes_[slot];
+  if (nd.left == 0) return;
+  const std::uint32_t mid = begin + (end - begin) / 2;
+  build_node(begin, mid, nd.left);
+  build_node(mid, end, nd.right);
 }
 
 void NeighborIndex::nearest(Vec2 p, double range2, std::size_t k, std::uint32_t self, std::vector<Hit>& out) const {
@@ -304,11 +361,11 @@ std::vector<AgentId> NeighborIndex::nearest_agents(Vec2 p, std::size_t k, std::o
   return ids_of(hits);
 }
 
-const NeighborIndex& SceneNeighbors::get(const Scene& scene) {
+const NeighborIndex& SceneNeighbors::get(const Scene& scene, ThreadPool* pool) {
   if (revision_.load(std::memory_order_acquire) == scene.revision()) return index_;
   std::lock_guard<std::mutex> lock(mutex_);
   if (revision_.load(std::memory_order_relaxed) != scene.revision()) {
-    index_.update(scene.px(), scene.py(), scene.status());
+    index_.update(scene.px(), scene.py(), scene.status(), pool);
     revision_.store(scene.revision(), std::memory_order_release);
   }
   return index_;

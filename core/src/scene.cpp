@@ -190,7 +190,7 @@ Scene::Contacts Scene::find_contacts(double depth_tolerance, ThreadPool* pool) c
   const std::size_t n = num_agents();
   if (n == 0) return c;
   ensure_collision_world();
-  const NeighborIndex& index = neighbors_->get(*this);
+  const NeighborIndex& index = neighbors_->get(*this, pool);
   double rmax = 0.0;
   for (std::size_t i = 0; i < n; ++i)
     if (status_[i] != AgentStatus::Removed) rmax = std::max(rmax, params_[i].radius);

@@ -101,6 +101,49 @@ TEST(NeighborIndex, ClosePairsAreEveryPairOnce) {
   }
 }
 
+// Built and refitted on a pool's threads, the tree is the one built on one:
+// close_pairs, whose order follows the tree's leaves and points, gives the
+// same list in the same order, and the nearest neighbours are the same.
+TEST(NeighborIndex, BuiltOnSeveralThreadsIsTheSameTree) {
+  Rng rng(5, 1);
+  const std::size_t n = 30000;
+  std::vector<double> x(n), y(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    x[i] = 100 * rng.uniform();
+    y[i] = 100 * rng.uniform();
+  }
+  std::vector<AgentStatus> status(n, AgentStatus::Active);
+  status[17] = AgentStatus::Removed;
+  ThreadPool two(2), three(3);
+  NeighborIndex one_t, two_t, three_t;
+  auto same = [&](const char* when) {
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> a, b, c;
+    one_t.close_pairs(0.05, 0, one_t.leaves(), a);
+    two_t.close_pairs(0.05, 0, two_t.leaves(), b);
+    three_t.close_pairs(0.05, 0, three_t.leaves(), c);
+    EXPECT_GT(a.size(), 100u) << when;
+    EXPECT_EQ(a, b) << when;
+    EXPECT_EQ(a, c) << when;
+    for (int q = 0; q < 50; ++q) {
+      const Vec2 p{100 * rng.uniform(), 100 * rng.uniform()};
+      const auto want = one_t.nearest_agents(p, 12);
+      EXPECT_EQ(two_t.nearest_agents(p, 12), want) << when;
+      EXPECT_EQ(three_t.nearest_agents(p, 12), want) << when;
+    }
+  };
+  one_t.build(x, y, status);
+  two_t.build(x, y, status, &two);
+  three_t.build(x, y, status, &three);
+  same("built");
+  for (int step = 0; step < 10; ++step) {  // refits, and a rebuild on the 8th
+    for (std::size_t i = 0; i < n; ++i) x[i] += 0.3 * (rng.uniform() - 0.5);
+    one_t.update(x, y, status);
+    two_t.update(x, y, status, &two);
+    three_t.update(x, y, status, &three);
+    same(("update " + std::to_string(step)).c_str());
+  }
+}
+
 // Refitting moved points (and the periodic rebuild) changes no answer.
 TEST(NeighborIndex, RefitGivesTheAnswersOfAFreshBuild) {
   Scene s = grid_scene(3, 200, 10.0);

@@ -24,6 +24,7 @@
 namespace mnav {
 
 class Scene;
+class ThreadPool;
 
 class MNAV_CORE_API NeighborIndex {
  public:
@@ -37,14 +38,18 @@ class MNAV_CORE_API NeighborIndex {
   void build(const Scene& scene);
   /// Builds over points (x[i], y[i]), i = 0..n-1, leaving out those whose
   /// `status` (if given) is Removed.
-  void build(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status = {});
+  /// With a pool (of more than one thread), large sets are built on its
+  /// threads, into the same tree. Not from inside the pool's own work.
+  void build(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status = {},
+             ThreadPool* pool = nullptr);
   /// The same tree for moved points: when the points are the ones of the
   /// last build (same n, nobody newly Removed), only the boxes are refitted
   /// to the new positions, in O(n); every 8th call (and otherwise) it builds
   /// afresh. Queries answer the same either way (a box only has to contain
   /// its points); a refitted tree is only a little slower to search while
   /// the boxes have grown.
-  void update(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status);
+  void update(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status,
+              ThreadPool* pool = nullptr);
   /// Points indexed (present agents at the last build).
   std::size_t size() const { return pts_.size(); }
 
@@ -78,7 +83,11 @@ class MNAV_CORE_API NeighborIndex {
     std::uint32_t begin, end;
     std::uint32_t left, right;  // children; 0 = leaf (the root is never a child)
   };
-  std::uint32_t build_node(std::uint32_t begin, std::uint32_t end);
+  // The node over pts_[begin, end) into nodes_[slot]: its box and, when it
+  // is split, the partition of its points and its children's slots.
+  void split_node(std::uint32_t begin, std::uint32_t end, std::uint32_t slot);
+  // The whole subtree (nodes_ is sized for the tree first).
+  void build_node(std::uint32_t begin, std::uint32_t end, std::uint32_t slot);
 
   struct Point {
     double x, y;
@@ -102,7 +111,9 @@ class MNAV_CORE_API SceneNeighbors {
  public:
   /// The index of the scene's state as it is now (refitted from the last
   /// one when the agents are the same).
-  const NeighborIndex& get(const Scene& scene);
+  /// `pool`, when given, refits or rebuilds on its threads (not from inside
+  /// the pool's own work; policies asking from parallel_for give none).
+  const NeighborIndex& get(const Scene& scene, ThreadPool* pool = nullptr);
   /// Forgets the state it was refitted at: the next get() refits.
   void invalidate() { revision_.store(kStale, std::memory_order_release); }
 
