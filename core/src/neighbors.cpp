@@ -27,7 +27,7 @@ std::uint32_t subtree_nodes(std::uint32_t size) {
 }
 
 // Below this many points the tree is built and refitted on one thread.
-constexpr std::size_t kParallelPoints = 8192;
+constexpr std::size_t kParallelPoints = 1000;
 
 }  // namespace
 

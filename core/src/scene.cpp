@@ -229,7 +229,7 @@ Scene::Contacts Scene::find_contacts(double depth_tolerance, ThreadPool* pool) c
       }
     }
   };
-  if (pool && n >= kParallelIntegrate) pool->parallel_for(blocks, search);
+  if (pool && n >= kParallelStep) pool->parallel_for(blocks, search);
   else search(0, blocks);
   std::size_t naa = 0, nao = 0;
   for (const auto& p : part) {
@@ -339,7 +339,7 @@ StepReport Scene::step_on(std::span<const Action> actions, ThreadPool* pool) {
     path_length_[i] += dist;
   }
   };
-  if (pool && n >= kParallelIntegrate) pool->parallel_for(n, integrate);
+  if (pool && n >= kParallelStep) pool->parallel_for(n, integrate);
   else integrate(0, n);
   ++steps_;
   touch();
