@@ -99,8 +99,12 @@ def all_names():
 
 
 def test_every_call_from_a_second_thread_works_or_is_refused():
-    """1 000 episodes, every call hammered from a second thread during run()."""
-    names = [n for n in all_names() if n not in ("run", "step")]
+    """1 000 episodes, every call hammered from a second thread during run().
+
+    Not on_event: once a handler is registered, run() keeps the GIL (the
+    handlers are Python), so no other call could land during a run; the
+    next test hammers it alone."""
+    names = [n for n in all_names() if n not in ("run", "step", "on_event")]
     total = {n: [0, 0, 0] for n in names}
     refused = 0
     for k in range(1000):
@@ -118,6 +122,16 @@ def test_every_call_from_a_second_thread_works_or_is_refused():
     # The reads that a run races with are among the refused ones.
     for n in ("scene.contacts", "scene.positions", "metrics", "state", "trajectory"):
         assert total[n][1] > 0, (n, total[n])
+
+
+def test_on_event_during_a_run_works_or_is_refused():
+    names = ["on_event"]
+    total = [0, 0, 0]
+    for k in range(50):
+        out = one_episode(names, seed=k)
+        total = [a + b for a, b in zip(total, out["on_event"])]
+    assert total[2] == 0, total
+    assert total[0] + total[1] > 0, total
 
 
 def test_a_second_run_or_step_is_refused():
