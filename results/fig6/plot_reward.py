@@ -1,0 +1,102 @@
+"""The paper's Fig. 6 for our runs: the mean episode return of each network
+over its second training stage (PPO on the paper's reward, the network
+alone), deepmnavigate beside local-drl.
+
+    python3 results/fig6/plot_reward.py            # from the repository root
+
+reads training/deepmnavigate-alone/log.csv and training/local-drl-alone/log.csv
+(the rows of stage "ppo") and writes results/fig6/reward.png and
+results/fig6/reward.csv (per run: iteration in the stage, agent-steps in the
+stage, the iteration's mean return and its moving average over `--window`
+iterations). Both are written to a temporary file and renamed.
+"""
+import argparse
+import csv
+import os
+import sys
+
+RUNS = [("deepmnavigate", "training/deepmnavigate-alone/log.csv"),
+        ("local-drl", "training/local-drl-alone/log.csv")]
+
+
+def stage_rows(path, stage):
+    """(iteration in the stage, agent-steps in the stage, mean return) rows."""
+    with open(path, newline="") as f:
+        rows = [r for r in csv.DictReader(f) if r["stage"] == stage]
+    if not rows:
+        return []
+    out = []
+    # agent_steps is cumulative over the run: count from the stage's start.
+    with open(path, newline="") as f:
+        every = list(csv.DictReader(f))
+    first = int(rows[0]["iteration"])
+    before = int(every[first - 1]["agent_steps"]) if first > 0 else 0
+    for k, r in enumerate(rows):
+        ret = float(r["mean_return"])
+        if ret != ret:  # an iteration in which no episode ended
+            continue
+        out.append((k, int(r["agent_steps"]) - before, ret))
+    return out
+
+
+def moving_average(xs, window):
+    out, acc = [], 0.0
+    for i, x in enumerate(xs):
+        acc += x
+        if i >= window:
+            acc -= xs[i - window]
+        out.append(acc / min(i + 1, window))
+    return out
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--stage", default="ppo")
+    ap.add_argument("--window", type=int, default=20)
+    ap.add_argument("--out", default="results/fig6")
+    a = ap.parse_args()
+    if a.window < 1:
+        sys.exit("plot_reward.py: --window must be >= 1")
+    series = []
+    for name, path in RUNS:
+        if not os.path.exists(path):
+            sys.exit(f"plot_reward.py: {path}: not found (run from the repository root)")
+        rows = stage_rows(path, a.stage)
+        if not rows:
+            sys.exit(f"plot_reward.py: {path}: no iteration of stage '{a.stage}'")
+        series.append((name, rows, moving_average([r[2] for r in rows], a.window)))
+
+    os.makedirs(a.out, exist_ok=True)
+    csv_path = os.path.join(a.out, "reward.csv")
+    with open(csv_path + ".tmp", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["network", "stage_iteration", "stage_agent_steps", "mean_return", "moving_average"])
+        for name, rows, ma in series:
+            for (k, steps, ret), m in zip(rows, ma):
+                w.writerow([name, k, steps, f"{ret:.4f}", f"{m:.4f}"])
+    os.replace(csv_path + ".tmp", csv_path)
+
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    for (name, rows, ma), colour in zip(series, ("tab:red", "tab:blue")):
+        x = [r[1] / 1e6 for r in rows]
+        ax.plot(x, [r[2] for r in rows], color=colour, alpha=0.2, linewidth=0.8)
+        ax.plot(x, ma, color=colour, linewidth=1.8,
+                label=f"{name} ({len(rows)} iterations, {rows[-1][1] / 1e6:.2f} M agent-steps)")
+    ax.set_xlabel(f"agent-steps in stage '{a.stage}' (millions)")
+    ax.set_ylabel(f"mean episode return ({a.window}-iteration average)")
+    ax.set_title("Stage-2 reward, the network alone (paper Fig. 6)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    png = os.path.join(a.out, "reward.png")
+    fig.savefig(png + ".tmp.png", dpi=120)
+    os.replace(png + ".tmp.png", png)
+    print(f"wrote {png} and {csv_path}")
+
+
+if __name__ == "__main__":
+    main()
