@@ -43,7 +43,11 @@ void NeighborIndex::build(std::span<const double> x, std::span<const double> y, 
   age_ = 0;
   nodes_.assign(n > 0 ? subtree_nodes(n) : 0, Node{});
   leaves_.clear();
-  if (n == 0) return;
+  if (n == 0) {
+    parent_.clear();
+    leaf_of_.clear();
+    return;
+  }
   if (pool && pool->size() > 1 && n >= kParallelPoints) {
     // The top levels here, then their subtrees on the pool's threads: each
     // node is split as build_node splits it, into the slots it would fill,
@@ -73,8 +77,20 @@ void NeighborIndex::build(std::span<const double> x, std::span<const double> y, 
   } else {
     build_node(0, n, 0);
   }
-  for (std::uint32_t k = 0; k < nodes_.size(); ++k)
-    if (nodes_[k].left == 0) leaves_.push_back(k);
+  // Each node's parent, and each indexed point's leaf (a leaf is never the
+  // root when there is more than one, so 0 means none: a removed point, or
+  // a tree of one leaf, where the root's search is the same thing).
+  parent_.assign(nodes_.size(), 0);
+  leaf_of_.assign(input_size_, 0);
+  for (std::uint32_t k = 0; k < nodes_.size(); ++k) {
+    const Node& nd = nodes_[k];
+    if (nd.left == 0) {
+      leaves_.push_back(k);
+      for (std::uint32_t j = nd.begin; j < nd.end; ++j) leaf_of_[pts_[j].id] = k;
+    } else {
+      parent_[nd.left] = parent_[nd.right] = k;
+    }
+  }
 }
 
 void NeighborIndex::update(std::span<const double> x, std::span<const double> y, std::span<const AgentStatus> status,
@@ -189,59 +205,84 @@ void NeighborIndex::nearest(Vec2 p, double range2, std::size_t k, std::uint32_t 
     stack_d2[top] = d2;
     stack_node[top++] = node;
   };
-  push(0.0, 0);
-  while (top > 0) {
-    --top;
-    const double d_node = stack_d2[top];
-    const std::uint32_t node = stack_node[top];
-    if (!open(d_node)) continue;
-    const Node& nd = nodes_[node];
-    if (nd.left == 0) {
-      // First the leaf's distances and, without branching, which of them
-      // pass the bound as it stands; then those few, exactly, in order.
-      double cand_d2[kLeaf];
-      std::uint32_t cand_id[kLeaf];
-      std::uint32_t c = 0;
-      const bool full = m == k;
-      const double limit = full ? best[k - 1].first : range2;
-      for (std::uint32_t j = nd.begin; j < nd.end; ++j) {
-        const double dx = pts[j].x - p.x, dy = pts[j].y - p.y;
-        const double d2 = dx * dx + dy * dy;
-        cand_d2[c] = d2;
-        cand_id[c] = pts[j].id;
-        c += static_cast<std::uint32_t>(d2 < limit) | static_cast<std::uint32_t>(full & (d2 == limit));
-      }
-      for (std::uint32_t q = 0; q < c; ++q) {
-        const double d2 = cand_d2[q];
-        const std::uint32_t id = cand_id[q];
-        if (id == self) continue;
-        if (m == k) {
-          const Hit& last = best[k - 1];
-          if (!(d2 < last.first || (d2 == last.first && id < last.second))) continue;
-        } else {
-          ++m;
-        }
-        // Insertion into the sorted hits (the k-th, if any, falls off).
-        std::size_t at = m - 1;
-        while (at > 0 && (d2 < best[at - 1].first || (d2 == best[at - 1].first && id < best[at - 1].second))) {
-          best[at] = best[at - 1];
-          --at;
-        }
-        best[at] = {d2, id};
-      }
-      continue;
+  auto leaf = [&](const Node& nd) {
+    // First the leaf's distances and, without branching, which of them
+    // pass the bound as it stands; then those few, exactly, in order.
+    double cand_d2[kLeaf];
+    std::uint32_t cand_id[kLeaf];
+    std::uint32_t c = 0;
+    const bool full = m == k;
+    const double limit = full ? best[k - 1].first : range2;
+    for (std::uint32_t j = nd.begin; j < nd.end; ++j) {
+      const double dx = pts[j].x - p.x, dy = pts[j].y - p.y;
+      const double d2 = dx * dx + dy * dy;
+      cand_d2[c] = d2;
+      cand_id[c] = pts[j].id;
+      c += static_cast<std::uint32_t>(d2 < limit) | static_cast<std::uint32_t>(full & (d2 == limit));
     }
-    const double dl = box_d2(nodes_[nd.left]);
-    const double dr = box_d2(nodes_[nd.right]);
-    // The farther child is pushed first, so the nearer one is searched
-    // first and the bound shrinks early.
-    if (dl <= dr) {
-      if (open(dr)) push(dr, nd.right);
-      if (open(dl)) push(dl, nd.left);
-    } else {
-      if (open(dl)) push(dl, nd.left);
-      if (open(dr)) push(dr, nd.right);
+    for (std::uint32_t q = 0; q < c; ++q) {
+      const double d2 = cand_d2[q];
+      const std::uint32_t id = cand_id[q];
+      if (id == self) continue;
+      if (m == k) {
+        const Hit& last = best[k - 1];
+        if (!(d2 < last.first || (d2 == last.first && id < last.second))) continue;
+      } else {
+        ++m;
+      }
+      // Insertion into the sorted hits (the k-th, if any, falls off).
+      std::size_t at = m - 1;
+      while (at > 0 && (d2 < best[at - 1].first || (d2 == best[at - 1].first && id < best[at - 1].second))) {
+        best[at] = best[at - 1];
+        --at;
+      }
+      best[at] = {d2, id};
     }
+  };
+  // Depth-first below `root`, nearer child first.
+  auto search = [&](std::uint32_t root, double d_root) {
+    push(d_root, root);
+    while (top > 0) {
+      --top;
+      const double d_node = stack_d2[top];
+      const std::uint32_t node = stack_node[top];
+      if (!open(d_node)) continue;
+      const Node& nd = nodes_[node];
+      if (nd.left == 0) {
+        leaf(nd);
+        continue;
+      }
+      const double dl = box_d2(nodes_[nd.left]);
+      const double dr = box_d2(nodes_[nd.right]);
+      // The farther child is pushed first, so the nearer one is searched
+      // first and the bound shrinks early.
+      if (dl <= dr) {
+        if (open(dr)) push(dr, nd.right);
+        if (open(dl)) push(dl, nd.left);
+      } else {
+        if (open(dl)) push(dl, nd.left);
+        if (open(dr)) push(dr, nd.right);
+      }
+    }
+  };
+  if (self < leaf_of_.size() && leaf_of_[self] != 0) {
+    // An indexed point is left out (ORCA's agents ask so, at their own
+    // position): its leaf first, then, going up, each ancestor's other
+    // subtree. Every subtree off that path is the sibling of one node on
+    // it, so nothing is missed whatever `p` is; at the point's own position
+    // the ancestors hold `p`, and their boxes are not worth testing.
+    std::uint32_t node = leaf_of_[self];
+    leaf(nodes_[node]);
+    while (node != 0) {
+      const std::uint32_t up = parent_[node];
+      const Node& u = nodes_[up];
+      const std::uint32_t other = u.left == node ? u.right : u.left;
+      const double d = box_d2(nodes_[other]);
+      if (open(d)) search(other, d);
+      node = up;
+    }
+  } else {
+    search(0, 0.0);
   }
   out.resize(m);
 }

@@ -96,6 +96,8 @@ class MNAV_CORE_API NeighborIndex {
   std::vector<Point> pts_;      // the centres, permuted so that each node owns a contiguous range
   std::vector<Node> nodes_;     // pre-order: children after their parent
   std::vector<std::uint32_t> leaves_;  // the leaf nodes, in pre-order
+  std::vector<std::uint32_t> parent_;  // (nodes) each node's parent (the root's: 0)
+  std::vector<std::uint32_t> leaf_of_; // (input size) each point's leaf; 0: not indexed
   std::size_t input_size_ = 0;  // x.size() at the last build
   unsigned age_ = 0;            // updates since the last build
 };
