@@ -6,6 +6,7 @@
 //   build/bin/bench_scale                                   # every row, 100 steps, 3 repeats
 //   build/bin/bench_scale --rows orca:10000,orca:100000 --rvo2 /tmp/rvo2-ref
 //   build/bin/bench_scale --rows local-drl:90 --threads 1,2 --steps 50 --repeats 5
+//   build/bin/bench_scale --rows orca:100000 --param perturbation=0 --rvo2 /tmp/rvo2-ref
 //
 // Each row runs in a child process of its own (fork), so that its peak
 // memory (getrusage's maximum resident set) is its own. The scene: N robots on
@@ -48,6 +49,10 @@ struct Row {
   std::string policy;
   int agents = 0;
 };
+
+// --param KEY=VALUE: given to every row's policy (e.g. ORCA's perturbation=0,
+// the computation of RVO2's circle_n driver, which perturbs nothing).
+std::vector<std::pair<std::string, std::string>> g_params;
 
 struct Result {
   double load_s = 0, ms_per_step = 0, peak_mb = 0;
@@ -107,6 +112,7 @@ Result run_row(const Row& row, std::size_t threads, int steps, int repeats) {
   o.threads = threads;
   if (row.policy == "local-drl" || row.policy == "deepmnavigate")
     o.params["torch_threads"] = "1";  // the learned policies' own thread option is not --threads
+  for (const auto& [k, v] : g_params) o.params[k] = v;
   Result res;
   std::vector<double> per_step;
   for (int k = 0; k < repeats; ++k) {
@@ -199,9 +205,18 @@ int main(int argc, char** argv) {
     else if (a == "--steps") steps = std::atoi(value().c_str());
     else if (a == "--repeats") repeats = std::atoi(value().c_str());
     else if (a == "--rvo2") rvo2_dir = value();
-    else {
+    else if (a == "--param") {
+      const std::string kv = value();
+      const auto eq = kv.find('=');
+      if (eq == 0 || eq == std::string::npos) {
+        std::fprintf(stderr, "bench_scale: --param: '%s': expected KEY=VALUE\n", kv.c_str());
+        return 2;
+      }
+      g_params.emplace_back(kv.substr(0, eq), kv.substr(eq + 1));
+    } else {
       std::fprintf(stderr,
-                   "usage: bench_scale [--rows POLICY:N,...] [--threads 1,2] [--steps S] [--repeats R] [--rvo2 DIR]\n");
+                   "usage: bench_scale [--rows POLICY:N,...] [--threads 1,2] [--steps S] [--repeats R] [--rvo2 DIR] "
+                   "[--param KEY=VALUE ...]\n");
       return 2;
     }
   }
@@ -222,6 +237,9 @@ int main(int argc, char** argv) {
   std::vector<std::size_t> threads;
   for (const auto& t : split(threads_arg, ',')) threads.push_back(static_cast<std::size_t>(std::max(1, std::atoi(t.c_str()))));
 
+  std::string label_params;
+  for (const auto& [k, v] : g_params) label_params += (label_params.empty() ? " (" : ", ") + k + "=" + v;
+  if (!label_params.empty()) label_params += ")";
   std::printf("| scene | policy | threads | load (s) | ms/step | µs per robot-step | peak RSS (MB) | KB per agent | RVO2 ms/step |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& row : rows) {
@@ -239,8 +257,8 @@ int main(int argc, char** argv) {
         ref = fmt(ms, 2) + (t == 1 ? " serial" : " OpenMP") +
               (std::isfinite(ms) && r.ok ? " (mnav " + fmt(r.ms_per_step / ms, 2) + "×)" : "");
       }
-      std::printf("| circle %d%s | %s | %zu | %s | %s | %s | %s | %s | %s |\n", row.agents,
-                  row.policy == "orca" ? ", holonomic" : "", row.policy.c_str(), t, r.ok ? fmt(r.load_s, 2).c_str() : "failed",
+      std::printf("| circle %d%s | %s%s | %zu | %s | %s | %s | %s | %s | %s |\n", row.agents,
+                  row.policy == "orca" ? ", holonomic" : "", row.policy.c_str(), label_params.c_str(), t, r.ok ? fmt(r.load_s, 2).c_str() : "failed",
                   fmt(r.ms_per_step, 2).c_str(), fmt(1e3 * r.ms_per_step / row.agents, 2).c_str(),
                   fmt(r.peak_mb, 0).c_str(), fmt(per_agent, 2).c_str(), ref.c_str());
       std::fflush(stdout);
