@@ -20,6 +20,7 @@ add_library(mnav_policies_objects OBJECT
   src/observation.cpp
   src/saliency.cpp
   src/ppo.cpp
+  src/ppo_rollout.cpp
   src/train_dir.cpp
   src/train_config.cpp
   src/weights.cpp)
