@@ -29,7 +29,7 @@ if(NOT Python_FOUND OR NOT pybind11_FOUND)
 endif()
 
 set(MNAV_PY_DIR ${PROJECT_BINARY_DIR}/python/mnav)
-pybind11_add_module(mnav_python MODULE NO_EXTRAS src/module.cpp src/bind_env.cpp src/bind_simulation.cpp src/bind_policy.cpp)
+pybind11_add_module(mnav_python MODULE NO_EXTRAS src/module.cpp src/bind_scenario.cpp src/bind_scene.cpp src/bind_env.cpp src/bind_simulation.cpp src/bind_policy.cpp)
 set_target_properties(mnav_python PROPERTIES
   OUTPUT_NAME _mnav
   LIBRARY_OUTPUT_DIRECTORY ${MNAV_PY_DIR}

@@ -71,6 +71,10 @@ const Scene& scene_idle(const Scene& s);
 
 /// (x, y) from any sequence of two numbers; mnav::Error naming `field` else.
 Vec2 to_vec2(const py::handle& h, const std::string& field);
+/// A sequence of (x, y) points; errors name `field[k]`.
+std::vector<Vec2> to_points(const py::handle& h, const std::string& field);
+/// The scene drawn as an RGB array (height, width, 3).
+py::array_t<std::uint8_t> frame_array(const Scene& scene, int width, int height);
 py::tuple from_vec2(Vec2 v);
 /// An agent id from a Python integer (numpy integers too); mnav::Error
 /// (ValueError) naming `field` for a negative, huge or non-integer value.
@@ -78,6 +82,7 @@ AgentId agent_id(const py::handle& h, const std::string& field);
 
 void bind_env(py::module_& m);
 void bind_scene(py::module_& m);
+void bind_scenario(py::module_& m);
 /// Simulation, AgentEvent and run_episode (bind_simulation.cpp).
 void bind_simulation(py::module_& m);
 /// Policies written in Python: mnav._register_policy (bind_policy.cpp).

@@ -1,6 +1,6 @@
-// _mnav: the library from Python (docs/python.md). Scenarios,
-// the simulation with its live changes, scene state as numpy views,
-// metrics, the registries and plugins, the episode runner.
+// _mnav: the library from Python (docs/python.md). This file: the shared
+// helpers (registries, parameters, busy guards, numpy views, conversions),
+// metrics, the registries and plugins; the rest is in bind_*.cpp.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -191,27 +191,21 @@ AgentId agent_id(const py::handle& h, const std::string& field) {
                              py::str(py::type::handle_of(h).attr("__name__")).cast<std::string>());
 }
 
-namespace {
-
-AgentId checked(const Scene& s, const py::handle& h) {
-  scene_idle(s);
-  const AgentId i = agent_id(h, "agent");
-  if (i >= s.num_agents())
-    throw Error("", "agent", "no agent " + std::to_string(i) + " (the scene has " + std::to_string(s.num_agents()) + ")");
-  return i;
-}
-
-std::optional<AgentId> optional_agent(const Scene& s, const py::handle& h) {
-  if (h.is_none()) return std::nullopt;
-  return checked(s, h);
-}
-
 std::vector<Vec2> to_points(const py::handle& h, const std::string& field) {
   std::vector<Vec2> pts;
   std::size_t k = 0;
   for (auto p : h) pts.push_back(to_vec2(p, field + "[" + std::to_string(k++) + "]"));
   return pts;
 }
+
+py::array_t<std::uint8_t> frame_array(const Scene& scene, int width, int height) {
+  auto rgb = render_frame(scene, width, height);
+  py::array_t<std::uint8_t> a({height, width, 3});
+  std::memcpy(a.mutable_data(), rgb.data(), rgb.size());
+  return a;
+}
+
+namespace {
 
 py::dict metrics_dict(const Metrics& m) {
   py::dict d;
@@ -225,13 +219,6 @@ py::dict metrics_dict(const Metrics& m) {
   d["makespan"] = m.makespan;
   d["sim_time"] = m.sim_time;
   return d;
-}
-
-py::array_t<std::uint8_t> frame_array(const Scene& scene, int width, int height) {
-  auto rgb = render_frame(scene, width, height);
-  py::array_t<std::uint8_t> a({height, width, 3});
-  std::memcpy(a.mutable_data(), rgb.data(), rgb.size());
-  return a;
 }
 
 py::list param_specs(const std::vector<ParamSpec>& specs) {
@@ -269,111 +256,6 @@ py::list entries(const Registry<T>& r) {
 
 }  // namespace
 
-void bind_scene(py::module_& m) {
-  // Every call first checks that the scene's owner is not running in another
-  // thread (scene_idle): a read during a step would race with its writes.
-  py::class_<Scene>(m, "Scene",
-                    "A scene's state: agents as discs, static polygon obstacles, the clock.\n\n"
-                    "Not made directly: ``Simulation.scene``, ``Environment.scene`` and the\n"
-                    "environments' ``scene`` give the one their owner runs, valid while the\n"
-                    "owner lives. Agent ids are integers 0 .. num_agents - 1 (numpy integers\n"
-                    "too); a bad one raises ValueError. Lengths are in m, times in s, angles\n"
-                    "in rad. Every call raises ValueError while the owner is running a call\n"
-                    "in another thread.")
-      .def_property_readonly("num_agents", [](const Scene& s) { return scene_idle(s).num_agents(); },
-                             "Number of agents, removed ones included (ids are never reused).")
-      .def_property_readonly("time", [](const Scene& s) { return scene_idle(s).time(); },
-                             "The clock, s: steps * dt.")
-      .def_property_readonly("steps", [](const Scene& s) { return scene_idle(s).steps(); },
-                             "Steps integrated so far.")
-      .def_property_readonly("done", [](const Scene& s) { return scene_idle(s).done(); },
-                             "True once no agent is active (every one arrived, collided, got stuck or\n"
-                             "was removed).")
-      .def_property_readonly("active_count", [](const Scene& s) { return scene_idle(s).active_count(); },
-                             "Number of agents still active.")
-      .def_property_readonly("dt", [](const Scene& s) { return scene_idle(s).config().dt; },
-                             "The integration step, s.")
-      .def_property_readonly("time_limit", [](const Scene& s) { return scene_idle(s).config().time_limit; },
-                             "s; agents still active then become stuck.")
-      .def_property_readonly("obstacles", [](const Scene& s) {
-        py::list out;
-        for (const auto& o : scene_idle(s).obstacles()) {
-          py::list poly;
-          for (const auto& v : o) poly.append(from_vec2(v));
-          out.append(poly);
-        }
-        return out;
-      }, "The static obstacles: a list of polygons, each a list of (x, y) vertices\n"
-         "in m, counter-clockwise (a copy).")
-      .def("positions", [](const Scene& s) {
-        scene_idle(s);
-        py::array_t<double> a({static_cast<py::ssize_t>(s.num_agents()), py::ssize_t{2}});
-        auto r = a.mutable_unchecked<2>();
-        for (AgentId i = 0; i < s.num_agents(); ++i) { r(i, 0) = s.px()[i]; r(i, 1) = s.py()[i]; }
-        return a;
-      }, "Every agent's position as an (n, 2) float64 array, m.\n\n"
-         "A copy (x and y are stored apart); ``Simulation.state()`` has views of\n"
-         "both without copying.")
-      .def("radius", [](const Scene& s, py::object i) { return s.radius(checked(s, i)); }, py::arg("agent"),
-           "The agent's disc radius, m.")
-      .def("params", [](const Scene& s, py::object i) { return s.params(checked(s, i)); }, py::arg("agent"),
-           "The agent's AgentParams (radius, limits, kinematics), a copy.")
-      .def("status_name", [](const Scene& s, py::object i) {
-        return std::string(to_string(s.status(checked(s, i))));
-      }, py::arg("agent"),
-         "The agent's status as text: 'active', 'arrived', 'collided', 'stuck' or\n"
-         "'removed' (as results files write it).")
-      .def("path_length", [](const Scene& s, py::object i) { return s.path_length(checked(s, i)); }, py::arg("agent"),
-           "Distance the agent has travelled so far, m (a teleport by set_pose adds\n"
-           "nothing).")
-      .def("end_time", [](const Scene& s, py::object i) { return s.end_time(checked(s, i)); }, py::arg("agent"),
-           "When the agent stopped being active (arrived, collided, got stuck), s;\n"
-           "-1 while it is active.")
-      .def("state_hash", [](const Scene& s) { return scene_idle(s).state_hash(); },
-           "A 64-bit hash of the complete agent state (bit patterns of positions,\n"
-           "headings, velocities, statuses) and the clock: equal runs give equal\n"
-           "hashes.")
-      .def("contacts", [](const Scene& s) {
-        const auto c = scene_idle(s).contacts();
-        return py::make_tuple(c.agent_agent, c.agent_obstacle);
-      }, "What touches now: (agent-agent pairs, agent-obstacle pairs).\n\n"
-         "Pairs (i, j) with i < j of agents whose discs overlap or touch, and\n"
-         "pairs (i, k) of agent i touching obstacle k; both sorted. Removed agents\n"
-         "touch nothing.")
-      .def("agents_within", [](const Scene& s, py::object p, double r, py::object ex) {
-        return scene_idle(s).agents_within(to_vec2(p, "point"), r, optional_agent(s, ex));
-      }, py::arg("point"), py::arg("radius"), py::arg("exclude") = py::none(),
-         "Ids of the agents within ``radius`` (m) of ``point`` (x, y).\n\n"
-         "Distances are between centres. Nearest first, ties by id; every agent\n"
-         "counts whatever its status, except removed ones; ``exclude`` (an agent\n"
-         "id, e.g. the asking agent) is left out.")
-      .def("nearest_agents", [](const Scene& s, py::object p, std::size_t k, py::object ex) {
-        return scene_idle(s).nearest_agents(to_vec2(p, "point"), k, optional_agent(s, ex));
-      }, py::arg("point"), py::arg("k"), py::arg("exclude") = py::none(),
-         "Ids of the ``k`` agents nearest to ``point`` (x, y), nearest first.\n\n"
-         "Distances are between centres; fewer when the scene has fewer; ties by\n"
-         "id; removed agents and ``exclude`` left out.")
-      .def("ray_cast", [](const Scene& s, py::object o, py::object d, double range, py::object ex) {
-        const auto h = scene_idle(s).ray_cast(to_vec2(o, "origin"), to_vec2(d, "direction"), range, optional_agent(s, ex));
-        const char* kind = h.kind == Scene::RayHit::Kind::Agent ? "agent"
-                           : h.kind == Scene::RayHit::Kind::Obstacle ? "obstacle" : "none";
-        return py::make_tuple(kind, h.index, h.distance);
-      }, py::arg("origin"), py::arg("direction"), py::arg("max_range"), py::arg("exclude") = py::none(),
-         "The first thing a ray meets: (kind, index, distance).\n\n"
-         "``kind`` is 'agent', 'obstacle' or 'none'. The ray starts at ``origin``\n"
-         "(x, y) and runs along ``direction`` (any non-zero length) for at most\n"
-         "``max_range`` m; it meets agents' discs (``exclude`` left out) and\n"
-         "obstacles' edges. ``index`` is the agent id or the obstacle's index (0\n"
-         "for 'none'); ``distance`` is in m, ``max_range`` when nothing was hit, 0\n"
-         "from inside a disc or an obstacle.")
-      .def("render", [](const Scene& s, int width, int height) { return frame_array(scene_idle(s), width, height); },
-           py::arg("width") = 600, py::arg("height") = 600,
-           "The scene now as an (height, width, 3) uint8 RGB image.\n\n"
-           "Obstacles blue, goals grey crosses, robots as discs by status (active\n"
-           "orange, arrived green, collided red, stuck grey) with a heading line.\n"
-           "ValueError for a size outside 16..8192 pixels.");
-}
-
 }  // namespace mnav::python
 
 using namespace mnav;
@@ -392,246 +274,7 @@ PYBIND11_MODULE(_mnav, m) {
     }
   });
 
-  py::enum_<AgentStatus>(m, "AgentStatus",
-                         "Where an agent stands in its episode.\n\n"
-                         "``Simulation.state()['status']`` holds these values as uint8;\n"
-                         "``Scene.status_name`` gives the text.")
-      .value("ACTIVE", AgentStatus::Active, "Still moving toward its goal.")
-      .value("ARRIVED", AgentStatus::Arrived,
-             "Within goal_tolerance of its goal; stopped, stays in the scene as an\n"
-             "obstacle.")
-      .value("COLLIDED", AgentStatus::Collided, "Overlapped another disc or an obstacle; stopped, stays.")
-      .value("STUCK", AgentStatus::Stuck, "The time limit passed before it arrived or collided.")
-      .value("REMOVED", AgentStatus::Removed,
-             "Taken out (remove_agent): invisible, never collides, not in the metrics.");
-  py::enum_<Kinematics>(m, "Kinematics", "An agent's kinematic model: how it reads its (a, b) command.")
-      .value("DIFFERENTIAL", Kinematics::Differential,
-             "Commands (v, w): forward speed in [0, max_speed] m/s and turn rate in\n"
-             "[-max_angular, max_angular] rad/s.")
-      .value("HOLONOMIC", Kinematics::Holonomic,
-             "Commands (vx, vy): a world-frame velocity, m/s, of length at most\n"
-             "max_speed.");
-
-  py::class_<AgentParams>(m, "AgentParams",
-                          "An agent's physical description: disc radius, speed limits, kinematics.\n\n"
-                          "Radius, max_speed and max_angular must lie in [0.001, 1000] when used (a\n"
-                          "scenario, add_agent, set_params check them; ValueError otherwise).")
-      .def(py::init([](double radius, double max_speed, double max_angular, Kinematics k) {
-             return AgentParams{radius, max_speed, max_angular, k};
-           }),
-           py::arg("radius") = 0.12, py::arg("max_speed") = 1.0, py::arg("max_angular") = 1.0,
-           py::arg("kinematics") = Kinematics::Differential,
-           "radius in m, max_speed in m/s, max_angular in rad/s (differential robots\n"
-           "only).")
-      .def_readwrite("radius", &AgentParams::radius, "Disc radius, m.")
-      .def_readwrite("max_speed", &AgentParams::max_speed, "Largest speed, m/s.")
-      .def_readwrite("max_angular", &AgentParams::max_angular,
-                     "Largest turn rate, rad/s (differential robots; holonomic ones ignore\n"
-                     "it).")
-      .def_readwrite("kinematics", &AgentParams::kinematics, "DIFFERENTIAL (v, w) or HOLONOMIC (vx, vy) commands.")
-      .def("__repr__", [](const AgentParams& p) {
-        return "AgentParams(radius=" + std::to_string(p.radius) + ", max_speed=" + std::to_string(p.max_speed) +
-               ", max_angular=" + std::to_string(p.max_angular) + ", kinematics=" + to_string(p.kinematics) + ")";
-      });
-
-  py::class_<SceneConfig>(m, "SceneConfig", "A scene's settings: the integration step, time limit and tolerances.")
-      .def(py::init([](double dt, double time_limit, double goal_tolerance, double collision_tolerance) {
-             return SceneConfig{dt, time_limit, goal_tolerance, collision_tolerance};
-           }),
-           py::arg("dt") = 0.1, py::arg("time_limit") = 100.0, py::arg("goal_tolerance") = 0.1,
-           py::arg("collision_tolerance") = 0.0,
-           "dt and time_limit in s, goal_tolerance and collision_tolerance in m\n"
-           "(checked when the scenario is).")
-      .def_readwrite("dt", &SceneConfig::dt, "The integration step, s.")
-      .def_readwrite("time_limit", &SceneConfig::time_limit, "s; agents still active then become stuck.")
-      .def_readwrite("goal_tolerance", &SceneConfig::goal_tolerance,
-                     "m; an agent has arrived when its centre is nearer than this to its goal.")
-      .def_readwrite("collision_tolerance", &SceneConfig::collision_tolerance,
-                     "m, >= 0: a contact is a collision only when the overlap is deeper than\n"
-                     "this; 0 (the default): any touch collides.");
-
-  py::class_<PolicySpec>(m, "PolicySpec",
-                         "A policy by registry name with its parameters as text.\n\n"
-                         "Wherever a policy is asked for, a name (\"orca\") or a variant\n"
-                         "(\"orca:time_horizon=5\") does too; ``mnav.make_policy`` builds a checked\n"
-                         "one.")
-      .def(py::init([](const std::string& type, py::object params) {
-             return policy_spec(py::str(type), params, "policy");
-           }),
-           py::arg("type"), py::arg("params") = py::none(),
-           "``type``: a registered policy's name, or a variant\n"
-           "NAME:KEY=VALUE[:KEY=VALUE...]; ``params``: a dict of values (bool, int,\n"
-           "float, str), merged in (the variant's values win). Not checked against\n"
-           "the registry until used (ValueError then).")
-      .def_readwrite("type", &PolicySpec::type, "The registered policy's name.")
-      .def_readwrite("params", &PolicySpec::params,
-                     "The parameters as text, {name: value} (read as a copy: assign a whole\n"
-                     "dict to change it).")
-      .def("__eq__", [](const PolicySpec& a, const py::object& b) {
-        return py::isinstance<PolicySpec>(b) && a == b.cast<const PolicySpec&>();
-      }, py::arg("other"))
-      .def("__repr__", [](const PolicySpec& p) {
-        std::string s = p.type;
-        for (const auto& [k, v] : p.params) s += ":" + k + "=" + v;
-        return "PolicySpec('" + s + "')";
-      });
-
-  py::class_<AgentSpec>(m, "AgentSpec",
-                        "One robot of a scenario: start pose, goal, parameters, and optionally\n"
-                        "its own policy.")
-      .def(py::init([](py::object start, py::object goal, double theta, std::optional<AgentParams> params,
-                       py::object policy) {
-             AgentSpec a;
-             a.start = to_vec2(start, "start");
-             a.goal = to_vec2(goal, "goal");
-             a.theta = theta;
-             if (params) a.params = *params;
-             if (!policy.is_none()) a.policy = policy_spec(policy, py::none(), "policy");
-             return a;
-           }),
-           py::arg("start"), py::arg("goal"), py::arg("theta") = 0.0, py::arg("params") = py::none(),
-           py::arg("policy") = py::none(),
-           "``start``, ``goal``: (x, y) in m; ``theta``: initial heading, rad;\n"
-           "``params``: AgentParams (the defaults when None); ``policy``: a name,\n"
-           "variant or PolicySpec, or None for the scenario's. ValueError for a\n"
-           "point that is not two numbers.")
-      .def_property("start", [](const AgentSpec& a) { return from_vec2(a.start); },
-                    py::cpp_function([](AgentSpec& a, py::object v) { a.start = to_vec2(v, "start"); },
-                                     py::arg("self"), py::arg("value")),
-                    "Start position (x, y), m.")
-      .def_property("goal", [](const AgentSpec& a) { return from_vec2(a.goal); },
-                    py::cpp_function([](AgentSpec& a, py::object v) { a.goal = to_vec2(v, "goal"); },
-                                     py::arg("self"), py::arg("value")),
-                    "Goal position (x, y), m.")
-      .def_readwrite("theta", &AgentSpec::theta, "Initial heading, rad.")
-      .def_readwrite("params", &AgentSpec::params, "The robot's AgentParams.")
-      .def_readwrite("policy", &AgentSpec::policy, "The robot's own PolicySpec, or None for the scenario's policy.");
-
-  py::class_<Scenario>(m, "Scenario",
-                       "A scenario: scene settings, robots, obstacles, policy, seed.\n\n"
-                       "Read one (load_scenario, parse_scenario), generate one\n"
-                       "(generate_scenario) or build one here. Lists (agents, obstacles) are\n"
-                       "returned as copies: change them with add_agent/add_obstacle or by\n"
-                       "assigning a list. Runners validate it first (validate()).")
-      .def(py::init([](const std::string& name, std::optional<SceneConfig> config, std::optional<AgentParams> robot,
-                       py::object policy, std::uint64_t seed) {
-             Scenario s;
-             s.name = name;
-             if (config) s.config = *config;
-             if (robot) s.robot = *robot;
-             if (!policy.is_none()) s.policy = policy_spec(policy, py::none(), "policy");
-             s.seed = seed;
-             return s;
-           }),
-           py::arg("name") = "scenario", py::arg("config") = py::none(), py::arg("robot") = py::none(),
-           py::arg("policy") = py::none(), py::arg("seed") = 0,
-           "An empty scenario: ``config`` a SceneConfig, ``robot`` the AgentParams\n"
-           "add_agent uses by default, ``policy`` a name, variant or PolicySpec\n"
-           "(default 'straight'), ``seed`` in [0, 2^64).")
-      .def_readwrite("name", &Scenario::name, "The scenario's name (results files carry it).")
-      .def_readonly("source", &Scenario::source,
-                    "The file it was read from ('' when generated or built), used in errors.")
-      .def_readwrite("config", &Scenario::config, "The SceneConfig: dt, time limit, tolerances (a copy).")
-      .def_readwrite("robot", &Scenario::robot, "The default AgentParams of its robots (a copy).")
-      .def_readwrite("agents", &Scenario::agents,
-                     "The robots, a list of AgentSpec (a copy: assign a list to change it).")
-      .def_readwrite("policy", &Scenario::policy, "The PolicySpec of every robot without a policy of its own.")
-      .def_readwrite("seed", &Scenario::seed,
-                     "The episode seed, in [0, 2^64): policies' and noise streams derive from\n"
-                     "it.")
-      .def_property("obstacles",
-                    [](const Scenario& s) {
-                      py::list out;
-                      for (const auto& o : s.obstacles) {
-                        py::list poly;
-                        for (const auto& v : o) poly.append(from_vec2(v));
-                        out.append(poly);
-                      }
-                      return out;
-                    },
-                    py::cpp_function(
-                        [](Scenario& s, py::object polys) {
-                          std::vector<Polygon> out;
-                          std::size_t k = 0;
-                          for (auto p : polys) {
-                            const std::string f = "obstacles[" + std::to_string(k++) + "]";
-                            out.push_back(normalize_polygon(to_points(p, f), f));
-                          }
-                          s.obstacles = std::move(out);
-                        },
-                        py::arg("self"), py::arg("value")),
-                    "The static obstacles: a list of polygons, each a list of (x, y)\n"
-                    "vertices, m (a copy). Assigned polygons are normalised to\n"
-                    "counter-clockwise and checked (ValueError naming the polygon).")
-      .def("add_agent",
-           [](Scenario& s, py::object start, py::object goal, double theta, std::optional<AgentParams> params,
-              py::object policy) {
-             AgentSpec a;
-             const std::string f = "agents[" + std::to_string(s.agents.size()) + "]";
-             a.start = to_vec2(start, f + ".start");
-             a.goal = to_vec2(goal, f + ".goal");
-             a.theta = theta;
-             a.params = params ? *params : s.robot;
-             if (!policy.is_none()) a.policy = policy_spec(policy, py::none(), f + ".policy");
-             s.agents.push_back(a);
-             return s.agents.size() - 1;
-           },
-           py::arg("start"), py::arg("goal"), py::arg("theta") = 0.0, py::arg("params") = py::none(),
-           py::arg("policy") = py::none(),
-           "Adds a robot; returns its index.\n\n"
-           "``start``, ``goal``: (x, y) in m; ``theta``: initial heading, rad;\n"
-           "``params``: AgentParams (the scenario's ``robot`` by default);\n"
-           "``policy``: its own name, variant or PolicySpec. Placement is checked by\n"
-           "validate() and the runners.")
-      .def("add_obstacle",
-           [](Scenario& s, py::object points) {
-             const std::string f = "obstacles[" + std::to_string(s.obstacles.size()) + "]";
-             s.obstacles.push_back(normalize_polygon(to_points(points, f), f));
-           },
-           py::arg("points"),
-           "Adds a simple polygon, a sequence of (x, y) vertices in m, in any\n"
-           "orientation (normalised to counter-clockwise; ValueError naming it when\n"
-           "it is not simple).")
-      .def("validate", [](const Scenario& s) { validate_scenario(s); },
-           "Checks it as scenario files are checked: limits, overlapping starts,\n"
-           "starts or goals in obstacles (ValueError naming the field).")
-      .def("to_yaml", [](const Scenario& s) { return to_yaml(s); },
-           "The scenario as YAML text that parse_scenario reads back to the same\n"
-           "scenario (docs/scenario-format.md).")
-      .def("save", [](const Scenario& s, const std::string& path) { write_file_atomic(path, to_yaml(s)); },
-           py::arg("path"), "Writes to_yaml() to the file ``path`` (atomically: a reader never sees\n"
-                            "half a file).")
-      .def("__repr__", [](const Scenario& s) {
-        return "Scenario('" + s.name + "', " + std::to_string(s.agents.size()) + " agents, " +
-               std::to_string(s.obstacles.size()) + " obstacles, policy " + s.policy.type + ", seed " +
-               std::to_string(s.seed) + ")";
-      });
-
-  m.def("load_scenario", [](const std::string& path) { return load_scenario(path); }, py::arg("path"),
-        "Reads a scenario YAML file (docs/scenario-format.md).\n\n"
-        "ValueError naming the file and field for an unreadable file, bad YAML,\n"
-        "missing, unknown or out-of-range fields, invalid polygons, overlapping\n"
-        "starts, starts or goals inside obstacles.");
-  m.def("parse_scenario", [](const std::string& text, const std::string& source) { return parse_scenario(text, source); },
-        py::arg("text"), py::arg("source") = "<string>",
-        "Parses scenario YAML text, checked as load_scenario checks a file;\n"
-        "``source`` names it in errors (ValueError).");
-  m.def("generate_scenario", [](const std::string& family, int agents, std::uint64_t seed) {
-    return generate_scenario(family, agents, seed);
-  }, py::arg("family"), py::arg("agents"), py::arg("seed") = 0,
-        "A member of a benchmark or training family with ``agents`` robots.\n\n"
-        "The families are described in docs/scenarios.md. The same (family,\n"
-        "agents, seed) gives the same scenario. ValueError for an unknown family\n"
-        "or an agent count it cannot place.");
-  m.def("scenario_families", &scenario_families,
-        "The paper's five benchmark families: circle, corridor, room, random,\n"
-        "evacuation.");
-  m.def("training_families", &training_families,
-        "The training-only families (the curriculum and tight-space situations,\n"
-        "docs/scenarios.md); not part of the benchmark tables.");
-  m.def("paper_agent_counts", &paper_agent_counts, py::arg("family"),
-        "The paper's agent counts for a benchmark family (Tables II and III); a\n"
-        "training family's default size. ValueError for an unknown family.");
+  bind_scenario(m);
 
   bind_scene(m);
 
