@@ -162,13 +162,18 @@ void draw_trajectories(cairo_t* cr, const Scene& scene, const Trajectory& tr, co
 
   const double t_end = ns ? std::max(tr.t.back(), 1e-9) : 1.0;
   cairo_set_line_cap(cr, CAIRO_LINE_CAP_ROUND);
+  // Over kMaxTrajectorySegments segments, every `every`-th sample is drawn
+  // (and the last): a segment is one path in the SVG, about 50 bytes.
+  const std::size_t segments = ns > 1 ? n * (ns - 1) : 0;
+  const std::size_t every = std::max<std::size_t>(1, (segments + kMaxTrajectorySegments - 1) / kMaxTrajectorySegments);
   for (std::size_t i = 0; i < n; ++i) {
     const double lw = std::max(1.0, 0.35 * scene.radius(static_cast<AgentId>(i)) * scale);
     cairo_set_line_width(cr, lw);
-    for (std::size_t k = 1; k < ns; ++k) {
-      const std::size_t a = (k - 1) * n + i, b = k * n + i;
+    for (std::size_t k = every; k < ns + every - 1; k += every) {
+      const std::size_t kk = std::min(k, ns - 1);
+      const std::size_t a = (k - every) * n + i, b = kk * n + i;
       if (tr.x[a] == tr.x[b] && tr.y[a] == tr.y[b]) continue;
-      time_colour(cr, tr.t[k] / t_end, 0.35 + 0.65 * tr.t[k] / t_end);
+      time_colour(cr, tr.t[kk] / t_end, 0.35 + 0.65 * tr.t[kk] / t_end);
       cairo_move_to(cr, X(tr.x[a]), Y(tr.y[a]));
       cairo_line_to(cr, X(tr.x[b]), Y(tr.y[b]));
       cairo_stroke(cr);

@@ -10,6 +10,7 @@
 // output), with the same cairo build.
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -18,6 +19,11 @@
 #include "mnav/render/export.hpp"
 
 namespace mnav {
+
+/// The trajectory figure draws at most this many path segments: beyond,
+/// every k-th sample of each agent (and its last) with k the smallest that
+/// fits, so the SVG of a very large or very long run stays about 50 MB.
+inline constexpr std::size_t kMaxTrajectorySegments = 1000000;
 
 /// A PNG in the paper's style: obstacles blue, each agent's path drawn from
 /// its start (yellow) to its end (red) with colour marking time, discs at
