@@ -41,8 +41,8 @@ rerun_and_compare() {  # METRICS_JSON TAG
   local cmd
   cmd=$(python3 -c 'import json,sys; print(json.load(open(sys.argv[1]))["provenance"]["rerun"])' "$1")
   # The run's scenario file beside the rerun (a bench rerun names a family
-  # and needs none); if the copy fails, the rerun below fails and reports it.
-  mkdir -p "re-$2" && cp room.yaml "re-$2/" 2>/dev/null || true
+  # and needs none).
+  mkdir -p "re-$2" && cp room.yaml "re-$2/" 2>/dev/null || true  # a failed copy fails the rerun below, which reports it
   (cd "re-$2" && PATH="$(dirname "$MNAV"):$PATH" eval "$cmd --out out" >/dev/null) || { bad "rerun $2: $cmd"; return; }
   python3 - "$1" "re-$2/out/metrics.json" <<'PY' && ok || bad "rerun $2 gives other numbers"
 import json, sys

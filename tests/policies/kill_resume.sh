@@ -13,10 +13,8 @@ for _ in $(seq 1 600); do
   [ -f "$T/killed/checkpoints/latest" ] && break
   sleep 0.1
 done
-# The trainer may have exited already (checked below: no model.pt), and
-# wait reports the kill's status 137: neither is a failure of this script.
-kill -9 $pid 2>/dev/null || true
-wait $pid 2>/dev/null || true
+kill -9 $pid 2>/dev/null || true  # it may have exited already (checked below: no model.pt)
+wait $pid 2>/dev/null || true  # wait reports the kill's status 137, which is the point
 if [ -f "$T/killed/model.pt" ]; then echo "the run finished before it could be killed; the test proves nothing"; exit 1; fi
 [ -f "$T/killed/checkpoints/latest" ] || { echo "no checkpoint written"; exit 1; }
 echo "killed after $(cat "$T/killed/checkpoints/latest")"
