@@ -16,10 +16,6 @@ namespace {
 constexpr std::uint32_t kLeaf = 16;  // points per leaf
 constexpr unsigned kRebuild = 8;     // update() builds afresh every kRebuild-th call
 
-}  // namespace
-
-namespace {
-
 // The nodes of a subtree over `size` points: its shape depends on the count
 // alone (a median split, leaves of at most kLeaf points).
 std::uint32_t subtree_nodes(std::uint32_t size) {

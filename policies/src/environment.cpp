@@ -8,7 +8,6 @@
 #include <utility>
 
 #include "mnav/core/error.hpp"
-#include "mnav/core/neighbors.hpp"
 #include "mnav/core/parallel.hpp"
 #include "mnav/core/policy.hpp"
 #include "mnav/core/rng.hpp"

@@ -18,7 +18,6 @@
 #include "mnav/core/error.hpp"
 #include "mnav/core/hash.hpp"
 #include "mnav/core/io.hpp"
-#include "mnav/core/neighbors.hpp"
 #include "mnav/core/parallel.hpp"
 #include "mnav/core/policy.hpp"
 #include "mnav/core/rng.hpp"

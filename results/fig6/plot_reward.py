@@ -19,6 +19,12 @@ RUNS = [("deepmnavigate", "training/deepmnavigate-alone/log.csv"),
         ("local-drl", "training/local-drl-alone/log.csv")]
 
 
+def fail(message):
+    """One line naming the file and field, exit status 2."""
+    print(f"plot_reward.py: {message}", file=sys.stderr)
+    sys.exit(2)
+
+
 def stage_rows(path, stage):
     """(iteration in the stage, agent-steps in the stage, mean return) rows."""
     with open(path, newline="") as f:
@@ -56,14 +62,19 @@ def main():
     ap.add_argument("--out", default="results/fig6")
     a = ap.parse_args()
     if a.window < 1:
-        sys.exit("plot_reward.py: --window must be >= 1")
+        fail("--window must be >= 1")
     series = []
     for name, path in RUNS:
         if not os.path.exists(path):
-            sys.exit(f"plot_reward.py: {path}: not found (run from the repository root)")
-        rows = stage_rows(path, a.stage)
+            fail(f"{path}: not found (run from the repository root)")
+        try:
+            rows = stage_rows(path, a.stage)
+        except KeyError as e:
+            fail(f"{path}: no column {e}")
+        except (ValueError, IndexError, TypeError) as e:
+            fail(f"{path}: a row's iteration, agent_steps or mean_return is not a number ({e})")
         if not rows:
-            sys.exit(f"plot_reward.py: {path}: no iteration of stage '{a.stage}'")
+            fail(f"{path}: no iteration of stage '{a.stage}'")
         series.append((name, rows, moving_average([r[2] for r in rows], a.window)))
 
     os.makedirs(a.out, exist_ok=True)
