@@ -394,4 +394,9 @@ torch::Tensor gaussian_log_prob(const torch::Tensor& mean, const torch::Tensor& 
   return (-0.5 * z * z - log_std - log_sqrt_2pi).sum(1);
 }
 
+torch::Tensor imitation_nll(const torch::Tensor& mean, const torch::Tensor& log_std, const torch::Tensor& label,
+                            bool fit_std) {
+  return -gaussian_log_prob(mean, fit_std ? log_std : log_std.detach(), label);
+}
+
 }  // namespace mnav::policies

@@ -211,4 +211,11 @@ int sparse_plan_levels(const SparseMapBatch& b);
 torch::Tensor gaussian_log_prob(const torch::Tensor& mean, const torch::Tensor& log_std,
                                 const torch::Tensor& action);
 
+/// The imitation loss of each sample: the negative log-likelihood of the
+/// label under the policy's Gaussian, [N]. With `fit_std` it fits the mean
+/// to the labels and the log-std to what is left; without, the log-std is
+/// held (no gradient reaches it) and only the mean moves.
+torch::Tensor imitation_nll(const torch::Tensor& mean, const torch::Tensor& log_std, const torch::Tensor& label,
+                            bool fit_std);
+
 }  // namespace mnav::policies

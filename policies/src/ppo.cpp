@@ -138,14 +138,14 @@ void Trainer::run() {
     std::snprintf(row, sizeof row, "%d,%s,%.0f,%.1f,%.4f,%.4f,%.4f,%.0f,%.5f,%.5f,%.5f,%.6f,%.3f,%.5f", it,
                   cfg_.stages[si].name.c_str(), agent_steps_, samples / secs, mean_ret,
                   eps ? ro.arrived / eps : NAN, eps ? ro.collided / eps : NAN, eps, st.pi, st.v, st.ent, st.kl, secs,
-                  cfg_.stages[si].needs_expert() ? st.bc : NAN);
+                  cfg_.stages[si].needs_labels() ? st.bc : NAN);
     log_rows_.emplace_back(row);
     if (!quiet_) {
       std::printf("[%s] it %d/%d  %.0f agent-steps/s  return %.2f  success %.3f  collision %.3f  "
                   "pi %.4f  v %.3f  ent %.3f  kl %.5f  bc %.4f\n",
                   cfg_.stages[si].name.c_str(), it + 1, total, samples / secs, mean_ret,
                   eps ? ro.arrived / eps : NAN, eps ? ro.collided / eps : NAN, st.pi, st.v, st.ent, st.kl,
-                  cfg_.stages[si].needs_expert() ? st.bc : NAN);
+                  cfg_.stages[si].needs_labels() ? st.bc : NAN);
       std::fflush(stdout);
     }
     if (root()) write_log();
@@ -217,7 +217,7 @@ void Trainer::checkpoint(int iteration) {
 
 Trainer::Stats Trainer::update(Rollout& ro, int it) {
   const Stage& stage = cfg_.stages[cfg_.stage_of(it)];
-  const bool labels = stage.needs_expert();
+  const bool labels = stage.needs_labels();
   Stats st;
   // Over several ranks, the samples are numbered as one process numbers
   // them (step, then environment, then agent), from every rank's count
@@ -315,10 +315,14 @@ Trainer::Stats Trainer::update(Rollout& ro, int it) {
       // Imitation: the expert's action's negative log-likelihood (fits the
       // mean to the labels and the std to what is left).
       torch::Tensor bc_loss;
-      // Weighted by the disagreement (1 everywhere without emphasis).
+      // Weighted by the disagreement (1 everywhere without emphasis). The
+      // guard's own labels fit the mean only: where the guard does not
+      // brake the label is the mean itself, and a likelihood there would
+      // only narrow the exploration.
       if (labels)
-        bc_loss = -mean_of(gaussian_log_prob(out.mean, net_->log_std, torch::from_blob(X.data(), {Bi, 2})) *
-                           torch::from_blob(W.data(), {Bi}, torch::kFloat32));
+        bc_loss = mean_of(imitation_nll(out.mean, net_->log_std, torch::from_blob(X.data(), {Bi, 2}),
+                                        !(stage.self_guard > 0.0)) *
+                          torch::from_blob(W.data(), {Bi}, torch::kFloat32));
       torch::Tensor loss = stage.imitation     ? bc_loss + cfg_.value_coef * v_loss
                            : stage.critic_only ? cfg_.value_coef * v_loss
                                                : pi_loss + cfg_.value_coef * v_loss - cfg_.entropy * entropy;

@@ -73,7 +73,7 @@ Rollout Trainer::collect(int it, const Stage& st) {
     noise.emplace_back(mix(cfg_.seed, it, 0xAC7, e), 31);
     choose.emplace_back(mix(cfg_.seed, it, 0xDA66E5, e), 37);
   }
-  const bool labels = st.needs_expert();
+  const bool labels = st.needs_labels(), from_expert = st.needs_expert();
   double beta = 0.0;
   if (st.imitation) {
     const int first_it = cfg_.stage_start(cfg_.stage_of(it));
@@ -139,7 +139,7 @@ Rollout Trainer::collect(int it, const Stage& st) {
     std::vector<std::vector<Action>> actions(E), expert(E);
     for (std::size_t e = 0; e < E; ++e)
       if (owns(e)) actions[e].assign(envs[e].scene.num_agents(), Action{});
-    if (labels) {
+    if (from_expert) {
       // The expert acts on the same state (its whole group: every agent of the scene).
       for (std::size_t e = 0; e < E; ++e) {
         if (!owns(e)) continue;
@@ -156,9 +156,22 @@ Rollout Trainer::collect(int it, const Stage& st) {
       double a0 = m[2 * k] + sd0 * z0, a1 = m[2 * k + 1] + sd1 * z1;
       if (labels) {
         const AgentParams& p = envs[e].scene.params(i);
-        const Action x = expert[e][i];
-        const double e0 = std::clamp(std::isfinite(x.a) ? x.a / p.max_speed : 0.0, 0.0, 1.0);
-        const double e1 = std::clamp(std::isfinite(x.b) ? x.b / p.max_angular : 0.0, -1.0, 1.0);
+        double e0, e1;
+        if (from_expert) {
+          const Action x = expert[e][i];
+          e0 = std::clamp(std::isfinite(x.a) ? x.a / p.max_speed : 0.0, 0.0, 1.0);
+          e1 = std::clamp(std::isfinite(x.b) ? x.b / p.max_angular : 0.0, -1.0, 1.0);
+        } else {
+          // The learner's mean command through the guard: only a brake
+          // moves the label off the mean.
+          e0 = m[2 * k], e1 = m[2 * k + 1];
+          const double v0 = std::clamp(e0, 0.0, 1.0);
+          const float* fr = ro.raw.data() + (first + k) * ro.vs + newest;
+          const double s = guard_.scale({fr, cfg_.obs.laser.beams}, p.radius, v0 * p.max_speed,
+                                        std::clamp(e1, -1.0, 1.0) * p.max_angular, envs[e].scene.config().dt,
+                                        st.self_guard);
+          if (s < 1.0) e0 = v0 * s;
+        }
         ro.expert.push_back(static_cast<float>(e0));
         ro.expert.push_back(static_cast<float>(e1));
         // The disagreement with the mean the learner acted with.

@@ -237,7 +237,7 @@ TrainConfig load_train_config(const std::string& path) {
     std::int64_t total = 0;
     for (std::size_t k = 0; k < st.size(); ++k) {
       const std::string f = "stages[" + std::to_string(k) + "]";
-      in.keys(st[k], f, {"name", "iterations", "envs", "horizon", "lr", "imitation", "bc", "emphasis", "critic_only", "scenes"});
+      in.keys(st[k], f, {"name", "iterations", "envs", "horizon", "lr", "imitation", "bc", "emphasis", "self_guard", "critic_only", "scenes"});
       Stage s;
       s.name = st[k]["name"] ? in.text(st[k]["name"], f + ".name") : "stage" + std::to_string(k + 1);
       if (!st[k]["iterations"]) in.fail(f + ".iterations", "missing");
@@ -260,12 +260,17 @@ TrainConfig load_train_config(const std::string& path) {
       if (s.imitation && s.bc > 0.0) in.fail(f + ".bc", "an imitation stage has no PPO loss to add it to");
       if (st[k]["emphasis"]) {
         s.emphasis = in.num(st[k]["emphasis"], f + ".emphasis", 0.0, 1e3);
-        if (s.emphasis > 0.0 && !s.needs_expert())
+        if (s.emphasis > 0.0 && !s.needs_labels())
           in.fail(f + ".emphasis", "weights the imitation loss: needs imitation or bc in the stage");
+      }
+      if (st[k]["self_guard"]) {
+        s.self_guard = in.num(st[k]["self_guard"], f + ".self_guard", 0.0, 0.49);
+        if (s.self_guard > 0.0 && (s.imitation || !(s.bc > 0.0)))
+          in.fail(f + ".self_guard", "labels the bc loss of a PPO stage: needs bc > 0 and no imitation");
       }
       if (st[k]["critic_only"]) {
         s.critic_only = in.boolean(st[k]["critic_only"], f + ".critic_only");
-        if (s.critic_only && s.needs_expert())
+        if (s.critic_only && s.needs_labels())
           in.fail(f + ".critic_only", "cannot be combined with imitation or bc (they train the actor)");
       }
       if (s.needs_expert() && c.expert.policy.empty())

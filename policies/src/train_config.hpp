@@ -43,7 +43,18 @@ struct Stage {
   /// states where the expert's additions step in (a brake, a turn away) are
   /// rare; with 0 they weigh as little as the rest.
   double emphasis = 0.0;
-  bool needs_expert() const { return imitation || bc > 0.0; }
+  /// PPO stages with `bc`: the imitation label is the learner's own mean
+  /// command with its forward speed cut by the laser guard of this fraction
+  /// (LaserGuard::scale on the newest frame), not an expert's action. The
+  /// guard is a function of what the network sees and of its own command,
+  /// so the label is one the network can meet exactly; it differs from the
+  /// mean only where the guard would brake. The loss fits the mean alone
+  /// (the log-std is not pulled toward the labels). 0: the expert's labels.
+  double self_guard = 0.0;
+  /// Every agent-step carries an imitation label.
+  bool needs_labels() const { return imitation || bc > 0.0; }
+  /// The labels come from the configuration's expert policy.
+  bool needs_expert() const { return needs_labels() && !(self_guard > 0.0); }
   /// Only the critic learns (the actor, its log-std included, is held):
   /// a value function fitted to a changed observation or reward before PPO
   /// uses its advantages.

@@ -167,6 +167,7 @@ nlohmann::json resume_key(const TrainConfig& c, int iteration, const nlohmann::j
       j["imitation"] = g.imitation ? json{{"beta", g.beta}, {"beta_end", g.beta_end}, {"anneal", g.anneal}} : json();
       j["bc"] = g.bc;
       if (g.emphasis > 0.0) j["emphasis"] = g.emphasis;
+      if (g.self_guard > 0.0) j["self_guard"] = g.self_guard;
       j["critic_only"] = g.critic_only;
       json sc = json::array();
       for (const auto& m : g.scenes) sc.push_back({{"family", m.family}, {"agents", m.agents}, {"weight", m.weight}});

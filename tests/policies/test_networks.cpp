@@ -118,6 +118,31 @@ TEST(Networks, DeepMNavigateStartsAsLocalDrl) {
   EXPECT_TRUE(torch::equal(local->log_std, deep->log_std));
 }
 
+// The imitation loss by hand: -log N(label; mean, exp(log_std)^2) summed over
+// the two actions, its gradient in the mean -(label - mean) / sigma^2, and in
+// the log-std 1 - z^2 when it is fitted, none when it is held.
+TEST(Networks, ImitationLossByHand) {
+  for (bool fit_std : {true, false}) {
+    auto mean = torch::tensor({{0.5f, 0.1f}}).requires_grad_(true);
+    auto log_std = torch::tensor({-1.0f, -0.5f}).requires_grad_(true);
+    const auto label = torch::tensor({{0.3f, 0.1f}});
+    auto loss = imitation_nll(mean, log_std, label, fit_std);
+    ASSERT_EQ(loss.sizes(), (std::vector<int64_t>{1}));
+    const double z0 = -0.2 * std::exp(1.0), log_sqrt_2pi = 0.5 * std::log(2.0 * M_PI);
+    EXPECT_NEAR(loss.item<double>(), 0.5 * z0 * z0 + (-1.0 + log_sqrt_2pi) + (-0.5 + log_sqrt_2pi), 1e-5);
+    loss.sum().backward();
+    EXPECT_NEAR(mean.grad()[0][0].item<double>(), 0.2 * std::exp(2.0), 1e-4);
+    EXPECT_NEAR(mean.grad()[0][1].item<double>(), 0.0, 1e-6);
+    if (fit_std) {
+      ASSERT_TRUE(log_std.grad().defined());
+      EXPECT_NEAR(log_std.grad()[0].item<double>(), 1.0 - z0 * z0, 1e-4);
+      EXPECT_NEAR(log_std.grad()[1].item<double>(), 1.0, 1e-6);
+    } else {
+      EXPECT_FALSE(log_std.grad().defined());
+    }
+  }
+}
+
 TEST(Weights, RoundTripGivesIdenticalOutputs) {
   const fs::path d = temp_dir("roundtrip");
   torch::manual_seed(9);

@@ -166,6 +166,14 @@ TEST(Training, BadConfigurationsNameTheField) {
   EXPECT_EQ(field_of("expert: {policy: nh-orca}\nstages: [{iterations: 1, bc: 0.1, emphasis: -1, "
                      "scenes: [{family: free, agents: 2}]}]\n"),
             "stages[0].emphasis");
+  // The guard's own labels: a PPO stage's bc, no imitation, a fraction below 0.5.
+  EXPECT_EQ(field_of("stages: [{iterations: 1, self_guard: 0.25, scenes: [{family: free, agents: 2}]}]\n"),
+            "stages[0].self_guard");
+  EXPECT_EQ(field_of("expert: {policy: nh-orca}\nstages: [{iterations: 1, imitation: {beta: 1}, self_guard: 0.25, "
+                     "scenes: [{family: free, agents: 2}]}]\n"),
+            "stages[0].self_guard");
+  EXPECT_EQ(field_of("stages: [{iterations: 1, bc: 0.1, self_guard: 0.5, scenes: [{family: free, agents: 2}]}]\n"),
+            "stages[0].self_guard");
   EXPECT_EQ(field_of("reward: {proximity_distance: 0}\n" + st), "reward.proximity_distance");
   EXPECT_EQ(field_of("guide: {clearance: -1}\n" + st), "guide.clearance");
   EXPECT_EQ(field_of("guide: {kind: potential}\n" + st), "guide.kind");
@@ -335,6 +343,44 @@ TEST(Training, EmphasisWeighsTheImitationLoss) {
     EXPECT_TRUE(torch::equal(p.value(), pa[p.key()])) << p.key();
   }
   EXPECT_TRUE(differs);
+  fs::remove_all(d);
+}
+
+// The guard's own labels need no expert and reach the actor's mean: one
+// update from the same weights gives other mean weights with the bc term
+// than without (where the guard never brakes, the labels are the means and
+// the term has no gradient). Two runs are bit-identical. That the log-std is
+// held is Networks.ImitationLossByHand.
+TEST(Training, SelfGuardLabelsFitTheMeanOnly) {
+  const fs::path d = temp_dir("selfguard");
+  const std::string base = "network: local-drl\nseed: 7\nthreads: 1\nenvs: 1\nhorizon: 48\n"
+                           "laser: {beams: 64, frames: 3, range: 4.0}\n"
+                           "ppo: {epochs: 1, minibatch: 100000, lr: 1.0e-3}\n";
+  // Six robots swapping places on a small circle meet in the middle, where
+  // the guard brakes.
+  const std::string scenes = "scenes: [{family: swap, agents: 6}]";
+  std::ofstream(d / "plain.yaml") << base << "stages: [{iterations: 1, " << scenes << "}]\n";
+  std::ofstream(d / "guarded.yaml") << base << "stages: [{iterations: 1, bc: 5, self_guard: 0.25, " << scenes
+                                    << "}]\n";
+  for (const char* n : {"plain", "guarded"})
+    train({(d / (std::string(n) + ".yaml")).string(), (d / n).string(), false, 1, true});
+  train({(d / "guarded.yaml").string(), (d / "again").string(), false, 1, true});
+  LoadedWeights a = load_weights((d / "plain" / "model.pt").string()),
+                b = load_weights((d / "guarded" / "model.pt").string()),
+                c = load_weights((d / "again" / "model.pt").string());
+  auto pa = a.net->named_parameters(), pb = b.net->named_parameters(), pc = c.net->named_parameters();
+  int mean_moved = 0;
+  for (const auto& p : pa) {
+    EXPECT_TRUE(torch::equal(pb[p.key()], pc[p.key()])) << p.key();
+    if (p.key() != "log_std" && p.key().rfind("critic_", 0) != 0) mean_moved += !torch::equal(p.value(), pb[p.key()]);
+  }
+  EXPECT_GT(mean_moved, 0);
+  // The run's log says the bc term was there: a finite loss on every row.
+  std::ifstream log(d / "guarded" / "log.csv");
+  std::string header, row;
+  std::getline(log, header);
+  std::getline(log, row);
+  EXPECT_EQ(row.find("nan"), std::string::npos) << row;
   fs::remove_all(d);
 }
 

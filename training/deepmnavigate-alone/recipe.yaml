@@ -18,6 +18,12 @@
 #   ppo:      PPO on the paper's reward (collision terminal, -15) with the
 #             imitation loss kept as a small regulariser (bc 0.05), the
 #             guard off.
+#   ppo-self-guard: the same PPO, the expert's labels replaced by the
+#             learner's own command with its speed cut where the laser
+#             guard (0.25) would brake (bc 1.0, the mean only): a label
+#             the network can meet from its own laser, unlike the expert's
+#             recovery (a stall timer). The ppo stage before it reached
+#             a flat reward and is cut where it stood.
 #
 # Training families only (no benchmark family, no scenarios/tight scene), the
 # tight ones (hallway, junction, doorway, passages) weighted up; four scenes
@@ -54,7 +60,13 @@ stages:
       - {family: doorway, agents: 12, weight: 2}
       - {family: clutter, agents: 20, weight: 2}
   - name: ppo
-    iterations: 2000
+    iterations: 692
     lr: 5.0e-5
     bc: 0.05
+    scenes: *mix
+  - name: ppo-self-guard
+    iterations: 2000
+    lr: 5.0e-5
+    bc: 1.0
+    self_guard: 0.25
     scenes: *mix
