@@ -1,11 +1,13 @@
 """The paper's Fig. 6 for our runs: the mean episode return of each network
 over its second training stage (PPO on the paper's reward, the network
-alone), deepmnavigate beside local-drl.
+alone), deepmnavigate beside local-drl. That stage is every PPO stage of
+the recipe: "ppo", then "ppo-self-guard" (the same PPO with the guard's own
+labels); a dotted line marks where one gives way to the next.
 
     python3 results/fig6/plot_reward.py            # from the repository root
 
 reads training/deepmnavigate-alone/log.csv and training/local-drl-alone/log.csv
-(the rows of stage "ppo") and writes results/fig6/reward.png and
+(the rows of the stages in `--stage`, "ppo,ppo-self-guard") and writes results/fig6/reward.png and
 results/fig6/reward.csv (per run: iteration in the stage, agent-steps in the
 stage, the iteration's mean return and its moving average over `--window`
 iterations). Both are written to a temporary file and renamed.
@@ -25,10 +27,11 @@ def fail(message):
     sys.exit(2)
 
 
-def stage_rows(path, stage):
-    """(iteration in the stage, agent-steps in the stage, mean return) rows."""
+def stage_rows(path, stages):
+    """(iteration in the stages, agent-steps in the stages, mean return,
+    stage) rows."""
     with open(path, newline="") as f:
-        rows = [r for r in csv.DictReader(f) if r["stage"] == stage]
+        rows = [r for r in csv.DictReader(f) if r["stage"] in stages]
     if not rows:
         return []
     out = []
@@ -41,7 +44,7 @@ def stage_rows(path, stage):
         ret = float(r["mean_return"])
         if ret != ret:  # an iteration in which no episode ended
             continue
-        out.append((k, int(r["agent_steps"]) - before, ret))
+        out.append((k, int(r["agent_steps"]) - before, ret, r["stage"]))
     return out
 
 
@@ -57,7 +60,7 @@ def moving_average(xs, window):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--stage", default="ppo")
+    ap.add_argument("--stage", default="ppo,ppo-self-guard", help="stages, comma-separated")
     ap.add_argument("--window", type=int, default=20)
     ap.add_argument("--out", default="results/fig6")
     a = ap.parse_args()
@@ -68,13 +71,13 @@ def main():
         if not os.path.exists(path):
             fail(f"{path}: not found (run from the repository root)")
         try:
-            rows = stage_rows(path, a.stage)
+            rows = stage_rows(path, a.stage.split(","))
         except KeyError as e:
             fail(f"{path}: no column {e}")
         except (ValueError, IndexError, TypeError) as e:
             fail(f"{path}: a row's iteration, agent_steps or mean_return is not a number ({e})")
         if not rows:
-            fail(f"{path}: no iteration of stage '{a.stage}'")
+            fail(f"{path}: no iteration of the stages '{a.stage}'")
         series.append((name, rows, moving_average([r[2] for r in rows], a.window)))
 
     os.makedirs(a.out, exist_ok=True)
@@ -83,7 +86,7 @@ def main():
         w = csv.writer(f)
         w.writerow(["network", "stage_iteration", "stage_agent_steps", "mean_return", "moving_average"])
         for name, rows, ma in series:
-            for (k, steps, ret), m in zip(rows, ma):
+            for (k, steps, ret, _), m in zip(rows, ma):
                 w.writerow([name, k, steps, f"{ret:.4f}", f"{m:.4f}"])
     os.replace(csv_path + ".tmp", csv_path)
 
@@ -97,7 +100,10 @@ def main():
         ax.plot(x, [r[2] for r in rows], color=colour, alpha=0.2, linewidth=0.8)
         ax.plot(x, ma, color=colour, linewidth=1.8,
                 label=f"{name} ({len(rows)} iterations, {rows[-1][1] / 1e6:.2f} M agent-steps)")
-    ax.set_xlabel(f"agent-steps in stage '{a.stage}' (millions)")
+        for prev, cur in zip(rows, rows[1:]):
+            if cur[3] != prev[3]:  # the next stage starts
+                ax.axvline(cur[1] / 1e6, color=colour, linestyle=":", linewidth=1.0)
+    ax.set_xlabel(f"agent-steps in the PPO stages (millions; dotted: {a.stage.split(',')[-1]} begins)")
     ax.set_ylabel(f"mean episode return ({a.window}-iteration average)")
     ax.set_title("Stage-2 reward, the network alone (paper Fig. 6)")
     ax.grid(alpha=0.3)

@@ -1,6 +1,6 @@
 # The Python package's tests (pytest, Debian's python3-pytest), one ctest
 # entry per file, run against the build tree's package.
-foreach(t library env gym examples concurrency python_policy typing peers)
+foreach(t library env gym examples concurrency python_policy typing peers fig6)
   add_test(NAME python_${t}
     COMMAND ${MNAV_PYTHON} -m pytest -q -p no:cacheprovider ${CMAKE_CURRENT_SOURCE_DIR}/test_${t}.py)
   set_tests_properties(python_${t} PROPERTIES LABELS "python" TIMEOUT 900
