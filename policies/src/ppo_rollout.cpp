@@ -154,6 +154,8 @@ Rollout Trainer::collect(int it, const Stage& st) {
       const auto [e, i] = who[k];
       const double z0 = noise[e].normal(), z1 = noise[e].normal();
       double a0 = m[2 * k] + sd0 * z0, a1 = m[2 * k + 1] + sd1 * z1;
+      // The newest raw laser frame of this agent-step (the guard's input).
+      const std::span<const float> frame{ro.raw.data() + (first + k) * ro.vs + newest, cfg_.obs.laser.beams};
       if (labels) {
         const AgentParams& p = envs[e].scene.params(i);
         double e0, e1;
@@ -166,8 +168,7 @@ Rollout Trainer::collect(int it, const Stage& st) {
           // moves the label off the mean.
           e0 = m[2 * k], e1 = m[2 * k + 1];
           const double v0 = std::clamp(e0, 0.0, 1.0);
-          const float* fr = ro.raw.data() + (first + k) * ro.vs + newest;
-          const double s = guard_.scale({fr, cfg_.obs.laser.beams}, p.radius, v0 * p.max_speed,
+          const double s = guard_.scale(frame, p.radius, v0 * p.max_speed,
                                         std::clamp(e1, -1.0, 1.0) * p.max_angular, envs[e].scene.config().dt,
                                         st.self_guard);
           if (s < 1.0) e0 = v0 * s;
@@ -186,8 +187,7 @@ Rollout Trainer::collect(int it, const Stage& st) {
       const AgentParams& p = envs[e].scene.params(i);
       Action cmd = Action::unicycle(std::clamp(a0, 0.0, 1.0) * p.max_speed, std::clamp(a1, -1.0, 1.0) * p.max_angular);
       if (cfg_.guard > 0.0) {
-        const float* fr = ro.raw.data() + (first + k) * ro.vs + newest;
-        cmd.a *= guard_.scale({fr, cfg_.obs.laser.beams}, p.radius, cmd.a, cmd.b, envs[e].scene.config().dt, cfg_.guard);
+        cmd.a *= guard_.scale(frame, p.radius, cmd.a, cmd.b, envs[e].scene.config().dt, cfg_.guard);
       }
       actions[e][i] = cmd;
       Env& en = envs[e];
