@@ -16,3 +16,7 @@ target_link_libraries(mnav_baselines PUBLIC mnav_core PRIVATE NLopt::nlopt)
 # call of agent_half_plane, 15 % of an ORCA step of RVO2's circle. Off for
 # this library; the results are the same either way (no reassociation).
 target_compile_options(mnav_baselines PRIVATE -fno-tree-slp-vectorize)
+# Calls between this library's own exported functions (the ORCA step calls
+# agent_half_plane and the linear program once per neighbour) go straight to
+# them, not through the PLT: nothing is meant to interpose them.
+target_compile_options(mnav_baselines PRIVATE -fno-semantic-interposition)

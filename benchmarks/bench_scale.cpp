@@ -15,7 +15,8 @@
 // policies, holonomic for ORCA. Timed: the construction of the Simulation
 // (the load: the scene, the policy, its weights) and then the steps; the
 // row's time per step is the median over the repeats of (steps' time /
-// steps). Not a Google Benchmark program: a row is a whole run, as a user
+// steps). With --rvo2, ORCA's repeats alternate with RVO2's runs and the
+// row reports the median ratio of the pairs. Not a Google Benchmark program: a row is a whole run, as a user
 // runs it.
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -178,6 +179,13 @@ double rvo2_ms(const std::string& exe, int n, int steps, int omp_threads) {
   return NAN;
 }
 
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t m = v.size() / 2;
+  return v.size() % 2 ? v[m] : 0.5 * (v[m - 1] + v[m]);
+}
+
 std::string fmt(double v, int prec) {
   if (!std::isfinite(v)) return "-";
   char b[64];
@@ -244,19 +252,40 @@ int main(int argc, char** argv) {
   std::printf("|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& row : rows) {
     for (std::size_t t : threads) {
-      const Result r = in_child(row, t, steps, repeats);
+      const bool with_rvo2 = row.policy == "orca" && !rvo2_dir.empty();
+      const std::string exe = rvo2_dir + (t == 1 ? "/circle_n-serial" : "/circle_n-omp");
+      Result r;
+      std::string ref = "-";
+      if (!with_rvo2) {
+        r = in_child(row, t, steps, repeats);
+      } else {
+        // Side by side: each repeat runs mnav (a child of its own) and then
+        // RVO2, so both see the machine in the same state; the row gives the
+        // median of each and the median of the repeats' ratios, which a
+        // shared, noisy machine disturbs far less than either time alone.
+        std::vector<double> ours, theirs, ratio;
+        for (int k = 0; k < repeats; ++k) {
+          const Result one = in_child(row, t, steps, 1);
+          if (!one.ok) break;
+          if (k == 0) r = one;
+          ours.push_back(one.ms_per_step);
+          const double ms = rvo2_ms(exe, row.agents, steps, static_cast<int>(t));
+          if (!std::isfinite(ms)) continue;
+          theirs.push_back(ms);
+          ratio.push_back(one.ms_per_step / ms);
+        }
+        if (r.ok) r.ms_per_step = median(ours);
+        ref = theirs.empty() ? "-"
+                             : fmt(median(theirs), 2) + (t == 1 ? " serial" : " OpenMP") + " (mnav " +
+                                   fmt(median(ratio), 2) + "×, range " +
+                                   fmt(*std::min_element(ratio.begin(), ratio.end()), 2) + "–" +
+                                   fmt(*std::max_element(ratio.begin(), ratio.end()), 2) + ")";
+      }
       // What the agents cost: the peak over that of the same run with two
       // agents (the libraries' code and the process's fixed state).
       const Result base = in_child({row.policy, 2}, t, 2, 1);
       const double per_agent =
           r.ok && base.ok ? 1024.0 * (r.peak_mb - base.peak_mb) / static_cast<double>(row.agents - 2) : NAN;
-      std::string ref = "-";
-      if (row.policy == "orca" && !rvo2_dir.empty()) {
-        const double ms = t == 1 ? rvo2_ms(rvo2_dir + "/circle_n-serial", row.agents, steps, 1)
-                                 : rvo2_ms(rvo2_dir + "/circle_n-omp", row.agents, steps, static_cast<int>(t));
-        ref = fmt(ms, 2) + (t == 1 ? " serial" : " OpenMP") +
-              (std::isfinite(ms) && r.ok ? " (mnav " + fmt(r.ms_per_step / ms, 2) + "×)" : "");
-      }
       std::printf("| circle %d%s | %s%s | %zu | %s | %s | %s | %s | %s | %s |\n", row.agents,
                   row.policy == "orca" ? ", holonomic" : "", row.policy.c_str(), label_params.c_str(), t, r.ok ? fmt(r.load_s, 2).c_str() : "failed",
                   fmt(r.ms_per_step, 2).c_str(), fmt(1e3 * r.ms_per_step / row.agents, 2).c_str(),

@@ -12,6 +12,7 @@ namespace mnav::baselines {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+constexpr std::size_t kGrain = 1024;  // agents per range of the act phase
 }
 
 OrcaOptions OrcaOptions::from(const Params& p) {
@@ -86,10 +87,21 @@ void OrcaPolicy::act(const StepContext& ctx, std::span<const AgentId> agents, st
   detail::OrcaEngine& eng = impl_->engine;
   eng.prepare(s, agents);
   const double dt = s.config().dt;
-  ctx.pool.parallel_for(agents.size(), [&](std::size_t b, std::size_t e) {
+  // The agents in the index's order, leaf by leaf: neighbours are asked
+  // for one after another, so their data is in cache and the index's
+  // NearestCache holds. Each agent's velocity depends on the state alone
+  // (not on the order or the thread), and ranges of kGrain go to whichever
+  // thread is free: on a shared machine a core slowed by its neighbours
+  // then takes fewer. Removed agents are not indexed and get no command.
+  const NeighborIndex& tree = eng.tree();
+  for (std::size_t k = 0; k < agents.size(); ++k)
+    if (s.status(agents[k]) == AgentStatus::Removed) actions[k] = Action{};
+  ctx.pool.parallel_for(tree.size(), kGrain, [&](std::size_t b, std::size_t e) {
     detail::OrcaEngine::Scratch w;
-    for (std::size_t k = b; k < e; ++k) {
-      const AgentId i = agents[k];
+    for (std::size_t t = b; t < e; ++t) {
+      const AgentId i = tree.id_at(t);
+      const std::uint32_t k = eng.slot(i);
+      if (k == detail::OrcaEngine::kNotInGroup) continue;
       if (s.status(i) != AgentStatus::Active) {
         actions[k] = Action{};
         continue;

@@ -42,7 +42,11 @@ void OrcaEngine::prepare(const Scene& s, std::span<const AgentId> group) {
   if (new_obstacles) index_obstacles(s);
   if (in_group_.size() != s.num_agents()) {
     in_group_.assign(s.num_agents(), 0);
-    for (AgentId i : group) in_group_[i] = 1;
+    slot_.assign(s.num_agents(), kNotInGroup);
+    for (std::size_t k = 0; k < group.size(); ++k) {
+      in_group_[group[k]] = 1;
+      slot_[group[k]] = static_cast<std::uint32_t>(k);
+    }
   }
   if (opt_.roadmap && (new_obstacles || field_.size() != s.num_agents())) build_roadmap(s, group);
   tree_ = &s.neighbor_cache().get(s);
@@ -75,8 +79,17 @@ Vec2 OrcaEngine::preferred(const Scene& s, AgentId i, std::uint64_t seed, Scratc
   if (amplitude > 0.0) {
     // One stream per (episode seed, step, agent): independent of threads.
     Rng rng(seed ^ (0x9E3779B97F4A7C15ull * (s.steps() + 1)), i);
-    const double a = rng.uniform(0.0, 6.283185307179586), r = amplitude * rng.uniform();
-    pref += Vec2{std::cos(a), std::sin(a)} * r;
+    // A uniform direction without a sine and a cosine (a tenth of a large
+    // ORCA step): a point uniform in the unit disc, by rejection from its
+    // square, scaled to unit length; then a length uniform in [0, amplitude).
+    double x = 0.0, y = 0.0, q = 0.0;
+    do {
+      x = 2.0 * rng.uniform() - 1.0;
+      y = 2.0 * rng.uniform() - 1.0;
+      q = x * x + y * y;
+    } while (q > 1.0 || q < 1e-12);
+    const double r = amplitude * rng.uniform();
+    pref += Vec2{x, y} * (r / std::sqrt(q));
   }
   return pref;
 }
@@ -109,8 +122,9 @@ LpResult OrcaEngine::solve(const Scene& s, AgentId i, Vec2 pref, double inflate,
     const double g = std::sqrt(last_kth_[i]) + 2.0 * max_step_;
     guess = std::min(range2, g * g * 1.01);
   }
-  tree_->nearest(p, guess, k, i, w.hits);
-  if (w.hits.size() < k && guess < range2) tree_->nearest(p, range2, k, i, w.hits);
+  w.near.reach2 = range2;
+  tree_->nearest(p, guess, k, i, w.hits, w.near);
+  if (w.hits.size() < k && guess < range2) tree_->nearest(p, range2, k, i, w.hits, w.near);
   if (i < last_kth_.size()) last_kth_[i] = w.hits.size() == k && k > 0 ? w.hits.back().first : range2;
   const auto status = s.status();
   for (const Hit& h : w.hits) {

@@ -27,6 +27,7 @@ class OrcaEngine {
     std::vector<std::uint32_t> edges;
     std::vector<OrcaLine> lines;
     Roadmap::Scratch route;
+    NeighborIndex::NearestCache near;  // the last leaf's nearby subtrees
   };
 
   /// The preferred velocity: toward the goal (with `roadmap`, toward the
@@ -51,6 +52,11 @@ class OrcaEngine {
   double step_scale(const Scene& s, AgentId i, Vec2 d, const Scratch& w) const;
 
   const OrcaOptions& options() const { return opt_; }
+  /// The scene's agent index at the step's state (after prepare()).
+  const NeighborIndex& tree() const { return *tree_; }
+  /// Where agent i is in the group given to prepare(), or kNotInGroup.
+  static constexpr std::uint32_t kNotInGroup = 0xFFFFFFFFu;
+  std::uint32_t slot(AgentId i) const { return slot_[i]; }
   /// Obstacle vertices (edge k: vertex k -> next), as indexed in Scratch::edges.
   const std::vector<ObstacleVertex>& vertices() const { return verts_; }
 
@@ -67,6 +73,7 @@ class OrcaEngine {
   EdgeGrid grid_;
   std::size_t indexed_obstacles_ = static_cast<std::size_t>(-1);
   std::vector<unsigned char> in_group_;  // (nagent) 1 if driven by this policy instance
+  std::vector<std::uint32_t> slot_;      // (nagent) index in the group, or kNotInGroup
   Roadmap roadmap_;                      // with opt_.roadmap
   std::vector<std::uint32_t> field_;     // (nagent) roadmap distance field of each group agent's goal
   // (nagent) each agent's k-th neighbour distance^2 at its last query, a

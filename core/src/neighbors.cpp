@@ -37,6 +37,7 @@ void NeighborIndex::build(std::span<const double> x, std::span<const double> y, 
   const auto n = static_cast<std::uint32_t>(pts_.size());
   input_size_ = x.size();
   age_ = 0;
+  ++version_;
   nodes_.assign(n > 0 ? subtree_nodes(n) : 0, Node{});
   leaves_.clear();
   if (n == 0) {
@@ -97,6 +98,7 @@ void NeighborIndex::update(std::span<const double> x, std::span<const double> y,
     build(x, y, status, pool);
     return;
   }
+  ++version_;
   // The leaves: their points' new positions and boxes (each leaf owns its
   // points, so in any order), then the inner nodes bottom-up (children come
   // after their parent, so one backward pass).
@@ -171,6 +173,16 @@ void NeighborIndex::build_node(std::uint32_t begin, std::uint32_t end, std::uint
 }
 
 void NeighborIndex::nearest(Vec2 p, double range2, std::size_t k, std::uint32_t self, std::vector<Hit>& out) const {
+  nearest_impl(p, range2, k, self, out, nullptr);
+}
+
+void NeighborIndex::nearest(Vec2 p, double range2, std::size_t k, std::uint32_t self, std::vector<Hit>& out,
+                            NearestCache& cache) const {
+  nearest_impl(p, range2, k, self, out, &cache);
+}
+
+void NeighborIndex::nearest_impl(Vec2 p, double range2, std::size_t k, std::uint32_t self, std::vector<Hit>& out,
+                                 NearestCache* cache) const {
   out.clear();
   if (nodes_.empty() || k == 0) return;
   // The k smallest (squared distance, id) below range2, kept sorted in
@@ -268,7 +280,39 @@ void NeighborIndex::nearest(Vec2 p, double range2, std::size_t k, std::uint32_t 
     // it, so nothing is missed whatever `p` is; at the point's own position
     // the ancestors hold `p`, and their boxes are not worth testing.
     std::uint32_t node = leaf_of_[self];
-    leaf(nodes_[node]);
+    const Node& own = nodes_[node];
+    leaf(own);
+    // With a cache, and p inside its leaf's box: only the subtrees off the
+    // path that come within reach of that box can hold a point nearer than
+    // sqrt(range2) <= sqrt(reach2). (Rounding keeps this exact: a point's
+    // coordinate differences from p are at least the boxes' gaps, computed
+    // the same way, and squaring and adding round monotonically.)
+    if (cache && box_d2(own) == 0.0 && range2 <= cache->reach2) {
+      if (cache->index != this || cache->version != version_ || cache->leaf != node ||
+          cache->near_reach2 != cache->reach2) {
+        cache->index = this;
+        cache->version = version_;
+        cache->leaf = node;
+        cache->near_reach2 = cache->reach2;
+        cache->near.clear();
+        for (std::uint32_t n = node; n != 0;) {
+          const std::uint32_t up = parent_[n];
+          const Node& u = nodes_[up];
+          const std::uint32_t other = u.left == n ? u.right : u.left;
+          const Node& b = nodes_[other];
+          const double dx = own.x1 < b.x0 ? b.x0 - own.x1 : (b.x1 < own.x0 ? own.x0 - b.x1 : 0.0);
+          const double dy = own.y1 < b.y0 ? b.y0 - own.y1 : (b.y1 < own.y0 ? own.y0 - b.y1 : 0.0);
+          if (dx * dx + dy * dy < cache->reach2) cache->near.push_back(other);
+          n = up;
+        }
+      }
+      for (const std::uint32_t other : cache->near) {
+        const double d = box_d2(nodes_[other]);
+        if (open(d)) search(other, d);
+      }
+      out.resize(m);
+      return;
+    }
     while (node != 0) {
       const std::uint32_t up = parent_[node];
       const Node& u = nodes_[up];

@@ -1,5 +1,6 @@
 #include "mnav/core/parallel.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <condition_variable>
@@ -62,9 +63,27 @@ struct ThreadPool::Impl {
   // the workers after they see it (acquire).
   const std::function<void(std::size_t, std::size_t)>* fn = nullptr;
   std::size_t n = 0;
+  std::size_t grain = 0;                  // 0: one fixed chunk per thread
+  std::atomic<std::size_t> next_range{0};  // with a grain: the next range to hand out
   std::exception_ptr error;  // guarded by m
 
   void run_chunk(std::size_t worker) {
+    if (grain > 0) {
+      // Ranges of `grain` items to whoever asks first; after an exception
+      // nobody takes another.
+      for (;;) {
+        const std::size_t k = next_range.fetch_add(1, std::memory_order_relaxed);
+        if (k >= (n + grain - 1) / grain) return;
+        try {
+          (*fn)(k * grain, std::min(n, (k + 1) * grain));
+        } catch (...) {
+          next_range.store(n, std::memory_order_relaxed);
+          std::lock_guard<std::mutex> lk(m);
+          if (!error) error = std::current_exception();
+          return;
+        }
+      }
+    }
     const std::size_t t = workers.size() + 1;
     const std::size_t begin = n * worker / t, end = n * (worker + 1) / t;
     if (begin >= end) return;
@@ -116,14 +135,25 @@ ThreadPool::~ThreadPool() {
 std::size_t ThreadPool::size() const { return impl_->workers.size() + 1; }
 
 void ThreadPool::parallel_for(std::size_t n, const std::function<void(std::size_t, std::size_t)>& fn) {
+  parallel_for(n, 0, fn);
+}
+
+void ThreadPool::parallel_for(std::size_t n, std::size_t grain,
+                              const std::function<void(std::size_t, std::size_t)>& fn) {
   if (n == 0) return;
   Impl& p = *impl_;
-  if (p.workers.empty() || n == 1) {
-    fn(0, n);
+  if (p.workers.empty() || n == 1 || (grain > 0 && grain >= n)) {
+    if (grain == 0 || grain >= n) {
+      fn(0, n);
+    } else {
+      for (std::size_t b = 0; b < n; b += grain) fn(b, std::min(n, b + grain));
+    }
     return;
   }
   p.fn = &fn;
   p.n = n;
+  p.grain = grain;
+  p.next_range.store(0, std::memory_order_relaxed);
   p.error = nullptr;  // no worker runs now: the last generation is done
   p.pending.store(p.workers.size(), std::memory_order_relaxed);
   {

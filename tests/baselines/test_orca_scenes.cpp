@@ -133,6 +133,46 @@ TEST(OrcaScenes, DeterministicAtAnyThreadCount) {
   }
 }
 
+// Large enough that the act phase is split into many ranges, handed to
+// whichever thread is free, in the index's order rather than the ids':
+// the ids are scattered over the plane, so the two orders differ. The same
+// episode, bit for bit, on 1, 2 and 3 threads, for both policies, with
+// an agent removed on the way.
+TEST(OrcaScenes, ManyRangesInTheIndexOrderAtAnyThreadCount) {
+  Scenario sc;
+  sc.name = "scattered-3000";
+  sc.config.time_limit = 1e3;
+  Rng rng(17, 1);
+  for (int i = 0; i < 3000; ++i) {
+    // A grid of 1 m pitch, each site given to a random id.
+    const int site = static_cast<int>((static_cast<std::uint64_t>(i) * 2654435761u) % 3000);
+    AgentSpec a;
+    a.start = {static_cast<double>(site % 60), static_cast<double>(site / 60)};
+    a.goal = {60.0 - a.start.x + rng.uniform(-0.2, 0.2), 50.0 - a.start.y};
+    a.theta = rng.uniform(-3.0, 3.0);
+    a.params = sc.robot;
+    sc.agents.push_back(a);
+  }
+  for (const char* policy : {"orca", "nh-orca"}) {
+    std::uint64_t h[3];
+    for (std::size_t t = 1; t <= 3; ++t) {
+      RunOptions opt;
+      opt.policy = policy;
+      opt.threads = t;
+      Simulation sim(sc, reg(), opt);
+      for (int k = 0; k < 25; ++k) {
+        if (k == 10) sim.remove_agent(1234);  // left out of the index from then on
+        sim.step();
+      }
+      EXPECT_GT(sim.scene().path_length(0), 0.1) << policy;  // they move
+      EXPECT_EQ(sim.scene().status(1234), AgentStatus::Removed);
+      h[t - 1] = sim.scene().state_hash();
+    }
+    EXPECT_EQ(h[0], h[1]) << policy;
+    EXPECT_EQ(h[0], h[2]) << policy;
+  }
+}
+
 TEST(NhOrcaScenes, CircleIsCollisionFree) {
   // The paper's circle crossing, 30 to 90 differential robots.
   for (int n : paper_agent_counts("circle")) {

@@ -165,6 +165,61 @@ TEST(NeighborIndex, RefitGivesTheAnswersOfAFreshBuild) {
   }
 }
 
+// The cached query answers what brute force over all points answers (the
+// k nearest below range2, ties by id), whatever the cache last held: queries
+// from each agent's own position in id order (leaf by leaf, as ORCA asks),
+// in a random order, from a point off its leaf, with a range beyond the
+// cache's reach, after refits and rebuilds, and alternating between two
+// indices that share one cache.
+TEST(NeighborIndex, CachedNearestIsBruteForce) {
+  Scene s = grid_scene(5, 400, 9.0);  // integer coordinates: many ties
+  Scene t = grid_scene(6, 300, 9.0);
+  NeighborIndex a, b;
+  a.build(s);
+  b.build(t);
+  std::vector<Action> act(s.num_agents()), act_t(t.num_agents());
+  Rng rng(5, 11);
+  NeighborIndex::NearestCache cache;
+  std::vector<NeighborIndex::Hit> got, want;
+  auto brute = [](const Scene& sc, Vec2 p, double range2, std::size_t k, AgentId self) {
+    std::vector<NeighborIndex::Hit> all;
+    for (AgentId j = 0; j < sc.num_agents(); ++j) {
+      if (j == self) continue;
+      const double dx = sc.px()[j] - p.x, dy = sc.py()[j] - p.y, d2 = dx * dx + dy * dy;
+      if (d2 < range2) all.emplace_back(d2, j);
+    }
+    std::sort(all.begin(), all.end());
+    if (all.size() > k) all.resize(k);
+    return all;
+  };
+  std::size_t checked = 0;
+  for (int step = 0; step < 12; ++step) {
+    for (auto& x : act) x = Action::unicycle(rng.uniform(), 2 * rng.uniform() - 1);
+    for (auto& x : act_t) x = Action::unicycle(rng.uniform(), 2 * rng.uniform() - 1);
+    s.step(act);
+    t.step(act_t);
+    a.update(s.px(), s.py(), s.status());
+    b.update(t.px(), t.py(), t.status());
+    cache.reach2 = step % 3 == 2 ? 4.0 : 9.0;
+    for (AgentId i = 0; i < s.num_agents(); ++i) {
+      const bool shuffled = step % 2 == 1;
+      const AgentId q = shuffled ? static_cast<AgentId>(rng.below(s.num_agents())) : i;
+      const bool from_t = shuffled && q < t.num_agents() && i % 5 == 0;
+      const Scene& sc = from_t ? t : s;
+      const NeighborIndex& idx = from_t ? b : a;
+      Vec2 p{sc.px()[q], sc.py()[q]};
+      if (i % 17 == 0) p = p + Vec2{3.0, -2.0};  // off the agent's leaf
+      const double range2 = i % 11 == 0 ? 16.0 : (i % 3 == 0 ? 2.0 : 9.0);
+      const std::size_t k = 1 + i % 12;
+      idx.nearest(p, range2, k, q, got, cache);
+      want = brute(sc, p, range2, k, q);
+      ASSERT_EQ(got, want) << "step " << step << " query " << i;
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 12u * 400u);
+}
+
 // Obstacle queries by hand: a unit square from (0,0) to (1,1).
 TEST(ObstacleQueries, ByHand) {
   const Polygon sq = normalize_polygon({{0, 0}, {1, 0}, {1, 1}, {0, 1}}, "t");

@@ -173,6 +173,40 @@ TEST(ThreadPool, CoversTheRangeOnceAndRethrows) {
                std::runtime_error);
 }
 
+// With a grain: exactly the ranges [k g, (k+1) g) (the last one shorter),
+// each once, on 1, 2 and 3 threads alike, whichever thread takes them;
+// several calls in a row; an exception in one range reaches the caller and
+// the pool stays usable.
+TEST(ThreadPool, GrainHandsOutTheSameRangesOnAnyThreadCount) {
+  for (std::size_t threads : {1u, 2u, 3u}) {
+    ThreadPool pool(threads);
+    for (std::size_t n : {1u, 7u, 1000u, 1001u}) {
+      for (std::size_t grain : {1u, 64u, 1000u, 5000u}) {
+        std::vector<int> hits(n, 0);
+        std::vector<std::atomic<int>> starts(n);
+        pool.parallel_for(n, grain, [&](std::size_t b, std::size_t e) {
+          ++starts[b];
+          for (std::size_t k = b; k < e; ++k) ++hits[k];
+          EXPECT_EQ(b % grain, 0u);
+          EXPECT_EQ(e, std::min(n, b + grain));
+        });
+        for (int h : hits) EXPECT_EQ(h, 1);
+        for (std::size_t b = 0; b < n; ++b) EXPECT_EQ(starts[b].load(), b % grain == 0 ? 1 : 0) << n << " " << grain;
+      }
+    }
+    EXPECT_THROW(pool.parallel_for(100, 10,
+                                   [](std::size_t b, std::size_t) {
+                                     if (b == 50) throw std::runtime_error("range 5");
+                                   }),
+                 std::runtime_error);
+    std::vector<int> hits(100, 0);
+    pool.parallel_for(100, 10, [&](std::size_t b, std::size_t e) {
+      for (std::size_t k = b; k < e; ++k) ++hits[k];
+    });
+    for (int h : hits) EXPECT_EQ(h, 1);
+  }
+}
+
 // The workers spin for a while after each call and then block: calls in
 // quick succession (spinning workers), calls after a pause longer than the
 // spin (blocked workers), an exception in between, and destruction in both

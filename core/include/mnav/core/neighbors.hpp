@@ -52,10 +52,33 @@ class MNAV_CORE_API NeighborIndex {
               ThreadPool* pool = nullptr);
   /// Points indexed (present agents at the last build).
   std::size_t size() const { return pts_.size(); }
+  /// The id of the k-th indexed point in the tree's order (leaf by leaf,
+  /// so points near each other in the order are near each other in space),
+  /// k < size(). Queries made in this order reuse a NearestCache best.
+  std::uint32_t id_at(std::size_t k) const { return pts_[k].id; }
 
   /// The at most `k` nearest points with squared distance < range2 (strict),
   /// except `self`, nearest first, into `out` (cleared first). O(log n + k).
   void nearest(Vec2 p, double range2, std::size_t k, std::uint32_t self, std::vector<Hit>& out) const;
+
+  /// What nearest() may remember between the queries of one thread, to
+  /// answer faster when they come leaf by leaf: for the leaf of the last
+  /// `self` asked, the subtrees off its path to the root whose box comes
+  /// within `reach2` (squared) of the leaf's box. Set `reach2` to the
+  /// largest range2 the queries use (ORCA: its neighbour distance squared);
+  /// a query with a larger one, at a point outside its leaf's box, or on a
+  /// changed tree searches as without it. One per thread.
+  struct NearestCache {
+    double reach2 = 0.0;
+    const NeighborIndex* index = nullptr;
+    std::uint64_t version = 0;
+    std::uint32_t leaf = 0;
+    double near_reach2 = 0.0;         // the reach2 `near` was found for
+    std::vector<std::uint32_t> near;
+  };
+  /// nearest() with a cache: the same answer, in the same order.
+  void nearest(Vec2 p, double range2, std::size_t k, std::uint32_t self, std::vector<Hit>& out,
+               NearestCache& cache) const;
   /// Every point with squared distance <= radius2, except `self`, nearest
   /// first, into `out` (cleared first). O(log n + hits).
   void within(Vec2 p, double radius2, std::uint32_t self, std::vector<Hit>& out) const;
@@ -86,6 +109,8 @@ class MNAV_CORE_API NeighborIndex {
   // The node over pts_[begin, end) into nodes_[slot]: its box and, when it
   // is split, the partition of its points and its children's slots.
   void split_node(std::uint32_t begin, std::uint32_t end, std::uint32_t slot);
+  void nearest_impl(Vec2 p, double range2, std::size_t k, std::uint32_t self, std::vector<Hit>& out,
+                    NearestCache* cache) const;
   // The whole subtree (nodes_ is sized for the tree first).
   void build_node(std::uint32_t begin, std::uint32_t end, std::uint32_t slot);
 
@@ -99,6 +124,7 @@ class MNAV_CORE_API NeighborIndex {
   std::vector<std::uint32_t> parent_;  // (nodes) each node's parent (the root's: 0)
   std::vector<std::uint32_t> leaf_of_; // (input size) each point's leaf; 0: not indexed
   std::size_t input_size_ = 0;  // x.size() at the last build
+  std::uint64_t version_ = 0;   // bumped by every build and refit (NearestCache)
   unsigned age_ = 0;            // updates since the last build
 };
 

@@ -1,4 +1,5 @@
-// A small fixed-size worker pool with static partitioning. Work items write
+// A small fixed-size worker pool with static (or, on request, dynamic)
+// partitioning. Work items write
 // only their own output slots, so results are identical at any thread count.
 #pragma once
 
@@ -24,6 +25,13 @@ class MNAV_CORE_API ThreadPool {
   /// Calls fn(begin, end) on disjoint contiguous ranges covering [0, n) and
   /// returns when all are done. The first exception thrown is rethrown here.
   void parallel_for(std::size_t n, const std::function<void(std::size_t, std::size_t)>& fn);
+  /// The same, with the ranges [k * grain, (k + 1) * grain) (the last one
+  /// shorter) handed out one at a time to whichever thread is free, so a
+  /// thread the machine slows down takes fewer of them. The ranges depend
+  /// on (n, grain) alone, never on the thread count; which thread runs a
+  /// range does not, so `fn` must give the same results on any thread.
+  /// grain 0 is the call above.
+  void parallel_for(std::size_t n, std::size_t grain, const std::function<void(std::size_t, std::size_t)>& fn);
 
  private:
   struct Impl;
