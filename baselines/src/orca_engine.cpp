@@ -50,10 +50,15 @@ void OrcaEngine::prepare(const Scene& s, std::span<const AgentId> group) {
   }
   if (opt_.roadmap && (new_obstacles || field_.size() != s.num_agents())) build_roadmap(s, group);
   tree_ = &s.neighbor_cache().get(s);
-  if (last_kth_.size() != s.num_agents()) last_kth_.assign(s.num_agents(), std::numeric_limits<double>::infinity());
-  max_step_ = 0.0;
-  for (std::size_t i = 0; i < s.num_agents(); ++i)
-    max_step_ = std::max(max_step_, s.params(static_cast<AgentId>(i)).max_speed * s.config().dt);
+  if (last_kth_.size() != s.num_agents()) {
+    last_kth_.assign(s.num_agents(), std::numeric_limits<double>::infinity());
+    // Found once per episode (and when agents come or go): it only sizes
+    // the first search's guess (solve()), never decides an answer, so
+    // params changed later by another policy's embedder cost speed only.
+    max_step_ = 0.0;
+    for (std::size_t i = 0; i < s.num_agents(); ++i)
+      max_step_ = std::max(max_step_, s.params(static_cast<AgentId>(i)).max_speed * s.config().dt);
+  }
 }
 
 Vec2 OrcaEngine::preferred(const Scene& s, AgentId i, std::uint64_t seed, Scratch& w) const {

@@ -109,6 +109,7 @@ AgentId Scene::add_agent(const AgentParams& p, Vec2 start, double theta, Vec2 go
   end_time_.push_back(-1.0);
   path_length_.push_back(0.0);
   params_.push_back(p);
+  max_radius_ = std::max(max_radius_, p.radius);
   status_.push_back(AgentStatus::Active);
   hit_.push_back({});
   ++active_count_;
@@ -159,7 +160,14 @@ void Scene::set_params(AgentId i, const AgentParams& p) {
   limits::check_agent_params(p, agent_field(i, "params"));
   check_placement(i, position(i), p.radius, agent_field(i, "params.radius"));
   params_[i] = p;
+  refresh_max_radius();
   collision_.reset();  // the discs' shapes live in the collision world
+}
+
+void Scene::refresh_max_radius() {
+  max_radius_ = 0.0;
+  for (std::size_t i = 0; i < params_.size(); ++i)
+    if (status_[i] != AgentStatus::Removed) max_radius_ = std::max(max_radius_, params_[i].radius);
 }
 
 void Scene::remove_agent(AgentId i) {
@@ -168,6 +176,7 @@ void Scene::remove_agent(AgentId i) {
   if (status_[i] == AgentStatus::Active) --active_count_;
   status_[i] = AgentStatus::Removed;
   ++removed_;
+  refresh_max_radius();
   touch();
   end_time_[i] = time_;
   v_[i] = w_[i] = vx_[i] = vy_[i] = 0.0;
@@ -191,9 +200,7 @@ Scene::Contacts Scene::find_contacts(double depth_tolerance, ThreadPool* pool) c
   if (n == 0) return c;
   ensure_collision_world();
   const NeighborIndex& index = neighbors_->get(*this, pool);
-  double rmax = 0.0;
-  for (std::size_t i = 0; i < n; ++i)
-    if (status_[i] != AgentStatus::Removed) rmax = std::max(rmax, params_[i].radius);
+  const double rmax = max_radius_;  // kept by add_agent, set_params, remove_agent
   // Whether discs i and j meet. Without a tolerance this is FCL's
   // sphere-sphere test (sqrt of the squared distance against the sum of
   // the radii; the squares of dx and -dx are equal); with one,

@@ -256,6 +256,32 @@ TEST(Scene, TouchingDiscsAreAContact) {
   EXPECT_EQ(c.agent_agent, (std::vector<std::pair<AgentId, AgentId>>{{0, 1}}));
 }
 
+// The contact search reaches as far as the largest radius of the agents
+// present: radii grown by set_params, one of the two large agents removed.
+// Agent 3 drives into the large agent 2 (0.9 m) and both collide when the
+// centres are 1.02 m apart, after 5 steps of 0.1 m; agent 0 drives where
+// the removed large agent 1 stands and touches nothing.
+TEST(Scene, ContactsFollowTheLargestRadius) {
+  Scene s;
+  s.add_agent({}, {0.0, 0.0}, 0.0, {9, 0});       // 0
+  s.add_agent({}, {1.5, 0.0}, 0.0, {9, 0});       // 1
+  s.add_agent({}, {0.0, 5.0}, 0.0, {9, 5});       // 2
+  s.add_agent({}, {1.5, 5.0}, 3.14159265358979, {-9, 5});  // 3, facing 2
+  AgentParams big;
+  big.radius = 0.9;
+  s.set_params(1, big);
+  s.remove_agent(1);
+  s.set_params(2, big);
+  const std::vector<Action> a{Action::unicycle(1, 0), Action::unicycle(0, 0), Action::unicycle(0, 0),
+                              Action::unicycle(1, 0)};
+  for (int k = 0; k < 4; ++k) s.step(a);
+  EXPECT_EQ(s.status(3), AgentStatus::Active);  // 1.1 m apart
+  s.step(a);
+  EXPECT_EQ(s.status(2), AgentStatus::Collided);
+  EXPECT_EQ(s.status(3), AgentStatus::Collided);
+  EXPECT_EQ(s.status(0), AgentStatus::Active);
+}
+
 TEST(Scene, StateHashSeesEveryBit) {
   Scene a, b;
   a.add_agent({}, {0, 0}, 0.0, {1, 0});

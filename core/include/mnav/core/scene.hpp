@@ -259,6 +259,8 @@ class MNAV_CORE_API Scene {
   std::uint64_t steps_ = 0;
   std::size_t active_count_ = 0;
   std::size_t removed_ = 0;
+  double max_radius_ = 0.0;  // the largest radius among the agents not removed
+  void refresh_max_radius();
 
   std::vector<double> px_, py_, theta_, v_, w_, vx_, vy_;  // (nagent)
   std::vector<double> sx_, sy_, gx_, gy_;                  // (nagent)
