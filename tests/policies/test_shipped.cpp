@@ -85,7 +85,8 @@ TEST_P(Shipped, ModelMatchesItsRecipe) {
 INSTANTIATE_TEST_SUITE_P(Models, Shipped,
                          ::testing::Values(Model{"local-drl", "local-drl", true},
                                            Model{"deepmnavigate", "deepmnavigate", true},
-                                           Model{"deepmnavigate-paper", "deepmnavigate", false}),
+                                           Model{"deepmnavigate-paper", "deepmnavigate", false},
+                                           Model{"local-drl-alone", "local-drl", false}),
                          [](const ::testing::TestParamInfo<Model>& i) {
                            std::string n = i.param.dir;
                            for (char& c : n)

@@ -23,12 +23,14 @@
 #             guard (0.25) would brake (bc 1.0, the mean only): a label
 #             the network can meet from its own laser, unlike the expert's
 #             recovery (a stall timer). The ppo stage before it reached
-#             a flat reward and is cut where it stood.
+#             a flat reward and is cut where it stood. Cut itself at 415
+#             iterations (1 045 in all, 9.09 M agent-steps): the weights
+#             shipped as models/local-drl-alone/.
 #
 # Training families only (no benchmark family, no scenarios/tight scene), the
 # tight ones (hallway, junction, doorway, passages) weighted up; four scenes
 # of 160 steps per iteration. Run from the repository root:
-#   mnav train training/local-drl-alone/recipe.yaml --out training/local-drl-alone --resume
+#   mnav train configs/train/local-drl-alone.yaml --out runs/local-drl-alone
 network: local-drl
 init: training/init/local-drl-expert/model.pt
 seed: 122
@@ -64,7 +66,7 @@ stages:
     bc: 0.05
     scenes: *mix
   - name: ppo-self-guard
-    iterations: 2000
+    iterations: 415
     lr: 5.0e-5
     bc: 1.0
     self_guard: 0.25
