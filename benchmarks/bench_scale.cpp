@@ -15,8 +15,9 @@
 // policies, holonomic for ORCA. Timed: the construction of the Simulation
 // (the load: the scene, the policy, its weights) and then the steps; the
 // row's time per step is the median over the repeats of (steps' time /
-// steps). With --rvo2, ORCA's repeats alternate with RVO2's runs and the
-// row reports the median ratio of the pairs. Not a Google Benchmark program: a row is a whole run, as a user
+// steps). The repeats go round the thread counts, each a run of its own,
+// and with --rvo2 RVO2 runs after each of ORCA's: the rows give the median
+// ratios of those side-by-side runs, to RVO2 and to the first thread count. Not a Google Benchmark program: a row is a whole run, as a user
 // runs it.
 #include <sys/resource.h>
 #include <sys/wait.h>
@@ -248,48 +249,59 @@ int main(int argc, char** argv) {
   std::string label_params;
   for (const auto& [k, v] : g_params) label_params += (label_params.empty() ? " (" : ", ") + k + "=" + v;
   if (!label_params.empty()) label_params += ")";
-  std::printf("| scene | policy | threads | load (s) | ms/step | µs per robot-step | peak RSS (MB) | KB per agent | RVO2 ms/step |\n");
-  std::printf("|---|---|---|---|---|---|---|---|---|\n");
+  std::printf("| scene | policy | threads | load (s) | ms/step | µs per robot-step | speed-up | peak RSS (MB) | KB per agent | RVO2 ms/step |\n");
+  std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& row : rows) {
-    for (std::size_t t : threads) {
-      const bool with_rvo2 = row.policy == "orca" && !rvo2_dir.empty();
-      const std::string exe = rvo2_dir + (t == 1 ? "/circle_n-serial" : "/circle_n-omp");
-      Result r;
-      std::string ref = "-";
-      if (!with_rvo2) {
-        r = in_child(row, t, steps, repeats);
-      } else {
-        // Side by side: each repeat runs mnav (a child of its own) and then
-        // RVO2, so both see the machine in the same state; the row gives the
-        // median of each and the median of the repeats' ratios, which a
-        // shared, noisy machine disturbs far less than either time alone.
-        std::vector<double> ours, theirs, ratio;
-        for (int k = 0; k < repeats; ++k) {
-          const Result one = in_child(row, t, steps, 1);
-          if (!one.ok) break;
-          if (k == 0) r = one;
-          ours.push_back(one.ms_per_step);
-          const double ms = rvo2_ms(exe, row.agents, steps, static_cast<int>(t));
-          if (!std::isfinite(ms)) continue;
-          theirs.push_back(ms);
-          ratio.push_back(one.ms_per_step / ms);
-        }
-        if (r.ok) r.ms_per_step = median(ours);
-        ref = theirs.empty() ? "-"
-                             : fmt(median(theirs), 2) + (t == 1 ? " serial" : " OpenMP") + " (mnav " +
-                                   fmt(median(ratio), 2) + "×, range " +
-                                   fmt(*std::min_element(ratio.begin(), ratio.end()), 2) + "–" +
-                                   fmt(*std::max_element(ratio.begin(), ratio.end()), 2) + ")";
+    // The repeats go round the thread counts (and RVO2 after each of ours),
+    // so that every repeat sees all of them in about the same machine state;
+    // a row gives the median of its times, and the medians of the repeats'
+    // ratios: to RVO2, and to the first thread count (the speed-up). On a
+    // shared, noisy machine the ratios of a repeat are far steadier than the
+    // times.
+    const bool with_rvo2 = row.policy == "orca" && !rvo2_dir.empty();
+    const std::size_t nt = threads.size();
+    std::vector<Result> first(nt);
+    std::vector<std::vector<double>> ours(nt), theirs(nt), ratio(nt), speedup(nt);
+    for (int k = 0; k < repeats; ++k) {
+      std::vector<double> ms_of(nt, NAN);
+      for (std::size_t q = 0; q < nt; ++q) {
+        const std::size_t t = threads[q];
+        const Result one = in_child(row, t, steps, 1);
+        if (!one.ok) continue;
+        if (!first[q].ok) first[q] = one;
+        ours[q].push_back(one.ms_per_step);
+        ms_of[q] = one.ms_per_step;
+        if (std::isfinite(ms_of[0]) && q > 0) speedup[q].push_back(ms_of[0] / one.ms_per_step);
+        if (!with_rvo2) continue;
+        const std::string exe = rvo2_dir + (t == 1 ? "/circle_n-serial" : "/circle_n-omp");
+        const double ms = rvo2_ms(exe, row.agents, steps, static_cast<int>(t));
+        if (!std::isfinite(ms)) continue;
+        theirs[q].push_back(ms);
+        ratio[q].push_back(one.ms_per_step / ms);
       }
+    }
+    auto spread = [](const std::vector<double>& v) {
+      return fmt(median(v), 2) + "×, range " + fmt(*std::min_element(v.begin(), v.end()), 2) + "–" +
+             fmt(*std::max_element(v.begin(), v.end()), 2);
+    };
+    for (std::size_t q = 0; q < nt; ++q) {
+      const std::size_t t = threads[q];
+      Result r = first[q];
+      if (r.ok) r.ms_per_step = median(ours[q]);
+      std::string ref = "-";
+      if (!theirs[q].empty())
+        ref = fmt(median(theirs[q]), 2) + (t == 1 ? " serial" : " OpenMP") + " (mnav " + spread(ratio[q]) + ")";
+      const std::string up = speedup[q].empty() ? "-" : spread(speedup[q]);
       // What the agents cost: the peak over that of the same run with two
       // agents (the libraries' code and the process's fixed state).
       const Result base = in_child({row.policy, 2}, t, 2, 1);
       const double per_agent =
           r.ok && base.ok ? 1024.0 * (r.peak_mb - base.peak_mb) / static_cast<double>(row.agents - 2) : NAN;
-      std::printf("| circle %d%s | %s%s | %zu | %s | %s | %s | %s | %s | %s |\n", row.agents,
-                  row.policy == "orca" ? ", holonomic" : "", row.policy.c_str(), label_params.c_str(), t, r.ok ? fmt(r.load_s, 2).c_str() : "failed",
-                  fmt(r.ms_per_step, 2).c_str(), fmt(1e3 * r.ms_per_step / row.agents, 2).c_str(),
-                  fmt(r.peak_mb, 0).c_str(), fmt(per_agent, 2).c_str(), ref.c_str());
+      std::printf("| circle %d%s | %s%s | %zu | %s | %s | %s | %s | %s | %s | %s |\n", row.agents,
+                  row.policy == "orca" ? ", holonomic" : "", row.policy.c_str(), label_params.c_str(), t,
+                  r.ok ? fmt(r.load_s, 2).c_str() : "failed", fmt(r.ms_per_step, 2).c_str(),
+                  fmt(1e3 * r.ms_per_step / row.agents, 2).c_str(), up.c_str(), fmt(r.peak_mb, 0).c_str(),
+                  fmt(per_agent, 2).c_str(), ref.c_str());
       std::fflush(stdout);
     }
   }

@@ -17,10 +17,12 @@ void Policy::on_change(const Scene&, std::span<const AgentId>, const SceneChange
 std::vector<std::pair<std::string, std::string>> Policy::provenance() const { return {}; }
 
 Sensor::~Sensor() = default;
+ConcurrentSensor::~ConcurrentSensor() = default;
 void Sensor::reset(const Scene&, std::span<const AgentId>) {}
 void Sensor::forget(AgentId) {}
 
 MapEncoder::~MapEncoder() = default;
+ConcurrentMapEncoder::~ConcurrentMapEncoder() = default;
 void MapEncoder::reset(const Scene&) {}
 
 }  // namespace mnav

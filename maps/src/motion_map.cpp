@@ -1,6 +1,8 @@
 // global-map / local-map encoders (docs/sensing.md, "Motion-information maps").
 #include "mnav/maps/motion_map.hpp"
 
+#include "mnav/core/parallel.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -143,6 +145,16 @@ void MotionMapEncoder::prepare(const Scene& scene) {
 void MotionMapEncoder::reset(const Scene& scene) { prepare(scene); }
 
 void MotionMapEncoder::encode(const Scene& scene, std::span<const AgentId> agents, std::span<SparseMap> out) {
+  encode_on(scene, agents, out, nullptr);
+}
+
+void MotionMapEncoder::encode(const Scene& scene, std::span<const AgentId> agents, std::span<SparseMap> out,
+                              ThreadPool& pool) {
+  encode_on(scene, agents, out, &pool);
+}
+
+void MotionMapEncoder::encode_on(const Scene& scene, std::span<const AgentId> agents, std::span<SparseMap> out,
+                                 ThreadPool* pool) {
   if (out.size() != agents.size()) throw Error("", "out", "needs one SparseMap per agent");
   for (AgentId i : agents)
     if (i >= scene.num_agents()) throw Error("", "agent", "index " + std::to_string(i) + " out of range");
@@ -181,7 +193,6 @@ void MotionMapEncoder::encode(const Scene& scene, std::span<const AgentId> agent
       motion_vals_.resize(n);
       for (AgentId j = 0; j < n; ++j) motion_vals_[j] = motion_values(scene, j, 0.0);
     }
-    for (std::size_t k = 0; k < agents.size(); ++k) encode_global(scene, agents[k], out[k]);
   } else {
     // Bin agent centres: a disc that meets agent i's (rotated) map square has
     // its centre within E/sqrt(2) + r of agent i, i.e. in the 3 x 3 block of
@@ -194,61 +205,77 @@ void MotionMapEncoder::encode(const Scene& scene, std::span<const AgentId> agent
       if (scene.present(j))  // a removed agent is not drawn
         agent_bins_.push_back({key_of(cell_of(scene.px()[j], bin_cell_), cell_of(scene.py()[j], bin_cell_)), j});
     std::sort(agent_bins_.begin(), agent_bins_.end());
-    if (cfg_.extra == MapExtra::Motion) motion_vals_.resize(n);
-    for (std::size_t k = 0; k < agents.size(); ++k) encode_local(scene, agents[k], out[k]);
   }
+  // Each map reads the shared state above and writes only its own entry of
+  // `out` and its thread's scratch, so the maps may be drawn on any threads
+  // in any order.
+  const bool global = cfg_.frame == MapFrame::Global;
+  const auto draw = [&](std::size_t b, std::size_t e, Scratch& w) {
+    if (!global && cfg_.extra == MapExtra::Motion) w.vals.resize(n);
+    for (std::size_t k = b; k < e; ++k) {
+      if (global) encode_global(scene, agents[k], out[k], w);
+      else encode_local(scene, agents[k], out[k], w);
+    }
+  };
+  constexpr std::size_t kGrain = 16;  // maps per range handed to a thread
+  if (!pool || pool->size() <= 1 || agents.size() <= kGrain) return draw(0, agents.size(), scratch_);
+  pool->parallel_for(agents.size(), kGrain, [&](std::size_t b, std::size_t e) {
+    Scratch w;
+    draw(b, e, w);
+  });
 }
 
-void MotionMapEncoder::encode_global(const Scene& scene, AgentId i, SparseMap& out) {
+void MotionMapEncoder::encode_global(const Scene& scene, AgentId i, SparseMap& out, Scratch& w) const {
   const detail::Grid& g = *grid_;
   // Overrides: own disc (1) and goal disc (3), merged with the shared layer
   // keeping the smaller code per cell.
-  scratch_.clear();
-  for (std::size_t k = agent_off_[i]; k < agent_off_[i + 1]; ++k) scratch_.push_back(std::uint64_t{agent_cells_[k]} << 3 | kOwn);
-  cell_scratch_.clear();
-  detail::raster_disc(g, scene.goal_x()[i], scene.goal_y()[i], scene.radius(i), cell_scratch_);
-  for (std::uint32_t c : cell_scratch_) scratch_.push_back(std::uint64_t{c} << 3 | kGoal);
-  std::sort(scratch_.begin(), scratch_.end());
+  w.codes.clear();
+  for (std::size_t k = agent_off_[i]; k < agent_off_[i + 1]; ++k) w.codes.push_back(std::uint64_t{agent_cells_[k]} << 3 | kOwn);
+  w.cells.clear();
+  detail::raster_disc(g, scene.goal_x()[i], scene.goal_y()[i], scene.radius(i), w.cells);
+  for (std::uint32_t c : w.cells) w.codes.push_back(std::uint64_t{c} << 3 | kGoal);
+  std::sort(w.codes.begin(), w.codes.end());
   out.cells = cfg_.cells;
   out.channels = 1;
   out.entries.clear();
-  out.entries.reserve(base_.size() + scratch_.size());
+  out.entries.reserve(base_.size() + w.codes.size());
   std::size_t a = 0, b = 0;
   auto emit = [&](std::uint64_t e) {
     const auto idx = static_cast<std::uint32_t>(e >> 3);
     if (!out.entries.empty() && out.entries.back().first == idx) return;  // a smaller code came first
     out.entries.emplace_back(idx, static_cast<float>(e & 7));
   };
-  while (a < base_.size() || b < scratch_.size()) {
-    if (b == scratch_.size() || (a < base_.size() && base_[a] < scratch_[b])) emit(base_[a++]);
-    else emit(scratch_[b++]);
+  while (a < base_.size() || b < w.codes.size()) {
+    if (b == w.codes.size() || (a < base_.size() && base_[a] < w.codes[b])) emit(base_[a++]);
+    else emit(w.codes[b++]);
   }
   if (cfg_.extra != MapExtra::Motion) return;
   // Agent i's own cells (ascending, a subset of the base's cells) go to i.
-  owners_.clear();
-  owners_.reserve(owner_base_.size());
+  w.owners.clear();
+  w.owners.reserve(owner_base_.size());
   std::size_t own = agent_off_[i];
   const std::size_t own_end = agent_off_[i + 1];
   for (std::uint64_t e : owner_base_) {
     const std::uint64_t cell = e >> 32;
     while (own < own_end && agent_cells_[own] < cell) ++own;
-    owners_.push_back(own < own_end && agent_cells_[own] == cell ? (cell << 32 | i) : e);
+    w.owners.push_back(own < own_end && agent_cells_[own] == cell ? (cell << 32 | i) : e);
   }
-  append_motion(out);
+  append_motion(out, w, motion_vals_);
 }
 
-void MotionMapEncoder::append_motion(SparseMap& out) const {
+void MotionMapEncoder::append_motion(SparseMap& out, const Scratch& w,
+                                     const std::vector<std::array<float, 3>>& vals) const {
   out.channels = map_channels(cfg_.extra);
   const std::uint64_t plane = std::uint64_t{cfg_.cells} * cfg_.cells;
   for (std::uint64_t ch = 1; ch <= 3; ++ch)
-    for (std::uint64_t e : owners_) {
-      const float v = motion_vals_[static_cast<std::uint32_t>(e)][ch - 1];
+    for (std::uint64_t e : w.owners) {
+      const float v = vals[static_cast<std::uint32_t>(e)][ch - 1];
       if (v == 0.0f) continue;  // the implicit zero; entries are never 0
       out.entries.emplace_back(static_cast<std::uint32_t>(ch * plane + (e >> 32)), v);
     }
 }
 
-void MotionMapEncoder::encode_local(const Scene& scene, AgentId i, SparseMap& out) {
+void MotionMapEncoder::encode_local(const Scene& scene, AgentId i, SparseMap& out, Scratch& w) const {
   const detail::Grid& g = *grid_;
   const double px = scene.px()[i], py = scene.py()[i], h = scene.theta()[i];
   const double c = std::cos(h), s = std::sin(h);
@@ -258,14 +285,14 @@ void MotionMapEncoder::encode_local(const Scene& scene, AgentId i, SparseMap& ou
     lx = c * dx + s * dy;
     ly = -s * dx + c * dy;
   };
-  scratch_.clear();
+  w.codes.clear();
   auto push = [&](std::uint64_t code) {
-    for (std::uint32_t cell : cell_scratch_) scratch_.push_back(std::uint64_t{cell} << 3 | code);
-    cell_scratch_.clear();
+    for (std::uint32_t cell : w.cells) w.codes.push_back(std::uint64_t{cell} << 3 | code);
+    w.cells.clear();
   };
-  cell_scratch_.clear();
+  w.cells.clear();
   const bool motion = cfg_.extra == MapExtra::Motion;
-  owners_.clear();
+  w.owners.clear();
 
   // Agents near enough to meet the map square.
   const std::int64_t bx = cell_of(px, bin_cell_), by = cell_of(py, bin_cell_);
@@ -282,12 +309,12 @@ void MotionMapEncoder::encode_local(const Scene& scene, AgentId i, SparseMap& ou
         } else {
           to_local(scene.px()[j], scene.py()[j], lx, ly);
         }
-        detail::raster_disc(g, lx, ly, scene.radius(j), cell_scratch_);
+        detail::raster_disc(g, lx, ly, scene.radius(j), w.cells);
         if (motion) {
           // Rank 0 for the observer, j + 1 for the others: the smallest wins.
           const std::uint64_t rank = j == i ? 0 : std::uint64_t{j} + 1;
-          for (std::uint32_t cell : cell_scratch_) owners_.push_back(std::uint64_t{cell} << 33 | rank);
-          motion_vals_[j] = motion_values(scene, j, h);
+          for (std::uint32_t cell : w.cells) w.owners.push_back(std::uint64_t{cell} << 33 | rank);
+          w.vals[j] = motion_values(scene, j, h);
         }
         push(j == i ? kOwn : kOther);
       }
@@ -296,7 +323,7 @@ void MotionMapEncoder::encode_local(const Scene& scene, AgentId i, SparseMap& ou
   {
     double lx, ly;
     to_local(scene.goal_x()[i], scene.goal_y()[i], lx, ly);
-    detail::raster_disc(g, lx, ly, scene.radius(i), cell_scratch_);
+    detail::raster_disc(g, lx, ly, scene.radius(i), w.cells);
     push(kGoal);
   }
   // Obstacles: triangles whose world box meets the map square's world box,
@@ -307,20 +334,20 @@ void MotionMapEncoder::encode_local(const Scene& scene, AgentId i, SparseMap& ou
     if (box[0] > px + reach || box[2] < px - reach || box[1] > py + reach || box[3] < py - reach) continue;
     double v[6];
     for (int k = 0; k < 3; ++k) to_local(tris_[t][2 * k], tris_[t][2 * k + 1], v[2 * k], v[2 * k + 1]);
-    detail::raster_triangle(g, v, cell_scratch_);
+    detail::raster_triangle(g, v, w.cells);
   }
   push(kObstacle);
-  finish(scratch_, cfg_.cells, out, row_start_, sort_tmp_);
+  finish(w.codes, cfg_.cells, out, w.row_start, w.sort_tmp);
   if (!motion) return;
-  std::sort(owners_.begin(), owners_.end());
-  owners_.erase(std::unique(owners_.begin(), owners_.end(),
+  std::sort(w.owners.begin(), w.owners.end());
+  w.owners.erase(std::unique(w.owners.begin(), w.owners.end(),
                             [](std::uint64_t a, std::uint64_t b) { return (a >> 33) == (b >> 33); }),
-                owners_.end());
-  for (std::uint64_t& e : owners_) {
+                w.owners.end());
+  for (std::uint64_t& e : w.owners) {
     const std::uint64_t rank = e & ((std::uint64_t{1} << 33) - 1);
     e = (e >> 33) << 32 | (rank == 0 ? i : rank - 1);
   }
-  append_motion(out);
+  append_motion(out, w, w.vals);
 }
 
 }  // namespace mnav::maps

@@ -97,8 +97,15 @@ class Assist {
   void reset(std::size_t agents) { rec_.assign(agents, {}); }
   /// Agent i starts afresh (a live change): no recovery under way.
   void forget(AgentId i);
+  /// Room for agents 0..n-1, so that apply() on different agents may run on
+  /// different threads at once.
+  void reserve(std::size_t n) {
+    if (rec_.size() < n) rec_.resize(n);
+  }
   /// The command agent i drives with, given the network's `a` and its
   /// newest laser frame (normalised ranges; empty without the guard).
+  /// Touches agent i's state only (after reserve(i + 1), thread-safe across
+  /// agents).
   Action apply(const Scene& s, AgentId i, std::span<const float> frame, Action a);
 
  private:

@@ -165,14 +165,19 @@ class LearnedPolicy final : public Policy {
     if (active_.empty()) return;
     const std::size_t n = active_.size(), vs = w_.meta.obs.vec_size();
     vec_.resize(n * vs);
-    obs_->build(s, active_, vec_, w_.meta.obs.use_map ? &maps_ : nullptr);
+    obs_->build(s, active_, vec_, w_.meta.obs.use_map ? &maps_ : nullptr, &ctx.pool);
     const std::size_t beams = w_.meta.obs.laser.beams, newest = w_.meta.obs.scan_size() - beams;
     const bool frames = assist_->needs_frame();
     if (frames) {  // the newest raw frames, before normalisation
       frames_.resize(n * beams);
       for (std::size_t k = 0; k < n; ++k) std::copy_n(vec_.data() + k * vs + newest, beams, frames_.data() + k * beams);
     }
-    w_.meta.norm.apply(vec_, vs);
+    // Normalised row by row (the same floats however the rows are split).
+    const auto normalise = [&](std::size_t b, std::size_t e) {
+      w_.meta.norm.apply(std::span<float>(vec_).subspan(b * vs, (e - b) * vs), vs);
+    };
+    if (ctx.pool.size() > 1 && n > kFinishGrain) ctx.pool.parallel_for(n, kFinishGrain, normalise);
+    else normalise(0, n);
     forward_chunks(ctx.pool, n, vs);
     const float* m = mean_.data();
     torch::Tensor std_dev;
@@ -181,18 +186,31 @@ class LearnedPolicy final : public Policy {
       std_dev = torch::exp(w_.net->log_std).contiguous();
     }
     const float* sd = std_dev.data_ptr<float>();
+    // The sampled commands in agent order, from the policy's one stream;
+    // then the run-time additions, each agent's its own, on the threads.
+    cmd_.resize(2 * n);
     for (std::size_t k = 0; k < n; ++k) {
       double v = m[2 * k], w = m[2 * k + 1];
       if (stochastic_) {
         v += noise_ * sd[0] * rng_.normal();
         w += noise_ * sd[1] * rng_.normal();
       }
-      const AgentParams& p = s.params(active_[k]);
-      const Action a = Action::unicycle(std::clamp(v, 0.0, 1.0) * p.max_speed, std::clamp(w, -1.0, 1.0) * p.max_angular);
-      const std::span<const float> frame = frames ? std::span<const float>{frames_.data() + k * beams, beams}
-                                                  : std::span<const float>{};
-      actions[slot[k]] = assist_->apply(s, active_[k], frame, a);  // the run-time additions
+      cmd_[2 * k] = v;
+      cmd_[2 * k + 1] = w;
     }
+    assist_->reserve(s.num_agents());
+    const auto finish = [&](std::size_t b, std::size_t e) {
+      for (std::size_t k = b; k < e; ++k) {
+        const AgentParams& p = s.params(active_[k]);
+        const Action a = Action::unicycle(std::clamp(cmd_[2 * k], 0.0, 1.0) * p.max_speed,
+                                          std::clamp(cmd_[2 * k + 1], -1.0, 1.0) * p.max_angular);
+        const std::span<const float> frame = frames ? std::span<const float>{frames_.data() + k * beams, beams}
+                                                    : std::span<const float>{};
+        actions[slot[k]] = assist_->apply(s, active_[k], frame, a);  // the run-time additions
+      }
+    };
+    if (ctx.pool.size() > 1 && n > kFinishGrain) ctx.pool.parallel_for(n, kFinishGrain, finish);
+    else finish(0, n);
   }
 
  private:
@@ -229,8 +247,10 @@ class LearnedPolicy final : public Policy {
     });
   }
 
+  static constexpr std::size_t kFinishGrain = 64;  // agents per range of the additions
   LoadedWeights w_;
   std::vector<float> mean_;
+  std::vector<double> cmd_;  // (2 n) the sampled commands, before the additions
   bool stochastic_;
   double noise_;
   AssistConfig assist_config_;

@@ -1,5 +1,7 @@
 #include "observation.hpp"
 
+#include "mnav/core/parallel.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -158,10 +160,15 @@ void ObservationBuilder::on_change(const Scene& scene, std::span<const AgentId> 
 }
 
 void ObservationBuilder::build(const Scene& scene, std::span<const AgentId> agents, std::span<float> vec,
-                               std::vector<SparseMap>* maps) {
+                               std::vector<SparseMap>* maps, ThreadPool* pool) {
   const std::size_t n = agents.size(), ss = spec_.scan_size(), vs = spec_.vec_size();
   scan_.resize(n * ss);
-  laser_->observe(scene, agents, scan_);
+  auto* concurrent = pool && pool->size() > 1 ? dynamic_cast<ConcurrentSensor*>(laser_.get()) : nullptr;
+  if (concurrent) {
+    concurrent->observe(scene, agents, scan_, *pool);
+  } else {
+    laser_->observe(scene, agents, scan_);
+  }
   const bool guided = spec_.guide && !roadmap_.empty();
   if (guided && spec_.guide_lane > 0.0) mark_narrow(scene);
   for (std::size_t k = 0; k < n; ++k) {
@@ -188,7 +195,12 @@ void ObservationBuilder::build(const Scene& scene, std::span<const AgentId> agen
   }
   if (encoder_ && maps) {
     maps->resize(n);
-    encoder_->encode(scene, agents, *maps);
+    auto* maps_on_pool = pool && pool->size() > 1 ? dynamic_cast<ConcurrentMapEncoder*>(encoder_.get()) : nullptr;
+    if (maps_on_pool) {
+      maps_on_pool->encode(scene, agents, *maps, *pool);
+    } else {
+      encoder_->encode(scene, agents, *maps);
+    }
   }
 }
 

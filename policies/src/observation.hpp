@@ -124,8 +124,11 @@ class ObservationBuilder {
   void on_change(const Scene& scene, std::span<const AgentId> agents, const SceneChange& change);
   /// vec: agents.size() x vec_size() raw (unnormalised) floats; maps: one
   /// sparse map per agent when the spec uses maps. Call once per step.
+  /// With a pool, a sensor that is also a ConcurrentSensor scans, and an
+  /// encoder that is also a ConcurrentMapEncoder draws, on its threads (the
+  /// same floats and maps).
   void build(const Scene& scene, std::span<const AgentId> agents, std::span<float> vec,
-             std::vector<SparseMap>* maps);
+             std::vector<SparseMap>* maps, ThreadPool* pool = nullptr);
 
   /// The distance to the goal the reward's approaching term measures: with
   /// the guide, the length of the shortest path round the static obstacles

@@ -7,6 +7,8 @@
 // times the beams they cover, not beams x all objects.
 #include "mnav/sensors/laser2d.hpp"
 
+#include "mnav/core/parallel.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -74,9 +76,6 @@ Laser2D::Laser2D(LaserConfig config) : cfg_(config) {
     rel_cos_[k] = std::cos(beam_angle(k));
     rel_sin_[k] = std::sin(beam_angle(k));
   }
-  dir_x_.resize(cfg_.beams);
-  dir_y_.resize(cfg_.beams);
-  ranges_.resize(cfg_.beams);
   edge_cell_ = cfg_.range;
 }
 
@@ -138,8 +137,16 @@ void Laser2D::prepare(const Scene& scene) {
       for (std::int64_t iy = y0; iy <= y1; ++iy) edge_bins_.emplace_back(key_of(ix, iy), e);
   }
   std::sort(edge_bins_.begin(), edge_bins_.end());
-  edge_stamp_.assign(edges_.size(), 0);
-  stamp_ = 0;
+}
+
+void Laser2D::fit(Scratch& w) const {
+  w.dir_x.resize(cfg_.beams);
+  w.dir_y.resize(cfg_.beams);
+  w.ranges.resize(cfg_.beams);
+  if (w.edge_stamp.size() != edges_.size()) {
+    w.edge_stamp.assign(edges_.size(), 0);
+    w.stamp = 0;
+  }
 }
 
 void Laser2D::bin_agents(const Scene& scene) {
@@ -155,14 +162,14 @@ void Laser2D::bin_agents(const Scene& scene) {
   std::sort(agent_bins_.begin(), agent_bins_.end());
 }
 
-void Laser2D::cast(const Scene& scene, AgentId i, std::span<double> ranges) {
+void Laser2D::cast(const Scene& scene, AgentId i, std::span<double> ranges, Scratch& w) const {
   const std::uint32_t nb = cfg_.beams;
   const double range = cfg_.range, fov = cfg_.fov;
   const double ox = scene.px()[i], oy = scene.py()[i], h = scene.theta()[i];
   const double ch = std::cos(h), sh = std::sin(h);
   for (std::uint32_t k = 0; k < nb; ++k) {
-    dir_x_[k] = ch * rel_cos_[k] - sh * rel_sin_[k];
-    dir_y_[k] = sh * rel_cos_[k] + ch * rel_sin_[k];
+    w.dir_x[k] = ch * rel_cos_[k] - sh * rel_sin_[k];
+    w.dir_y[k] = sh * rel_cos_[k] + ch * rel_sin_[k];
     ranges[k] = range;
   }
   auto all_zero = [&] { std::fill(ranges.begin(), ranges.end(), 0.0); };
@@ -186,7 +193,7 @@ void Laser2D::cast(const Scene& scene, AgentId i, std::span<double> ranges) {
         const double alpha = std::asin(std::min(1.0, r / d));
         for_beams(phi - alpha, phi + alpha, nb, fov, [&](std::uint32_t k) {
           // |o + t u - p|^2 = r^2  ->  t^2 - 2 b t + c = 0, b = u.(p - o).
-          const double b = dx * dir_x_[k] + dy * dir_y_[k];
+          const double b = dx * w.dir_x[k] + dy * w.dir_y[k];
           if (b <= 0.0) return;
           const double disc = b * b - c;
           if (disc < 0.0) return;
@@ -199,13 +206,13 @@ void Laser2D::cast(const Scene& scene, AgentId i, std::span<double> ranges) {
 
   // ---- obstacle edges ----------------------------------------------------------
   if (edges_.empty()) return;
-  if (++stamp_ == 0) {
-    std::fill(edge_stamp_.begin(), edge_stamp_.end(), 0);
-    stamp_ = 1;
+  if (++w.stamp == 0) {
+    std::fill(w.edge_stamp.begin(), w.edge_stamp.end(), 0);
+    w.stamp = 1;
   }
   auto visit_edge = [&](std::uint32_t e) -> bool {  // false: the centre lies on this edge
-    if (edge_stamp_[e] == stamp_) return true;
-    edge_stamp_[e] = stamp_;
+    if (w.edge_stamp[e] == w.stamp) return true;
+    w.edge_stamp[e] = w.stamp;
     const Edge& g = edges_[e];
     const Vec2 o{ox, oy}, a{g.ax, g.ay}, b{g.bx, g.by};
     const double dist2 = dist2_point_segment(o, a, b);
@@ -218,7 +225,7 @@ void Laser2D::cast(const Scene& scene, AgentId i, std::span<double> ranges) {
     // Numerically on the line through the edge: take the full circle.
     const bool full = std::fabs(delta) > kPi - 1e-9;
     auto hit = [&](std::uint32_t k) {
-      const double ux = dir_x_[k], uy = dir_y_[k];
+      const double ux = w.dir_x[k], uy = w.dir_y[k];
       const double denom = ux * ey - uy * ex;  // cross(u, e)
       const double cwu = wx * uy - wy * ux;    // cross(w, u)
       double t;
@@ -268,7 +275,8 @@ void Laser2D::scan(const Scene& scene, AgentId i, std::span<double> ranges, std:
   if (ranges.size() != cfg_.beams) throw Error("", "ranges", "needs one entry per beam");
   prepare(scene);
   bin_agents(scene);
-  cast(scene, i, ranges);
+  fit(scratch_);
+  cast(scene, i, ranges, scratch_);
   add_noise(i, scan_index, ranges);
 }
 
@@ -284,7 +292,18 @@ void Laser2D::forget(AgentId i) {
 }
 
 void Laser2D::observe(const Scene& scene, std::span<const AgentId> agents, std::span<float> out) {
+  observe_on(scene, agents, out, nullptr);
+}
+
+void Laser2D::observe(const Scene& scene, std::span<const AgentId> agents, std::span<float> out, ThreadPool& pool) {
+  observe_on(scene, agents, out, &pool);
+}
+
+void Laser2D::observe_on(const Scene& scene, std::span<const AgentId> agents, std::span<float> out,
+                         ThreadPool* pool) {
   if (out.size() != agents.size() * size()) throw Error("", "out", "needs agents x size() floats");
+  for (const AgentId i : agents)
+    if (i >= scene.num_agents()) throw Error("", "agent", "index " + std::to_string(i) + " out of range");
   prepare(scene);
   if (head_.size() < scene.num_agents()) {
     history_.resize(scene.num_agents() * size(), 0.0f);
@@ -293,15 +312,16 @@ void Laser2D::observe(const Scene& scene, std::span<const AgentId> agents, std::
   }
   bin_agents(scene);
   const std::uint32_t nb = cfg_.beams, nf = cfg_.frames;
-  for (std::size_t n = 0; n < agents.size(); ++n) {
+  // One agent's scan, its history and its rows of `out`: all its own, so
+  // the agents may be done on any threads in any order.
+  const auto one = [&](std::size_t n, Scratch& w) {
     const AgentId i = agents[n];
-    if (i >= scene.num_agents()) throw Error("", "agent", "index " + std::to_string(i) + " out of range");
-    cast(scene, i, ranges_);
-    add_noise(i, count_[i], ranges_);
+    cast(scene, i, w.ranges, w);
+    add_noise(i, count_[i], w.ranges);
     float* hist = history_.data() + std::size_t{i} * size();
     const std::uint32_t slot = count_[i] == 0 ? 0 : (head_[i] + 1) % nf;
     float* row = hist + std::size_t{slot} * nb;
-    for (std::uint32_t k = 0; k < nb; ++k) row[k] = static_cast<float>(ranges_[k] / cfg_.range);
+    for (std::uint32_t k = 0; k < nb; ++k) row[k] = static_cast<float>(w.ranges[k] / cfg_.range);
     if (count_[i] == 0)
       for (std::uint32_t f = 1; f < nf; ++f) std::memcpy(hist + std::size_t{f} * nb, row, nb * sizeof(float));
     head_[i] = slot;
@@ -312,7 +332,25 @@ void Laser2D::observe(const Scene& scene, std::span<const AgentId> agents, std::
       const std::uint32_t src = (slot + 1 + f) % nf;
       std::memcpy(dst + std::size_t{f} * nb, hist + std::size_t{src} * nb, nb * sizeof(float));
     }
+  };
+  constexpr std::size_t kGrain = 16;  // agents per range handed to a thread
+  const auto serial = [&] {
+    fit(scratch_);
+    for (std::size_t n = 0; n < agents.size(); ++n) one(n, scratch_);
+  };
+  if (!pool || pool->size() <= 1 || agents.size() <= kGrain) return serial();
+  // An agent listed twice takes two scans, one after the other, as on one
+  // thread: such a call stays there.
+  std::vector<unsigned char> seen(scene.num_agents(), 0);
+  for (const AgentId i : agents) {
+    if (seen[i]) return serial();
+    seen[i] = 1;
   }
+  pool->parallel_for(agents.size(), kGrain, [&](std::size_t b, std::size_t e) {
+    Scratch w;
+    fit(w);
+    for (std::size_t n = b; n < e; ++n) one(n, w);
+  });
 }
 
 }  // namespace mnav::sensors

@@ -2,6 +2,7 @@
 // brute-force disc test: per cell the owning disc (observer first, then the
 // smallest id) and its values from the documented formulas.
 #include "map_oracle.hpp"
+#include "mnav/core/parallel.hpp"
 
 namespace {
 using namespace mnav_test_maps;
@@ -154,6 +155,40 @@ TEST(MotionMap, ExtraChannelsMatchBruteForce) {
   EXPECT_GT(zero_speed, 0u);
   EXPECT_GT(nonzero_speed, 0u);
   EXPECT_GT(full_speed, 0u);
+}
+
+// Drawn on a pool (ConcurrentMapEncoder::encode), the maps of a batch are
+// the serial ones, entry for entry, in both frames, with and without the
+// motion channels, for a shuffled subset of the agents; every third one is
+// checked against the brute-force codes as well.
+TEST(MotionMap, ConcurrentEncodeIsTheSerialOne) {
+  const Scene sc = moving_scene(21, 120, 9.0, 3);
+  std::vector<AgentId> ids;
+  for (AgentId i = 0; i < sc.num_agents(); ++i)
+    if (i % 5 != 1) ids.push_back(i);
+  mnav::Rng rng(21, 2);
+  for (std::size_t k = ids.size(); k > 1; --k) std::swap(ids[k - 1], ids[rng.below(k)]);
+  mnav::ThreadPool pool(3);
+  for (MapFrame f : {MapFrame::Global, MapFrame::Local})
+    for (MapExtra x : {MapExtra::None, MapExtra::Motion}) {
+      const MapConfig cfg{f, 32, 12.0, x};
+      MotionMapEncoder serial(cfg), parallel(cfg);
+      std::vector<SparseMap> a(ids.size()), b(ids.size());
+      serial.encode(sc, ids, a);
+      parallel.encode(sc, ids, b, pool);
+      for (std::size_t k = 0; k < ids.size(); ++k) {
+        ASSERT_EQ(a[k].entries, b[k].entries) << "agent " << ids[k];
+        ASSERT_EQ(a[k].channels, b[k].channels);
+        ASSERT_EQ(a[k].cells, b[k].cells);
+      }
+      const std::size_t plane = std::size_t{cfg.cells} * cfg.cells;
+      for (std::size_t k = 0; k < ids.size(); k += 3) {
+        std::vector<int> codes;
+        std::vector<float> motion;
+        split(dense_all(b[k]), plane, codes, motion);
+        ASSERT_EQ(codes, reference(sc, ids[k], cfg)) << "agent " << ids[k];
+      }
+    }
 }
 
 TEST(MotionMap, ExtraChannelsBatchEqualsSingle) {

@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "mnav/core/geometry.hpp"
+#include "mnav/core/parallel.hpp"
 #include "mnav/core/registry.hpp"
 #include "mnav/core/rng.hpp"
 #include "mnav/core/scene.hpp"
@@ -217,6 +218,54 @@ TEST(Laser2D, BatchDoesNotDependOnOrder) {
   const std::size_t n = a.size();
   for (std::size_t k = 0; k < fwd.size(); ++k)
     for (std::size_t q = 0; q < n; ++q) ASSERT_EQ(oa[k * n + q], ob[(fwd.size() - 1 - k) * n + q]);
+}
+
+// On a pool (ConcurrentSensor::observe) the output is the serial one, bit
+// for bit, step after step (the frame history included), with noise, for a
+// subset of the agents in shuffled order, with an agent listed twice, and
+// each scan is the brute-force one.
+TEST(Laser2D, ConcurrentObserveIsTheSerialOne) {
+  Scene sc = random_scene(9, 150, 12, 8.0);
+  LaserConfig c;
+  c.beams = 64;
+  c.noise = 0.02;
+  c.seed = 5;
+  Laser2D serial(c), parallel(c);
+  std::vector<AgentId> agents;
+  for (AgentId i = 0; i < sc.num_agents(); ++i)
+    if (i % 7 != 3) agents.push_back(i);
+  mnav::Rng rng(9, 1);
+  for (std::size_t k = agents.size(); k > 1; --k) std::swap(agents[k - 1], agents[rng.below(k)]);
+  serial.reset(sc, agents);
+  parallel.reset(sc, agents);
+  mnav::ThreadPool pool(3);
+  std::vector<mnav::Action> act(sc.num_agents());
+  for (auto& a : act) a = mnav::Action::unicycle(0.3, 0.5);
+  for (int step = 0; step < 4; ++step) {
+    std::vector<float> a(serial.size() * agents.size()), b(a.size());
+    serial.observe(sc, agents, a);
+    parallel.observe(sc, agents, b, pool);
+    ASSERT_EQ(a, b) << "step " << step;
+    sc.step(act);
+  }
+  // A batch that lists an agent twice advances its history twice, as on
+  // one thread.
+  std::vector<AgentId> twice = agents;
+  twice.push_back(agents[0]);
+  std::vector<float> a(serial.size() * twice.size()), b(a.size());
+  serial.observe(sc, twice, a);
+  parallel.observe(sc, twice, b, pool);
+  EXPECT_EQ(a, b);
+  // And without noise each scan is the brute-force one.
+  Laser2D exact(LaserConfig{}), exact_serial(LaserConfig{});
+  const std::size_t ss = exact.size(), nb = LaserConfig{}.beams;
+  std::vector<float> e(ss * agents.size());
+  exact.observe(sc, agents, e, pool);
+  for (std::size_t k = 0; k < agents.size(); k += 13) {
+    const auto ref = brute_scan(sc, agents[k], LaserConfig{});
+    for (std::size_t q = 0; q < nb; ++q)
+      ASSERT_NEAR(e[k * ss + ss - nb + q], ref[q] / LaserConfig{}.range, 1e-6) << agents[k] << " " << q;
+  }
 }
 
 TEST(Laser2D, NoiseIsSeededAndDeterministic) {

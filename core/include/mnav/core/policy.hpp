@@ -112,6 +112,19 @@ class MNAV_CORE_API Sensor {
   virtual void forget(AgentId i);
 };
 
+/// What a Sensor may implement as well, when its observe() can spread its
+/// per-agent work over a pool's threads (the built-in laser does). Callers
+/// find it with dynamic_cast; a sensor without it is called as a Sensor, so
+/// sensor plugins need not know about it.
+class MNAV_CORE_API ConcurrentSensor {
+ public:
+  virtual ~ConcurrentSensor();
+  /// Sensor::observe's output, bit for bit, computed on `pool`'s threads
+  /// (not from inside the pool's own work).
+  virtual void observe(const Scene& scene, std::span<const AgentId> agents, std::span<float> out,
+                       ThreadPool& pool) = 0;
+};
+
 /// A map encoder rasterises the scene for one agent into an h x w grid of
 /// small integer codes, kept sparse (non-zero cells only).
 struct SparseMap {
@@ -137,6 +150,18 @@ class MNAV_CORE_API MapEncoder {
   /// Writes out[k] = the map of agents[k]; out.size() == agents.size().
   virtual void encode(const Scene& scene, std::span<const AgentId> agents,
                       std::span<SparseMap> out) = 0;
+};
+
+/// What a MapEncoder may implement as well, when its encode() can draw the
+/// agents' maps on a pool's threads (the built-in map encoders do). Found
+/// with dynamic_cast, as ConcurrentSensor.
+class MNAV_CORE_API ConcurrentMapEncoder {
+ public:
+  virtual ~ConcurrentMapEncoder();
+  /// MapEncoder::encode's maps, exactly, drawn on `pool`'s threads (not
+  /// from inside the pool's own work).
+  virtual void encode(const Scene& scene, std::span<const AgentId> agents, std::span<SparseMap> out,
+                      ThreadPool& pool) = 0;
 };
 
 }  // namespace mnav

@@ -63,14 +63,15 @@ constexpr std::uint32_t map_channels(MapExtra e) { return e == MapExtra::Motion 
 /// Throws mnav::Error (field "preset") for another name.
 MNAV_MAPS_API MapConfig map_preset(MapFrame frame, const std::string& preset);
 
-/// `global-map` / `local-map`. Thread-compatible (one instance per thread).
+/// `global-map` / `local-map`. Thread-compatible (one instance per thread);
+/// its ConcurrentMapEncoder::encode spreads one call's maps over a pool.
 ///
 /// Storage is sparse: static obstacle cells of the global map are computed
 /// once per scene; each step rasterises every agent's disc once (a few
 /// cells); local maps transform the obstacles' triangles into the agent
 /// frame and test only cells near each triangle. Work follows the number of
 /// occupied cells, never h x w.
-class MNAV_MAPS_API MotionMapEncoder final : public MapEncoder {
+class MNAV_MAPS_API MotionMapEncoder final : public MapEncoder, public ConcurrentMapEncoder {
  public:
   explicit MotionMapEncoder(MapConfig config);
   /// From registry parameters: preset, cells (0 = preset's), extent (0 =
@@ -85,14 +86,26 @@ class MNAV_MAPS_API MotionMapEncoder final : public MapEncoder {
   std::uint32_t channels() const override { return map_channels(cfg_.extra); }
   void reset(const Scene& scene) override;
   void encode(const Scene& scene, std::span<const AgentId> agents, std::span<SparseMap> out) override;
+  /// The same maps, the agents' maps drawn on the pool's threads.
+  void encode(const Scene& scene, std::span<const AgentId> agents, std::span<SparseMap> out,
+              ThreadPool& pool) override;
 
  private:
+  // What drawing one map writes besides the map: one per thread.
+  struct Scratch {
+    std::vector<std::uint64_t> codes;        // (cell << 3 | code) of the map being drawn
+    std::vector<std::uint32_t> cells;        // cells of one disc or triangle
+    std::vector<std::uint32_t> row_start;
+    std::vector<std::uint64_t> sort_tmp;
+    std::vector<std::uint64_t> owners;       // (cell << 32 | agent), ascending by cell, one per cell
+    std::vector<std::array<float, 3>> vals;  // local maps with motion: (nagent) values in this map's frame
+  };
   void prepare(const Scene& scene);
-  void encode_global(const Scene& scene, AgentId i, SparseMap& out);
-  void encode_local(const Scene& scene, AgentId i, SparseMap& out);
-  // Appends channels 1..3 from owners_ (cell << 32 | agent, ascending by
-  // cell, one per cell) and the owners' values in motion_vals_.
-  void append_motion(SparseMap& out) const;
+  void encode_on(const Scene& scene, std::span<const AgentId> agents, std::span<SparseMap> out, ThreadPool* pool);
+  void encode_global(const Scene& scene, AgentId i, SparseMap& out, Scratch& w) const;
+  void encode_local(const Scene& scene, AgentId i, SparseMap& out, Scratch& w) const;
+  // Appends channels 1..3 from w.owners and the owners' values in `vals`.
+  void append_motion(SparseMap& out, const Scratch& w, const std::vector<std::array<float, 3>>& vals) const;
 
   MapConfig cfg_;
   std::unique_ptr<detail::Grid> grid_;  // tabulated cell boundaries
@@ -108,14 +121,10 @@ class MNAV_MAPS_API MotionMapEncoder final : public MapEncoder {
   std::vector<std::size_t> agent_off_;              // (nagent + 1) offsets into agent_cells_
   std::vector<std::pair<std::uint64_t, std::uint32_t>> agent_bins_;  // local: sorted (key, agent)
   double bin_cell_ = 1.0;
-  std::vector<std::uint64_t> scratch_;
-  std::vector<std::uint32_t> cell_scratch_;
-  std::vector<std::uint32_t> row_start_;
-  std::vector<std::uint64_t> sort_tmp_;
+  Scratch scratch_;  // the calling thread's
   // Extra channels (MapExtra::Motion).
   std::vector<std::uint64_t> owner_base_;  // global: (cell << 32 | smallest agent id), ascending, unique cells
-  std::vector<std::uint64_t> owners_;      // per map: (cell << 32 | agent), ascending, unique cells
-  std::vector<std::array<float, 3>> motion_vals_;  // (nagent) cos, sin, speed in the current map's frame
+  std::vector<std::array<float, 3>> motion_vals_;  // global: (nagent) cos, sin, speed in the world frame
 };
 
 }  // namespace mnav::maps

@@ -38,8 +38,9 @@ struct LaserConfig {
   std::uint64_t seed = 0;                     ///< noise stream; same seed -> same noise
 };
 
-/// The `laser2d` sensor. Thread-compatible (one instance per thread).
-class MNAV_SENSORS_API Laser2D final : public Sensor {
+/// The `laser2d` sensor. Thread-compatible (one instance per thread); its
+/// ConcurrentSensor::observe spreads one call's agents over a pool.
+class MNAV_SENSORS_API Laser2D final : public Sensor, public ConcurrentSensor {
  public:
   explicit Laser2D(LaserConfig config = {});
   explicit Laser2D(const Params& p);
@@ -55,6 +56,9 @@ class MNAV_SENSORS_API Laser2D final : public Sensor {
   std::size_t size() const override { return std::size_t{cfg_.frames} * cfg_.beams; }
   void reset(const Scene& scene, std::span<const AgentId> agents) override;
   void observe(const Scene& scene, std::span<const AgentId> agents, std::span<float> out) override;
+  /// The same output, the agents' scans cast on the pool's threads.
+  void observe(const Scene& scene, std::span<const AgentId> agents, std::span<float> out,
+               ThreadPool& pool) override;
   /// Forgets agent i's frame history (it was moved, or is new): its next
   /// observe() starts afresh, as after reset().
   void forget(AgentId i) override;
@@ -69,12 +73,21 @@ class MNAV_SENSORS_API Laser2D final : public Sensor {
  private:
   void prepare(const Scene& scene);
   void bin_agents(const Scene& scene);
-  void cast(const Scene& scene, AgentId i, std::span<double> ranges);
+  // What one thread's casts write besides the ranges.
+  struct Scratch {
+    std::vector<double> dir_x, dir_y;       // (beams) world directions of one agent
+    std::vector<std::uint32_t> edge_stamp;  // (edges) last cast that visited each edge
+    std::uint32_t stamp = 0;
+    std::vector<double> ranges;             // (beams)
+  };
+  void fit(Scratch& w) const;  // sized for this sensor and its obstacles
+  void observe_on(const Scene& scene, std::span<const AgentId> agents, std::span<float> out, ThreadPool* pool);
+  void cast(const Scene& scene, AgentId i, std::span<double> ranges, Scratch& w) const;
   void add_noise(AgentId i, std::uint64_t scan_index, std::span<double> ranges) const;
 
   LaserConfig cfg_;
   std::vector<double> rel_cos_, rel_sin_;  // (beams) direction of beam k in the agent frame
-  std::vector<double> dir_x_, dir_y_;      // (beams) scratch: world directions of one agent
+  Scratch scratch_;                        // the calling thread's
 
   // Static obstacle edges binned in a uniform grid of cell size `edge_cell_` (= range),
   // keyed by packed (ix, iy); edges spanning too many cells go to `wide_`.
@@ -82,8 +95,6 @@ class MNAV_SENSORS_API Laser2D final : public Sensor {
   std::vector<Edge> edges_;
   std::vector<std::pair<std::uint64_t, std::uint32_t>> edge_bins_;  // sorted (key, edge)
   std::vector<std::uint32_t> wide_;
-  std::vector<std::uint32_t> edge_stamp_;
-  std::uint32_t stamp_ = 0;
   std::uint64_t obstacle_hash_ = 0;
   bool prepared_ = false;
   double edge_cell_ = 1.0;
@@ -97,7 +108,6 @@ class MNAV_SENSORS_API Laser2D final : public Sensor {
   std::vector<float> history_;
   std::vector<std::uint32_t> head_;   // (nagent) slot of the newest frame
   std::vector<std::uint64_t> count_;  // (nagent) scans taken since reset
-  std::vector<double> ranges_;        // (beams) scratch
 };
 
 }  // namespace mnav::sensors
