@@ -104,9 +104,11 @@ def test_make_policy_and_registries():
 
 
 def test_run_episode_equals_stepping_a_simulation_and_the_cli(tmp_path):
+    # nh-orca, ORCA for differential robots: its robots arrive, so every
+    # metric is a number (plain orca's robots collide on this circle).
     sc = mnav.generate_scenario("circle", 12, seed=1)
-    m = mnav.run_episode(sc, policy="orca")
-    sim = mnav.Simulation(sc, policy="orca")
+    m = mnav.run_episode(sc, policy="nh-orca")
+    sim = mnav.Simulation(sc, policy="nh-orca")
     steps = 0
     while not sim.scene.done:
         sim.step()
@@ -115,11 +117,11 @@ def test_run_episode_equals_stepping_a_simulation_and_the_cli(tmp_path):
     assert m.to_dict() == m2.to_dict() and m.steps == steps
     assert sim.wall_seconds > 0
     # Threads do not change results.
-    assert mnav.run_episode(sc, policy="orca", threads=2).to_dict() == m.to_dict()
+    assert mnav.run_episode(sc, policy="nh-orca", threads=2).to_dict() == m.to_dict()
     if MNAV_BIN:
         path = tmp_path / "c.yaml"
         sc.save(str(path))
-        subprocess.run([MNAV_BIN, "run", str(path), "--policy", "orca", "--out", str(tmp_path / "out")],
+        subprocess.run([MNAV_BIN, "run", str(path), "--policy", "nh-orca", "--out", str(tmp_path / "out")],
                        check=True, capture_output=True)
         import json
         cli = json.load(open(tmp_path / "out" / "metrics.json"))
