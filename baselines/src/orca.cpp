@@ -12,7 +12,7 @@ namespace mnav::baselines {
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
-constexpr std::size_t kGrain = 1024;  // agents per range of the act phase
+constexpr std::size_t kGrain = 128;  // agents per range of the act phase
 }
 
 OrcaOptions OrcaOptions::from(const Params& p) {

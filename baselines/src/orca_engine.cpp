@@ -40,7 +40,11 @@ void OrcaEngine::reset(const Scene& s, std::span<const AgentId> group) {
 void OrcaEngine::prepare(const Scene& s, std::span<const AgentId> group) {
   const bool new_obstacles = indexed_obstacles_ != s.obstacles().size();
   if (new_obstacles) index_obstacles(s);
-  if (in_group_.size() != s.num_agents()) {
+  // Rebuilt whenever the group differs from the last one (a caller may
+  // hand act() another list without a reset): slot_ decides where each
+  // agent's command is written.
+  if (in_group_.size() != s.num_agents() || !std::equal(group.begin(), group.end(), group_.begin(), group_.end())) {
+    group_.assign(group.begin(), group.end());
     in_group_.assign(s.num_agents(), 0);
     slot_.assign(s.num_agents(), kNotInGroup);
     for (std::size_t k = 0; k < group.size(); ++k) {

@@ -74,6 +74,7 @@ class OrcaEngine {
   std::size_t indexed_obstacles_ = static_cast<std::size_t>(-1);
   std::vector<unsigned char> in_group_;  // (nagent) 1 if driven by this policy instance
   std::vector<std::uint32_t> slot_;      // (nagent) index in the group, or kNotInGroup
+  std::vector<AgentId> group_;           // the group in_group_ and slot_ were made for
   Roadmap roadmap_;                      // with opt_.roadmap
   std::vector<std::uint32_t> field_;     // (nagent) roadmap distance field of each group agent's goal
   // (nagent) each agent's k-th neighbour distance^2 at its last query, a

@@ -2,6 +2,7 @@
 #include "mnav/core/neighbors.hpp"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <limits>
 
@@ -25,6 +26,14 @@ std::uint32_t subtree_nodes(std::uint32_t size) {
 // Below this many points the tree is built and refitted on one thread.
 constexpr std::size_t kParallelPoints = 1000;
 
+// Versions for NearestCache, unique across every index of the process: a
+// cache kept past one index (freed, another built at the same address)
+// never takes the new tree for the old one.
+std::uint64_t next_version() {
+  static std::atomic<std::uint64_t> counter{0};
+  return counter.fetch_add(1, std::memory_order_relaxed) + 1;
+}
+
 }  // namespace
 
 void NeighborIndex::build(const Scene& scene) { build(scene.px(), scene.py(), scene.status()); }
@@ -37,7 +46,7 @@ void NeighborIndex::build(std::span<const double> x, std::span<const double> y, 
   const auto n = static_cast<std::uint32_t>(pts_.size());
   input_size_ = x.size();
   age_ = 0;
-  ++version_;
+  version_ = next_version();
   nodes_.assign(n > 0 ? subtree_nodes(n) : 0, Node{});
   leaves_.clear();
   if (n == 0) {
@@ -98,7 +107,7 @@ void NeighborIndex::update(std::span<const double> x, std::span<const double> y,
     build(x, y, status, pool);
     return;
   }
-  ++version_;
+  version_ = next_version();
   // The leaves: their points' new positions and boxes (each leaf owns its
   // points, so in any order), then the inner nodes bottom-up (children come
   // after their parent, so one backward pass).

@@ -211,7 +211,7 @@ void MotionMapEncoder::encode_on(const Scene& scene, std::span<const AgentId> ag
   // in any order.
   const bool global = cfg_.frame == MapFrame::Global;
   const auto draw = [&](std::size_t b, std::size_t e, Scratch& w) {
-    if (!global && cfg_.extra == MapExtra::Motion) w.vals.resize(n);
+    if (!global && cfg_.extra == MapExtra::Motion && w.vals.size() < n) w.vals.resize(n);
     for (std::size_t k = b; k < e; ++k) {
       if (global) encode_global(scene, agents[k], out[k], w);
       else encode_local(scene, agents[k], out[k], w);
@@ -220,7 +220,9 @@ void MotionMapEncoder::encode_on(const Scene& scene, std::span<const AgentId> ag
   constexpr std::size_t kGrain = 16;  // maps per range handed to a thread
   if (!pool || pool->size() <= 1 || agents.size() <= kGrain) return draw(0, agents.size(), scratch_);
   pool->parallel_for(agents.size(), kGrain, [&](std::size_t b, std::size_t e) {
-    Scratch w;
+    // One per thread, kept between calls (a map writes the values it reads
+    // first), so a range does not clear an array of every agent.
+    thread_local Scratch w;
     draw(b, e, w);
   });
 }

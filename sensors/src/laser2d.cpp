@@ -347,7 +347,9 @@ void Laser2D::observe_on(const Scene& scene, std::span<const AgentId> agents, st
     seen[i] = 1;
   }
   pool->parallel_for(agents.size(), kGrain, [&](std::size_t b, std::size_t e) {
-    Scratch w;
+    // One per thread, kept between calls: its contents never decide a scan
+    // (the edge stamps only count up), so any laser may reuse it.
+    thread_local Scratch w;
     fit(w);
     for (std::size_t n = b; n < e; ++n) one(n, w);
   });

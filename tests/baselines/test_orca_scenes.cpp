@@ -173,6 +173,36 @@ TEST(OrcaScenes, ManyRangesInTheIndexOrderAtAnyThreadCount) {
   }
 }
 
+// act() handed another list of agents than the last one, with no reset in
+// between (a direct caller may do so): each command goes to its agent, the
+// same as from a policy reset on that list.
+TEST(OrcaScenes, ActFollowsTheListItIsGiven) {
+  const Scenario sc = generate_scenario("random", 30, 2);
+  RunOptions opt;
+  opt.policy = "straight";
+  Simulation sim(sc, reg(), opt);
+  for (int k = 0; k < 5; ++k) sim.step();
+  const Scene& s = sim.scene();
+  std::vector<AgentId> all, some;
+  for (AgentId i = 0; i < s.num_agents(); ++i) all.push_back(i);
+  for (AgentId i = s.num_agents(); i-- > 0;)
+    if (i % 3 != 0) some.push_back(i);  // fewer, in reverse
+  ThreadPool pool(2);
+  const StepContext ctx{s, pool, 7};
+  const Params p = Params::resolve(OrcaPolicy::params(), {});
+  OrcaPolicy reused(p), fresh(p);
+  reused.reset(s, all, 7);
+  std::vector<Action> a_all(all.size()), a_some(some.size()), want(some.size());
+  reused.act(ctx, all, a_all);
+  reused.act(ctx, some, a_some);
+  fresh.reset(s, some, 7);
+  fresh.act(ctx, some, want);
+  for (std::size_t k = 0; k < some.size(); ++k) {
+    EXPECT_EQ(a_some[k].a, want[k].a) << "agent " << some[k];
+    EXPECT_EQ(a_some[k].b, want[k].b) << "agent " << some[k];
+  }
+}
+
 TEST(NhOrcaScenes, CircleIsCollisionFree) {
   // The paper's circle crossing, 30 to 90 differential robots.
   for (int n : paper_agent_counts("circle")) {

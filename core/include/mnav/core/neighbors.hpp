@@ -124,7 +124,7 @@ class MNAV_CORE_API NeighborIndex {
   std::vector<std::uint32_t> parent_;  // (nodes) each node's parent (the root's: 0)
   std::vector<std::uint32_t> leaf_of_; // (input size) each point's leaf; 0: not indexed
   std::size_t input_size_ = 0;  // x.size() at the last build
-  std::uint64_t version_ = 0;   // bumped by every build and refit (NearestCache)
+  std::uint64_t version_ = 0;   // new at every build and refit, unique in the process (NearestCache)
   unsigned age_ = 0;            // updates since the last build
 };
 
