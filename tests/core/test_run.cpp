@@ -279,7 +279,9 @@ TEST(PluginLoader, NewRegistriesAtAReusedAddressGetEntries) {
   const std::string plugin = std::string(MNAV_BINARY_DIR) + "/tests/apps/good/mnav_template_seek.so";
   // The template plugin is built with the command-line tests (tests/apps);
   // a build without the tool (MNAV_BUILD_APPS=OFF) has no plugin to load.
-  if (!std::filesystem::exists(plugin)) GTEST_SKIP() << plugin << " not built (apps tests off)";  // nothing to load
+  // Skipped, not failed, when the build has the apps tests off: the plugin
+  // this test loads is built only with them, so there is nothing to load.
+  if (!std::filesystem::exists(plugin)) GTEST_SKIP() << plugin << " not built (apps tests off)";  // reason: above
   alignas(mnav::Registries) unsigned char storage[sizeof(mnav::Registries)];
   auto* a = new (storage) mnav::Registries;
   mnav::load_plugin(plugin, *a);
