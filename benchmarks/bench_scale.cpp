@@ -7,6 +7,7 @@
 //   build/bin/bench_scale --rows orca:10000,orca:100000 --rvo2 /tmp/rvo2-ref
 //   build/bin/bench_scale --rows local-drl:90 --threads 1,2 --steps 50 --repeats 5
 //   build/bin/bench_scale --rows orca:100000 --param perturbation=0 --rvo2 /tmp/rvo2-ref
+//   build/bin/bench_scale --rows orca:1000,local-drl:1000 --interleave --steps 300 --repeats 5
 //
 // Each row runs in a child process of its own (fork), so that its peak
 // memory (getrusage's maximum resident set) is its own. The scene: N robots on
@@ -136,17 +137,92 @@ Result run_row(const Row& row, std::size_t threads, int steps, int repeats) {
   return res;
 }
 
-// The row in a child process; its result comes back through a pipe.
-Result in_child(const Row& row, std::size_t threads, int steps, int repeats) {
+// --interleave: one simulation per thread count, all of the same scene and
+// seed, taking turns of kTurn steps each (ten steps of the first, ten of
+// the second, then the next ten of the first...), every step timed. A slow
+// spell of the host then falls on all of them alike instead of on whichever
+// run it happened during, so the speed-up is read off steps taken a few
+// tens of milliseconds apart: the median over the turns of the ratio of
+// their times, and the ratio of the sums. The first step of a turn is not
+// counted: it refills the caches the other simulation emptied, which a
+// single run does not pay for. At the end the simulations must hold the
+// same poses bit for bit (the thread count decides nothing).
+constexpr int kTurn = 10;
+
+struct Interleaved {
+  double speedup_sum[4] = {NAN, NAN, NAN, NAN}, speedup_turns[4] = {NAN, NAN, NAN, NAN};
+  double ms_per_step[4] = {NAN, NAN, NAN, NAN};
+  int steps = 0;
+  bool identical = false, ok = false;
+};
+
+Interleaved run_interleaved(const Row& row, const std::vector<std::size_t>& threads, int steps) {
+  const bool holonomic = row.policy == "orca";
+  const mnav::Scenario sc = circle(row.agents, holonomic);
+  std::vector<std::unique_ptr<mnav::Simulation>> sims;
+  for (const std::size_t t : threads) {
+    mnav::RunOptions o;
+    o.policy = row.policy;
+    o.threads = t;
+    if (row.policy == "local-drl" || row.policy == "deepmnavigate") o.params["torch_threads"] = "1";
+    for (const auto& [k, v] : g_params) o.params[k] = v;
+    sims.push_back(std::make_unique<mnav::Simulation>(sc, registries(), o));
+  }
+  const std::size_t nt = sims.size();
+  std::vector<std::vector<double>> turns(nt);  // each turn's counted milliseconds
+  Interleaved res;
+  while (res.steps < steps && !sims[0]->scene().done()) {
+    const int len = std::min(kTurn, steps - res.steps);
+    for (std::size_t q = 0; q < nt; ++q) {
+      double counted = 0;
+      for (int k = 0; k < len; ++k) {
+        const auto t0 = std::chrono::steady_clock::now();
+        sims[q]->step();
+        if (k > 0) counted += 1e3 * seconds_since(t0);
+      }
+      if (len > 1) turns[q].push_back(counted);
+    }
+    res.steps += len;
+  }
+  if (turns[0].empty()) return res;
+  res.identical = true;
+  for (std::size_t q = 1; q < nt; ++q)
+    for (std::size_t i = 0; i < sc.agents.size(); ++i) {
+      const auto a = sims[0]->scene().position(static_cast<mnav::AgentId>(i));
+      const auto b = sims[q]->scene().position(static_cast<mnav::AgentId>(i));
+      if (std::memcmp(&a, &b, sizeof a) != 0) res.identical = false;
+    }
+  double counted_steps = 0, sum0 = 0;
+  for (std::size_t k = 0; k < turns[0].size(); ++k) sum0 += turns[0][k];
+  for (int done = 0; done < res.steps; done += kTurn) counted_steps += std::min(kTurn, res.steps - done) - 1;
+  for (std::size_t q = 0; q < nt && q < 4; ++q) {
+    double sum = 0;
+    std::vector<double> ratio;
+    for (std::size_t k = 0; k < turns[q].size(); ++k) {
+      sum += turns[q][k];
+      ratio.push_back(turns[0][k] / turns[q][k]);
+    }
+    res.ms_per_step[q] = sum / counted_steps;
+    res.speedup_sum[q] = sum0 / sum;
+    std::sort(ratio.begin(), ratio.end());
+    res.speedup_turns[q] = ratio[ratio.size() / 2];
+  }
+  res.ok = true;
+  return res;
+}
+
+// A result of type R from fn() in a child process, through a pipe.
+template <class R, class Fn>
+R child_result(const Row& row, Fn&& fn) {
   int fd[2];
   if (pipe(fd) != 0) return {};
   std::fflush(stdout);
   const pid_t pid = fork();
   if (pid == 0) {
     close(fd[0]);
-    Result r;
+    R r;
     try {
-      r = run_row(row, threads, steps, repeats);
+      r = fn();
     } catch (const std::exception& e) {
       std::fprintf(stderr, "bench_scale: %s:%d: %s\n", row.policy.c_str(), row.agents, e.what());
     }
@@ -154,13 +230,18 @@ Result in_child(const Row& row, std::size_t threads, int steps, int repeats) {
     _exit(w == static_cast<ssize_t>(sizeof r) ? 0 : 1);
   }
   close(fd[1]);
-  Result r;
+  R r;
   const ssize_t got = read(fd[0], &r, sizeof r);
   close(fd[0]);
   int status = 0;
   waitpid(pid, &status, 0);
   if (got != static_cast<ssize_t>(sizeof r)) return {};
   return r;
+}
+
+// The row in a child process; its result comes back through a pipe.
+Result in_child(const Row& row, std::size_t threads, int steps, int repeats) {
+  return child_result<Result>(row, [&] { return run_row(row, threads, steps, repeats); });
 }
 
 // RVO2's circle_n driver: "N agents S steps T s X ms/step".
@@ -200,6 +281,7 @@ int main(int argc, char** argv) {
   std::string rows_arg = "local-drl:90,deepmnavigate:90,local-drl:1000,deepmnavigate:1000,orca:10000,orca:100000";
   std::string threads_arg = "1,2", rvo2_dir;
   int steps = 100, repeats = 3;
+  bool interleave = false;
   for (int k = 1; k < argc; ++k) {
     const std::string a = argv[k];
     auto value = [&]() -> std::string {
@@ -214,6 +296,7 @@ int main(int argc, char** argv) {
     else if (a == "--steps") steps = std::atoi(value().c_str());
     else if (a == "--repeats") repeats = std::atoi(value().c_str());
     else if (a == "--rvo2") rvo2_dir = value();
+    else if (a == "--interleave") interleave = true;
     else if (a == "--param") {
       const std::string kv = value();
       const auto eq = kv.find('=');
@@ -225,7 +308,7 @@ int main(int argc, char** argv) {
     } else {
       std::fprintf(stderr,
                    "usage: bench_scale [--rows POLICY:N,...] [--threads 1,2] [--steps S] [--repeats R] [--rvo2 DIR] "
-                   "[--param KEY=VALUE ...]\n");
+                   "[--interleave] [--param KEY=VALUE ...]\n");
       return 2;
     }
   }
@@ -246,9 +329,52 @@ int main(int argc, char** argv) {
   std::vector<std::size_t> threads;
   for (const auto& t : split(threads_arg, ',')) threads.push_back(static_cast<std::size_t>(std::max(1, std::atoi(t.c_str()))));
 
+  if (interleave && (threads.size() < 2 || threads.size() > 4)) {
+    std::fprintf(stderr, "bench_scale: --interleave needs 2 to 4 thread counts\n");
+    return 2;
+  }
+
   std::string label_params;
   for (const auto& [k, v] : g_params) label_params += (label_params.empty() ? " (" : ", ") + k + "=" + v;
   if (!label_params.empty()) label_params += ")";
+  if (interleave) {
+    // The speed-up of steps taken side by side (run_interleaved); each
+    // repeat a child process of its own, the medians over the repeats.
+    std::printf("| scene | policy | threads | ms/step | speed-up (summed steps) | speed-up (median of turns) | "
+                "same poses |\n");
+    std::printf("|---|---|---|---|---|---|---|\n");
+    for (const auto& row : rows) {
+      const std::size_t nt = threads.size();
+      std::vector<std::vector<double>> ms(nt), sum(nt), turns_of(nt);
+      bool identical = true, any = false;
+      int steps_run = 0;
+      for (int k = 0; k < repeats; ++k) {
+        const Interleaved r = child_result<Interleaved>(row, [&] { return run_interleaved(row, threads, steps); });
+        if (!r.ok) continue;
+        any = true;
+        identical = identical && r.identical;
+        steps_run = r.steps;
+        for (std::size_t q = 0; q < nt; ++q) {
+          ms[q].push_back(r.ms_per_step[q]);
+          sum[q].push_back(r.speedup_sum[q]);
+          if (std::isfinite(r.speedup_turns[q])) turns_of[q].push_back(r.speedup_turns[q]);
+        }
+      }
+      for (std::size_t q = 0; q < nt; ++q) {
+        auto spread = [](const std::vector<double>& v) {
+          if (v.empty()) return std::string("-");
+          return fmt(median(v), 2) + "×, range " + fmt(*std::min_element(v.begin(), v.end()), 2) + "–" +
+                 fmt(*std::max_element(v.begin(), v.end()), 2);
+        };
+        std::printf("| circle %d%s, %d steps | %s%s | %zu | %s | %s | %s | %s |\n", row.agents,
+                    row.policy == "orca" ? ", holonomic" : "", steps_run, row.policy.c_str(), label_params.c_str(),
+                    threads[q], any ? fmt(median(ms[q]), 2).c_str() : "failed", q ? spread(sum[q]).c_str() : "-",
+                    q ? spread(turns_of[q]).c_str() : "-", q ? (identical ? "yes" : "NO") : "-");
+        std::fflush(stdout);
+      }
+    }
+    return 0;
+  }
   std::printf("| scene | policy | threads | load (s) | ms/step | µs per robot-step | speed-up | peak RSS (MB) | KB per agent | RVO2 ms/step |\n");
   std::printf("|---|---|---|---|---|---|---|---|---|---|\n");
   for (const auto& row : rows) {
