@@ -365,8 +365,8 @@ Scenario swap(int n, std::uint64_t seed) {
 }  // namespace
 
 const std::vector<std::string>& training_families() {
-  static const std::vector<std::string> f{"free",    "passage",  "passages", "swap",
-                                          "hallway", "junction", "doorway",  "clutter"};
+  static const std::vector<std::string> f{"free",    "passage",  "passages", "swap",   "hallway",
+                                          "junction", "doorway", "clutter",  "groups"};
   return f;
 }
 
@@ -389,10 +389,11 @@ std::vector<int> paper_agent_counts(const std::string& family) {
   if (family == "junction") return {12};
   if (family == "doorway") return {12};
   if (family == "clutter") return {20};
+  if (family == "groups") return {30};
   throw Error("", "family", "unknown scenario family '" + family +
                                 "' (available: circle, corridor, room, random, evacuation; "
                                 "training: free, passage, passages, swap, hallway, junction, "
-                                "doorway, clutter)");
+                                "doorway, clutter, groups)");
 }
 
 Scenario generate_scenario(const std::string& family, int agents, std::uint64_t seed) {

@@ -156,3 +156,59 @@ TEST(TrainingFamilies, BadCountsAreRefused) {
     EXPECT_THROW(generate_scenario(f, 1000, 0), Error) << f;
   }
 }
+
+// groups: packed formations crossing. Checked by brute force over every
+// pair: starts and goals apart by the lattice spacing less the jitter,
+// robots of a group sharing one displacement (the formation kept), 2 to 4
+// groups, each robot with a neighbour of its group nearer than any other
+// family's 0.54 m + 0.54 m arc spacing allows, heading within 0.3 rad of
+// its goal.
+TEST(TrainingFamilies, GroupsArePackedFormationsCrossing) {
+  const double min_gap = 0.5 - 2.0 * std::sqrt(2.0) * 0.06;  // spacing less the worst jitter
+  const double max_neighbour = 0.8 + 2.0 * std::sqrt(2.0) * 0.06;
+  std::set<std::size_t> group_counts;
+  for (int n : {2, 3, 5, 8, 12, 30, 50, 80}) {
+    for (std::uint64_t seed = 0; seed < 16; ++seed) {
+      SCOPED_TRACE("N=" + std::to_string(n) + " seed " + std::to_string(seed));
+      Scenario a;
+      ASSERT_NO_THROW(a = generate_scenario("groups", n, seed));
+      ASSERT_EQ(a.agents.size(), static_cast<std::size_t>(n));
+      EXPECT_NO_THROW(validate_scenario(a));
+      EXPECT_TRUE(a.obstacles.empty());
+      EXPECT_GT(a.config.time_limit, 0.0);
+      EXPECT_LE(a.config.time_limit, 400.0);
+      std::vector<Vec2> shifts;  // one per group
+      std::vector<std::size_t> group(a.agents.size());
+      for (std::size_t i = 0; i < a.agents.size(); ++i) {
+        const Vec2 d = a.agents[i].goal - a.agents[i].start;
+        EXPECT_GE(norm(d), 5.0);
+        const double heading = std::atan2(d.y, d.x);
+        EXPECT_LE(std::abs(wrap_angle(a.agents[i].theta - heading)), 0.3 + 1e-9);
+        std::size_t g = 0;
+        while (g < shifts.size() && norm(shifts[g] - d) > 1e-9) ++g;
+        if (g == shifts.size()) shifts.push_back(d);
+        group[i] = g;
+      }
+      EXPECT_GE(shifts.size(), 2u);
+      EXPECT_LE(shifts.size(), 4u);
+      group_counts.insert(shifts.size());
+      for (std::size_t i = 0; i < a.agents.size(); ++i) {
+        double nearest_mate = 1e300;
+        for (std::size_t j = 0; j < a.agents.size(); ++j) {
+          if (j == i) continue;
+          EXPECT_GE(norm(a.agents[i].start - a.agents[j].start), min_gap);
+          EXPECT_GE(norm(a.agents[i].goal - a.agents[j].goal), min_gap);
+          if (group[j] == group[i]) nearest_mate = std::min(nearest_mate, norm(a.agents[i].start - a.agents[j].start));
+        }
+        const auto mates = std::count(group.begin(), group.end(), group[i]);
+        if (mates > 1) {
+          EXPECT_LE(nearest_mate, max_neighbour);
+        }
+      }
+    }
+  }
+  EXPECT_EQ(group_counts, (std::set<std::size_t>{2, 3, 4}));
+  EXPECT_THROW(generate_scenario("groups", 1, 0), Error);
+  EXPECT_THROW(generate_scenario("groups", 81, 0), Error);
+  EXPECT_NE(to_yaml(generate_scenario("groups", 30, 1)), to_yaml(generate_scenario("groups", 30, 2)));
+}
