@@ -168,12 +168,13 @@ class LearnedPolicy final : public Policy {
     obs_->build(s, active_, vec_, w_.meta.obs.use_map ? &maps_ : nullptr, &ctx.pool);
     const std::size_t beams = w_.meta.obs.laser.beams, newest = w_.meta.obs.scan_size() - beams;
     const bool frames = assist_->needs_frame();
-    if (frames) {  // the newest raw frames, before normalisation
-      frames_.resize(n * beams);
-      for (std::size_t k = 0; k < n; ++k) std::copy_n(vec_.data() + k * vs + newest, beams, frames_.data() + k * beams);
-    }
-    // Normalised row by row (the same floats however the rows are split).
+    if (frames) frames_.resize(n * beams);
+    // The newest raw frames kept for the additions, then the rows
+    // normalised, row by row (the same floats however the rows are split).
     const auto normalise = [&](std::size_t b, std::size_t e) {
+      if (frames)
+        for (std::size_t k = b; k < e; ++k)
+          std::copy_n(vec_.data() + k * vs + newest, beams, frames_.data() + k * beams);
       w_.meta.norm.apply(std::span<float>(vec_).subspan(b * vs, (e - b) * vs), vs);
     };
     if (ctx.pool.size() > 1 && n > kFinishGrain) ctx.pool.parallel_for(n, kFinishGrain, normalise);

@@ -159,6 +159,10 @@ void ObservationBuilder::on_change(const Scene& scene, std::span<const AgentId> 
   }
 }
 
+namespace {
+constexpr std::size_t kRowGrain = 64;  // agents per range of the rows
+}  // namespace
+
 void ObservationBuilder::build(const Scene& scene, std::span<const AgentId> agents, std::span<float> vec,
                                std::vector<SparseMap>* maps, ThreadPool* pool) {
   const std::size_t n = agents.size(), ss = spec_.scan_size(), vs = spec_.vec_size();
@@ -171,28 +175,35 @@ void ObservationBuilder::build(const Scene& scene, std::span<const AgentId> agen
   }
   const bool guided = spec_.guide && !roadmap_.empty();
   if (guided && spec_.guide_lane > 0.0) mark_narrow(scene);
-  for (std::size_t k = 0; k < n; ++k) {
-    const AgentId i = agents[k];
-    float* row = vec.data() + k * vs;
-    std::copy_n(scan_.data() + k * ss, ss, row);
-    const Vec2 p = scene.position(i);
-    Vec2 d = scene.goal(i) - p;
-    double dist = norm(d);
-    if (guided) {
-      // field_for caches one field per distinct goal (goals may change).
-      const std::uint32_t f = roadmap_.field_for(scene.goal(i));
-      const double r = scene.radius(i), ahead = spec_.guide_ahead;
-      d = roadmap_.waypoint_ahead(f, {}, p, r, ahead, scratch_, nullptr, &dist) - p;
-      if (spec_.guide_lane > 0.0 && norm(d) > 0.0) {
-        find_blockers(scene, i, d / norm(d));
-        if (!blockers_.empty()) d = roadmap_.waypoint_ahead(f, blockers_, p, r, ahead, scratch_, nullptr, &dist) - p;
+  // Row by row; without the guide, whose look-ahead uses this builder's
+  // scratch, the rows are filled on the pool's threads (each row from its
+  // own agent: the same floats however the rows are split).
+  const auto rows = [&](std::size_t b, std::size_t e) {
+    for (std::size_t k = b; k < e; ++k) {
+      const AgentId i = agents[k];
+      float* row = vec.data() + k * vs;
+      std::copy_n(scan_.data() + k * ss, ss, row);
+      const Vec2 p = scene.position(i);
+      Vec2 d = scene.goal(i) - p;
+      double dist = norm(d);
+      if (guided) {
+        // field_for caches one field per distinct goal (goals may change).
+        const std::uint32_t f = roadmap_.field_for(scene.goal(i));
+        const double r = scene.radius(i), ahead = spec_.guide_ahead;
+        d = roadmap_.waypoint_ahead(f, {}, p, r, ahead, scratch_, nullptr, &dist) - p;
+        if (spec_.guide_lane > 0.0 && norm(d) > 0.0) {
+          find_blockers(scene, i, d / norm(d));
+          if (!blockers_.empty()) d = roadmap_.waypoint_ahead(f, blockers_, p, r, ahead, scratch_, nullptr, &dist) - p;
+        }
       }
+      row[ss + 0] = static_cast<float>(dist);
+      row[ss + 1] = static_cast<float>(wrap_angle(std::atan2(d.y, d.x) - scene.theta()[i]));
+      row[ss + 2] = static_cast<float>(scene.v()[i]);
+      row[ss + 3] = static_cast<float>(scene.w()[i]);
     }
-    row[ss + 0] = static_cast<float>(dist);
-    row[ss + 1] = static_cast<float>(wrap_angle(std::atan2(d.y, d.x) - scene.theta()[i]));
-    row[ss + 2] = static_cast<float>(scene.v()[i]);
-    row[ss + 3] = static_cast<float>(scene.w()[i]);
-  }
+  };
+  if (!guided && pool && pool->size() > 1 && n > kRowGrain) pool->parallel_for(n, kRowGrain, rows);
+  else rows(0, n);
   if (encoder_ && maps) {
     maps->resize(n);
     auto* maps_on_pool = pool && pool->size() > 1 ? dynamic_cast<ConcurrentMapEncoder*>(encoder_.get()) : nullptr;

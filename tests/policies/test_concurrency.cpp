@@ -102,19 +102,22 @@ TEST(Concurrency, LearnedEpisodesOnTwoThreadsMatchSerialRuns) {
 
 // One group of more robots than one chunk of the batched forward (64):
 // the chunks run on the simulation's threads, and every step's state is
-// the same at 1, 2 and 3 threads, actions sampled (the default) or not.
+// the same at 1, 2 and 3 threads, actions sampled (the default) or not,
+// with the run-time additions or without (the rows and the laser frames
+// the additions keep are filled on the threads too).
 TEST(Concurrency, LearnedChunksOnSeveralThreadsMatchOneThread) {
   Registries reg;
   baselines::register_baselines(reg);
   register_policies(reg);
   const Scenario sc = generate_scenario("circle", 150, 3);
-  for (const std::string variant : {"deepmnavigate", "local-drl", "deepmnavigate:mean"}) {
+  for (const std::string variant : {"deepmnavigate", "local-drl", "deepmnavigate:mean", "local-drl:alone"}) {
     const std::string policy = variant.substr(0, variant.find(':'));
     std::vector<std::uint64_t> first;
     for (std::size_t threads : {1, 2, 3}) {
       RunOptions opt;
       opt.policy = policy;
-      if (variant != policy) opt.params["stochastic"] = "false";
+      if (variant == policy + ":mean") opt.params["stochastic"] = "false";
+      if (variant == policy + ":alone") opt.params["assist"] = "none";  // no laser frames kept
       opt.seed = 7;
       opt.threads = threads;
       Simulation sim(sc, reg, opt);
