@@ -34,6 +34,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "mnav/baselines/baselines.hpp"
@@ -146,8 +147,10 @@ Result run_row(const Row& row, std::size_t threads, int steps, int repeats) {
 // their times, and the ratio of the sums. The first step of a turn is not
 // counted: it refills the caches the other simulation emptied, which a
 // single run does not pay for. At the end the simulations must hold the
-// same poses bit for bit (the thread count decides nothing).
+// same state bit for bit (the thread count decides nothing).
 constexpr int kTurn = 10;
+
+double median(std::vector<double> v);
 
 struct Interleaved {
   double speedup_sum[4] = {NAN, NAN, NAN, NAN}, speedup_turns[4] = {NAN, NAN, NAN, NAN};
@@ -171,30 +174,34 @@ Interleaved run_interleaved(const Row& row, const std::vector<std::size_t>& thre
   const std::size_t nt = sims.size();
   std::vector<std::vector<double>> turns(nt);  // each turn's counted milliseconds
   Interleaved res;
+  double counted_steps = 0;  // the timed steps of one simulation
   while (res.steps < steps && !sims[0]->scene().done()) {
-    const int len = std::min(kTurn, steps - res.steps);
+    // The first simulation's turn ends early if its episode does; the
+    // others (the same states) take exactly as many steps.
+    int len = std::min(kTurn, steps - res.steps);
     for (std::size_t q = 0; q < nt; ++q) {
       double counted = 0;
-      for (int k = 0; k < len; ++k) {
+      int ran = 0;
+      for (; ran < len && !sims[q]->scene().done(); ++ran) {
         const auto t0 = std::chrono::steady_clock::now();
         sims[q]->step();
-        if (k > 0) counted += 1e3 * seconds_since(t0);
+        if (ran > 0) counted += 1e3 * seconds_since(t0);
       }
+      if (q == 0) len = ran;
       if (len > 1) turns[q].push_back(counted);
     }
+    if (len > 1) counted_steps += len - 1;
     res.steps += len;
   }
   if (turns[0].empty()) return res;
+  // The whole state (poses, velocities, statuses) bit for bit.
   res.identical = true;
   for (std::size_t q = 1; q < nt; ++q)
-    for (std::size_t i = 0; i < sc.agents.size(); ++i) {
-      const auto a = sims[0]->scene().position(static_cast<mnav::AgentId>(i));
-      const auto b = sims[q]->scene().position(static_cast<mnav::AgentId>(i));
-      if (std::memcmp(&a, &b, sizeof a) != 0) res.identical = false;
-    }
-  double counted_steps = 0, sum0 = 0;
+    if (sims[q]->scene().state_hash() != sims[0]->scene().state_hash() ||
+        sims[q]->scene().steps() != sims[0]->scene().steps())
+      res.identical = false;
+  double sum0 = 0;
   for (std::size_t k = 0; k < turns[0].size(); ++k) sum0 += turns[0][k];
-  for (int done = 0; done < res.steps; done += kTurn) counted_steps += std::min(kTurn, res.steps - done) - 1;
   for (std::size_t q = 0; q < nt && q < 4; ++q) {
     double sum = 0;
     std::vector<double> ratio;
@@ -204,8 +211,7 @@ Interleaved run_interleaved(const Row& row, const std::vector<std::size_t>& thre
     }
     res.ms_per_step[q] = sum / counted_steps;
     res.speedup_sum[q] = sum0 / sum;
-    std::sort(ratio.begin(), ratio.end());
-    res.speedup_turns[q] = ratio[ratio.size() / 2];
+    res.speedup_turns[q] = median(ratio);
   }
   res.ok = true;
   return res;
@@ -214,6 +220,7 @@ Interleaved run_interleaved(const Row& row, const std::vector<std::size_t>& thre
 // A result of type R from fn() in a child process, through a pipe.
 template <class R, class Fn>
 R child_result(const Row& row, Fn&& fn) {
+  static_assert(std::is_trivially_copyable_v<R>, "the result crosses a pipe as bytes");
   int fd[2];
   if (pipe(fd) != 0) return {};
   std::fflush(stdout);
@@ -333,6 +340,10 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "bench_scale: --interleave needs 2 to 4 thread counts\n");
     return 2;
   }
+  if (interleave && steps < 2) {
+    std::fprintf(stderr, "bench_scale: --interleave needs --steps 2 or more (a turn's first step is not timed)\n");
+    return 2;
+  }
 
   std::string label_params;
   for (const auto& [k, v] : g_params) label_params += (label_params.empty() ? " (" : ", ") + k + "=" + v;
@@ -341,7 +352,7 @@ int main(int argc, char** argv) {
     // The speed-up of steps taken side by side (run_interleaved); each
     // repeat a child process of its own, the medians over the repeats.
     std::printf("| scene | policy | threads | ms/step | speed-up (summed steps) | speed-up (median of turns) | "
-                "same poses |\n");
+                "same state |\n");
     std::printf("|---|---|---|---|---|---|---|\n");
     for (const auto& row : rows) {
       const std::size_t nt = threads.size();
@@ -369,7 +380,7 @@ int main(int argc, char** argv) {
         std::printf("| circle %d%s, %d steps | %s%s | %zu | %s | %s | %s | %s |\n", row.agents,
                     row.policy == "orca" ? ", holonomic" : "", steps_run, row.policy.c_str(), label_params.c_str(),
                     threads[q], any ? fmt(median(ms[q]), 2).c_str() : "failed", q ? spread(sum[q]).c_str() : "-",
-                    q ? spread(turns_of[q]).c_str() : "-", q ? (identical ? "yes" : "NO") : "-");
+                    q ? spread(turns_of[q]).c_str() : "-", q && any ? (identical ? "yes" : "NO") : "-");
         std::fflush(stdout);
       }
     }

@@ -555,10 +555,11 @@ Scenario clutter(int n, std::uint64_t seed) {
 // Packed groups crossing: 2-4 groups, each a hexagonal lattice of robots
 // 0.5-0.8 m apart (centre to centre, jittered by up to 6 cm per axis), set
 // round the origin at distance D and sent, formation kept, to the point
-// opposite their centre, all turned by one angle of up to 0.3 rad. Every robot starts with
-// neighbours at its sides closer than any other family's rejection sampler
-// allows (0.54 m), so the crossing is dense the way a crowd is: robots
-// abreast must hold their lane while the other groups pass through theirs.
+// opposite their centre, all turned by one angle of up to 0.3 rad. About
+// 0.2-0.55 m^2 per robot inside a group, where the families placed by
+// rejection leave 0.75 or more, so the crossing is dense the way a crowd
+// is: robots abreast must hold their lane while the other groups pass
+// through theirs.
 Scenario groups(int n, std::uint64_t seed) {
   check_count("groups", n, 2, 80);
   Scenario s = base("groups", n, seed);

@@ -160,9 +160,8 @@ TEST(TrainingFamilies, BadCountsAreRefused) {
 // groups: packed formations crossing. Checked by brute force over every
 // pair: starts and goals apart by the lattice spacing less the jitter,
 // robots of a group sharing one displacement (the formation kept), 2 to 4
-// groups, each robot with a neighbour of its group nearer than any other
-// family's 0.54 m + 0.54 m arc spacing allows, heading within 0.3 rad of
-// its goal.
+// groups, each robot of a group of two or more with a mate within the
+// largest spacing plus the jitter, heading within 0.3 rad of its goal.
 TEST(TrainingFamilies, GroupsArePackedFormationsCrossing) {
   const double min_gap = 0.5 - 2.0 * std::sqrt(2.0) * 0.06;  // spacing less the worst jitter
   const double max_neighbour = 0.8 + 2.0 * std::sqrt(2.0) * 0.06;
@@ -211,4 +210,40 @@ TEST(TrainingFamilies, GroupsArePackedFormationsCrossing) {
   EXPECT_THROW(generate_scenario("groups", 1, 0), Error);
   EXPECT_THROW(generate_scenario("groups", 81, 0), Error);
   EXPECT_NE(to_yaml(generate_scenario("groups", 30, 1)), to_yaml(generate_scenario("groups", 30, 2)));
+}
+
+// groups: robots of different groups keep 0.6 m between them, starts and
+// goals alike, also where the groups are too large for the distance drawn
+// (3-6 m) and the distance is set by the groups' size instead (some group
+// then starts more than 6 m from the centre: checked to happen).
+TEST(TrainingFamilies, GroupsKeepTheirDistance) {
+  int widened = 0;
+  for (int n : {30, 32, 33, 40, 60, 80}) {
+    for (std::uint64_t seed = 0; seed < 400; ++seed) {
+      const Scenario a = generate_scenario("groups", n, seed);
+      std::vector<Vec2> shifts;
+      std::vector<std::size_t> group(a.agents.size());
+      for (std::size_t i = 0; i < a.agents.size(); ++i) {
+        const Vec2 d = a.agents[i].goal - a.agents[i].start;
+        std::size_t g = 0;
+        while (g < shifts.size() && norm(shifts[g] - d) > 1e-9) ++g;
+        if (g == shifts.size()) shifts.push_back(d);
+        group[i] = g;
+      }
+      std::vector<Vec2> sum(shifts.size());
+      std::vector<int> count(shifts.size());
+      for (std::size_t i = 0; i < a.agents.size(); ++i) {
+        sum[group[i]] = sum[group[i]] + a.agents[i].start;
+        ++count[group[i]];
+        for (std::size_t j = i + 1; j < a.agents.size(); ++j) {
+          if (group[i] == group[j]) continue;
+          ASSERT_GE(norm(a.agents[i].start - a.agents[j].start), 0.6 - 1e-9) << "N=" << n << " seed " << seed;
+          ASSERT_GE(norm(a.agents[i].goal - a.agents[j].goal), 0.6 - 1e-9) << "N=" << n << " seed " << seed;
+        }
+      }
+      for (std::size_t g = 0; g < shifts.size(); ++g)
+        if (norm(sum[g] * (1.0 / count[g])) > 6.2) ++widened;  // the centroid is within 0.06 m of the centre
+    }
+  }
+  EXPECT_GT(widened, 0);
 }
