@@ -2,12 +2,14 @@
 over its second training stage (PPO on the paper's reward, the network
 alone), deepmnavigate beside local-drl. That stage is every PPO stage of
 the recipe: "ppo", then "ppo-self-guard" (the same PPO with the guard's own
-labels); a dotted line marks where one gives way to the next.
+labels), then deepmnavigate's "ppo-self-guard-crowd" and
+"ppo-self-guard-groups" (the same with crowds added to the scenes); a
+dotted line marks where one gives way to the next.
 
     python3 results/fig6/plot_reward.py            # from the repository root
 
 reads training/deepmnavigate-alone/log.csv and training/local-drl-alone/log.csv
-(the rows of the stages in `--stage`, "ppo,ppo-self-guard") and writes results/fig6/reward.png and
+(the rows of the stages in `--stage`, those four by default) and writes results/fig6/reward.png and
 results/fig6/reward.csv (per run: iteration in the stage, agent-steps in the
 stage, the iteration's mean return and its moving average over `--window`
 iterations). Both are written to a temporary file and renamed.
@@ -60,7 +62,8 @@ def moving_average(xs, window):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--stage", default="ppo,ppo-self-guard", help="stages, comma-separated")
+    ap.add_argument("--stage", default="ppo,ppo-self-guard,ppo-self-guard-crowd,ppo-self-guard-groups",
+                    help="stages, comma-separated")
     ap.add_argument("--window", type=int, default=20)
     ap.add_argument("--out", default="results/fig6")
     a = ap.parse_args()
@@ -103,7 +106,7 @@ def main():
         for prev, cur in zip(rows, rows[1:]):
             if cur[3] != prev[3]:  # the next stage starts
                 ax.axvline(cur[1] / 1e6, color=colour, linestyle=":", linewidth=1.0)
-    ax.set_xlabel(f"agent-steps in the PPO stages (millions; dotted: {a.stage.split(',')[-1]} begins)")
+    ax.set_xlabel("agent-steps in the PPO stages (millions; dotted: the next stage begins)")
     ax.set_ylabel(f"mean episode return ({a.window}-iteration average)")
     ax.set_title("Stage-2 reward, the network alone (paper Fig. 6)")
     ax.grid(alpha=0.3)

@@ -24,6 +24,14 @@
 #             the network can meet from its own laser, unlike the expert's
 #             recovery (a stall timer). The ppo stage before it reached
 #             a flat reward and is cut where it stood.
+#   ppo-self-guard-crowd: the same, with exchanges of 60 robots added to
+#             the mix (a ring of about 10 m): the crowd crossings the
+#             network came to collide in while the tight scenes improved.
+#             Cut after 20 iterations for the next stage.
+#   ppo-self-guard-groups: the same, with packed groups crossing (robots
+#             0.5-0.8 m apart, denser than any other family) in place of
+#             half the 60-robot exchanges: in the circles the network
+#             collided with its neighbours abreast as the ring closed in.
 #
 # Training families only (no benchmark family, no scenarios/tight scene), the
 # tight ones (hallway, junction, doorway, passages) weighted up; four scenes
@@ -65,8 +73,42 @@ stages:
     bc: 0.05
     scenes: *mix
   - name: ppo-self-guard
-    iterations: 2000
+    iterations: 276
     lr: 5.0e-5
     bc: 1.0
     self_guard: 0.25
     scenes: *mix
+  - name: ppo-self-guard-crowd
+    iterations: 20
+    lr: 5.0e-5
+    bc: 1.0
+    self_guard: 0.25
+    scenes:
+      - {family: swap, agents: 24, weight: 2}
+      - {family: swap, agents: 40}
+      - {family: swap, agents: 60, weight: 2}
+      - {family: free, agents: 20}
+      - {family: passage, agents: 10}
+      - {family: passages, agents: 10, weight: 2}
+      - {family: hallway, agents: 12, weight: 3}
+      - {family: junction, agents: 12, weight: 2}
+      - {family: doorway, agents: 12, weight: 2}
+      - {family: clutter, agents: 20, weight: 2}
+  - name: ppo-self-guard-groups
+    iterations: 2000
+    lr: 5.0e-5
+    bc: 1.0
+    self_guard: 0.25
+    scenes:
+      - {family: swap, agents: 24, weight: 2}
+      - {family: swap, agents: 40}
+      - {family: swap, agents: 60}
+      - {family: groups, agents: 30, weight: 2}
+      - {family: groups, agents: 50}
+      - {family: free, agents: 20}
+      - {family: passage, agents: 10}
+      - {family: passages, agents: 10, weight: 2}
+      - {family: hallway, agents: 12, weight: 3}
+      - {family: junction, agents: 12, weight: 2}
+      - {family: doorway, agents: 12, weight: 2}
+      - {family: clutter, agents: 20, weight: 2}
