@@ -107,16 +107,22 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// One row at one thread count, in this (child) process.
-Result run_row(const Row& row, std::size_t threads, int steps, int repeats) {
-  const bool holonomic = row.policy == "orca";
-  const mnav::Scenario sc = circle(row.agents, holonomic);
+// The run options of a row at a thread count.
+mnav::RunOptions options(const Row& row, std::size_t threads) {
   mnav::RunOptions o;
   o.policy = row.policy;
   o.threads = threads;
   if (row.policy == "local-drl" || row.policy == "deepmnavigate")
     o.params["torch_threads"] = "1";  // the learned policies' own thread option is not --threads
   for (const auto& [k, v] : g_params) o.params[k] = v;
+  return o;
+}
+
+// One row at one thread count, in this (child) process.
+Result run_row(const Row& row, std::size_t threads, int steps, int repeats) {
+  const bool holonomic = row.policy == "orca";
+  const mnav::Scenario sc = circle(row.agents, holonomic);
+  const mnav::RunOptions o = options(row, threads);
   Result res;
   std::vector<double> per_step;
   for (int k = 0; k < repeats; ++k) {
@@ -163,14 +169,7 @@ Interleaved run_interleaved(const Row& row, const std::vector<std::size_t>& thre
   const bool holonomic = row.policy == "orca";
   const mnav::Scenario sc = circle(row.agents, holonomic);
   std::vector<std::unique_ptr<mnav::Simulation>> sims;
-  for (const std::size_t t : threads) {
-    mnav::RunOptions o;
-    o.policy = row.policy;
-    o.threads = t;
-    if (row.policy == "local-drl" || row.policy == "deepmnavigate") o.params["torch_threads"] = "1";
-    for (const auto& [k, v] : g_params) o.params[k] = v;
-    sims.push_back(std::make_unique<mnav::Simulation>(sc, registries(), o));
-  }
+  for (const std::size_t t : threads) sims.push_back(std::make_unique<mnav::Simulation>(sc, registries(), options(row, t)));
   const std::size_t nt = sims.size();
   std::vector<std::vector<double>> turns(nt);  // each turn's counted milliseconds
   Interleaved res;
@@ -282,6 +281,13 @@ std::string fmt(double v, int prec) {
   return b;
 }
 
+// "median×, range min–max" of ratios; "-" without any.
+std::string spread(const std::vector<double>& v) {
+  if (v.empty()) return "-";
+  return fmt(median(v), 2) + "×, range " + fmt(*std::min_element(v.begin(), v.end()), 2) + "–" +
+         fmt(*std::max_element(v.begin(), v.end()), 2);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -372,11 +378,6 @@ int main(int argc, char** argv) {
         }
       }
       for (std::size_t q = 0; q < nt; ++q) {
-        auto spread = [](const std::vector<double>& v) {
-          if (v.empty()) return std::string("-");
-          return fmt(median(v), 2) + "×, range " + fmt(*std::min_element(v.begin(), v.end()), 2) + "–" +
-                 fmt(*std::max_element(v.begin(), v.end()), 2);
-        };
         std::printf("| circle %d%s, %d steps | %s%s | %zu | %s | %s | %s | %s |\n", row.agents,
                     row.policy == "orca" ? ", holonomic" : "", steps_run, row.policy.c_str(), label_params.c_str(),
                     threads[q], any ? fmt(median(ms[q]), 2).c_str() : "failed", q ? spread(sum[q]).c_str() : "-",
@@ -417,10 +418,6 @@ int main(int argc, char** argv) {
         ratio[q].push_back(one.ms_per_step / ms);
       }
     }
-    auto spread = [](const std::vector<double>& v) {
-      return fmt(median(v), 2) + "×, range " + fmt(*std::min_element(v.begin(), v.end()), 2) + "–" +
-             fmt(*std::max_element(v.begin(), v.end()), 2);
-    };
     for (std::size_t q = 0; q < nt; ++q) {
       const std::size_t t = threads[q];
       Result r = first[q];
@@ -428,7 +425,7 @@ int main(int argc, char** argv) {
       std::string ref = "-";
       if (!theirs[q].empty())
         ref = fmt(median(theirs[q]), 2) + (t == 1 ? " serial" : " OpenMP") + " (mnav " + spread(ratio[q]) + ")";
-      const std::string up = speedup[q].empty() ? "-" : spread(speedup[q]);
+      const std::string up = spread(speedup[q]);
       // What the agents cost: the peak over that of the same run with two
       // agents (the libraries' code and the process's fixed state).
       const Result base = in_child({row.policy, 2}, t, 2, 1);

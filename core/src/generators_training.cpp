@@ -552,65 +552,6 @@ Scenario clutter(int n, std::uint64_t seed) {
   return s;
 }
 
-// Packed groups crossing: 2-4 groups, each a hexagonal lattice of robots
-// 0.5-0.8 m apart (centre to centre, jittered by up to 6 cm per axis), set
-// round the origin at distance D and sent, formation kept, to the point
-// opposite their centre, all turned by one angle of up to 0.3 rad. About
-// 0.2-0.55 m^2 per robot inside a group, where the families placed by
-// rejection leave 0.75 or more, so the crossing is dense the way a crowd
-// is: robots abreast must hold their lane while the other groups pass
-// through theirs.
-Scenario groups(int n, std::uint64_t seed) {
-  check_count("groups", n, 2, 80);
-  Scenario s = base("groups", n, seed);
-  Rng rng(seed, 14);
-  const int k = std::min(n, 2 + static_cast<int>(rng.below(3)));
-  const double a = rng.uniform(0.5, 0.8), jitter = 0.06;
-  // The lattice points nearest the group's centre, ties broken by position
-  // so the order never depends on rounding.
-  const int largest = (n + k - 1) / k, span = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(largest)))) + 2;
-  std::vector<Vec2> lattice;
-  for (int j = -span; j <= span; ++j)
-    for (int i = -span; i <= span; ++i) lattice.push_back({a * (i + 0.5 * j), a * (std::sqrt(3.0) / 2.0) * j});
-  std::stable_sort(lattice.begin(), lattice.end(), [](Vec2 p, Vec2 q) {
-    const double dp = p.x * p.x + p.y * p.y, dq = q.x * q.x + q.y * q.y;
-    if (std::abs(dp - dq) > 1e-9) return dp < dq;
-    return p.y != q.y ? p.y < q.y : p.x < q.x;
-  });
-  std::vector<std::vector<Vec2>> offsets(static_cast<std::size_t>(k));
-  double rho = 0.0;  // the largest group's radius, jitter included
-  for (int g = 0; g < k; ++g) {
-    const int m = n / k + (g < n % k ? 1 : 0);
-    const double turn = rng.uniform(-kPi, kPi), c = std::cos(turn), sn = std::sin(turn);
-    for (int q = 0; q < m; ++q) {
-      const Vec2 p = lattice[static_cast<std::size_t>(q)];
-      const Vec2 o{c * p.x - sn * p.y + rng.uniform(-jitter, jitter), sn * p.x + c * p.y + rng.uniform(-jitter, jitter)};
-      offsets[static_cast<std::size_t>(g)].push_back(o);
-      rho = std::max(rho, norm(o));
-    }
-  }
-  // Centres 2 pi / k apart, each turned by up to 0.2 rad: neighbouring
-  // groups keep 0.6 m between their discs at any turn.
-  const double spread = 0.2;
-  const double dist = std::max(rng.uniform(3.0, 6.0), (rho + 0.3) / std::sin(kPi / k - spread));
-  // One turn of the goals for all groups, so the goal regions keep the
-  // starts' separation.
-  const double phase = rng.uniform(-kPi, kPi), turn = rng.uniform(-0.3, 0.3);
-  for (int g = 0; g < k; ++g) {
-    const double at = phase + 2.0 * kPi * g / k + rng.uniform(-spread, spread);
-    const Vec2 centre{dist * std::cos(at), dist * std::sin(at)};
-    const double to = at + kPi + turn;
-    const Vec2 target{dist * std::cos(to), dist * std::sin(to)};
-    for (const Vec2& o : offsets[static_cast<std::size_t>(g)]) {
-      const Vec2 start = centre + o, goal = target + o;
-      const Vec2 d = goal - start;
-      add_agent(s, start, std::atan2(d.y, d.x) + rng.uniform(-0.3, 0.3), goal);
-    }
-  }
-  s.config.time_limit = std::ceil(10.0 * dist + 10.0);
-  return s;
-}
-
 }  // namespace
 
 bool training_scene(const std::string& family, int n, std::uint64_t seed, Scenario& out) {
@@ -618,7 +559,6 @@ bool training_scene(const std::string& family, int n, std::uint64_t seed, Scenar
   else if (family == "junction") out = junction(n, seed);
   else if (family == "doorway") out = doorway(n, seed);
   else if (family == "clutter") out = clutter(n, seed);
-  else if (family == "groups") out = groups(n, seed);
   else return false;
   return true;
 }

@@ -281,7 +281,7 @@ TEST(PluginLoader, NewRegistriesAtAReusedAddressGetEntries) {
   // a build without the tool (MNAV_BUILD_APPS=OFF) has no plugin to load.
   // Skipped, not failed, when the build has the apps tests off: the plugin
   // this test loads is built only with them, so there is nothing to load.
-  if (!std::filesystem::exists(plugin)) GTEST_SKIP() << plugin << " not built (apps tests off)";  // reason: above
+  if (!std::filesystem::exists(plugin)) GTEST_SKIP() << plugin << " not built (apps tests off)";  // skip reason: the plugin is built only with the apps tests
   alignas(mnav::Registries) unsigned char storage[sizeof(mnav::Registries)];
   auto* a = new (storage) mnav::Registries;
   mnav::load_plugin(plugin, *a);
