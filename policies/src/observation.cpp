@@ -223,6 +223,22 @@ double ObservationBuilder::goal_distance(const Scene& scene, AgentId i) {
   return dist;
 }
 
+void PathDistance::reset(const Scene& scene, std::span<const AgentId> agents, double clearance) {
+  route_ = Roadmap();
+  field_.assign(scene.num_agents(), 0);
+  if (scene.obstacles().empty()) return;
+  double r = 0.0;
+  for (AgentId i : agents) r = std::max(r, scene.radius(i));
+  route_.build(scene.obstacles(), r + clearance);
+  for (AgentId i : agents) field_[i] = route_.field_for(scene.goal(i));
+}
+
+double PathDistance::operator()(const Scene& scene, AgentId i) {
+  double dist = norm(scene.goal(i) - scene.position(i));
+  if (!route_.empty()) route_.waypoint(field_[i], scene.position(i), scene.radius(i), scratch_, nullptr, &dist);
+  return dist;
+}
+
 namespace {
 constexpr double kLookahead = 4.0;       // m: oncoming robots farther away do not count
 constexpr double kFacing = 0.5;          // cos 60 degrees

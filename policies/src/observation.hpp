@@ -151,6 +151,24 @@ class ObservationBuilder {
   std::vector<Roadmap::Disc> blockers_;
 };
 
+/// The reward's approaching distance along the shortest path round the
+/// static obstacles when the observation has no guide (a training stage's
+/// `approach: path`): the network sees the paper's straight-line goal, and
+/// only the reward knows the way round. The path keeps the agents' largest
+/// radius plus `clearance` from the obstacles (Roadmap::waypoint's length).
+class PathDistance {
+ public:
+  void reset(const Scene& scene, std::span<const AgentId> agents, double clearance);
+  /// Agent i's path length to its goal; the straight line when there are
+  /// no obstacles or no path is found (Roadmap::waypoint's fallback).
+  double operator()(const Scene& scene, AgentId i);
+
+ private:
+  Roadmap route_;
+  Roadmap::Scratch scratch_;
+  std::vector<std::uint32_t> field_;  // (scene agents) the goal's distance field
+};
+
 /// The reward's proximity term (our addition, off in the paper's reward):
 /// coef * max(0, 1 - clearance / distance), where clearance is the distance
 /// from the robot's surface to the nearest surface seen in `frame`, one laser

@@ -24,6 +24,8 @@ void Trainer::new_episode(Env& e, int it, std::size_t env, int episode, const St
   for (std::size_t i = 0; i < e.ids.size(); ++i) e.ids[i] = static_cast<AgentId>(i);
   e.obs = std::make_unique<ObservationBuilder>(cfg_.obs, reg_);
   e.obs->reset(e.scene, e.ids);
+  e.path = st.approach_path;
+  if (e.path && !cfg_.obs.guide) e.route.reset(e.scene, e.ids, st.approach_clearance);
   e.prev_dist.resize(e.ids.size());
   for (AgentId i : e.ids) e.prev_dist[i] = approach_distance(e, i);
   e.seq.assign(e.ids.size(), -1);

@@ -215,7 +215,7 @@ TrainConfig load_train_config(const std::string& path) {
       if (r["approach"]) {
         const std::string a = in.text(r["approach"], "reward.approach");
         if (a != "straight" && a != "path")
-          in.fail("reward.approach", "must be straight (the paper's) or path (along the guide; needs guide:)");
+          in.fail("reward.approach", "must be straight (the paper's) or path (round the static obstacles)");
         c.approach_path = a == "path";
       }
     }
@@ -237,7 +237,8 @@ TrainConfig load_train_config(const std::string& path) {
     std::int64_t total = 0;
     for (std::size_t k = 0; k < st.size(); ++k) {
       const std::string f = "stages[" + std::to_string(k) + "]";
-      in.keys(st[k], f, {"name", "iterations", "envs", "horizon", "lr", "imitation", "bc", "emphasis", "self_guard", "critic_only", "scenes"});
+      in.keys(st[k], f, {"name", "iterations", "envs", "horizon", "lr", "imitation", "bc", "emphasis", "self_guard", "critic_only", "approach",
+                              "approach_clearance", "scenes"});
       Stage s;
       s.name = st[k]["name"] ? in.text(st[k]["name"], f + ".name") : "stage" + std::to_string(k + 1);
       if (!st[k]["iterations"]) in.fail(f + ".iterations", "missing");
@@ -273,6 +274,18 @@ TrainConfig load_train_config(const std::string& path) {
         if (s.critic_only && s.needs_labels())
           in.fail(f + ".critic_only", "cannot be combined with imitation or bc (they train the actor)");
       }
+      s.approach_path = c.approach_path;
+      if (st[k]["approach"]) {
+        const std::string a = in.text(st[k]["approach"], f + ".approach");
+        if (a != "straight" && a != "path")
+          in.fail(f + ".approach", "must be straight (the paper's) or path (round the static obstacles)");
+        s.approach_path = a == "path";
+      }
+      if (st[k]["approach_clearance"]) {
+        s.approach_clearance = in.num(st[k]["approach_clearance"], f + ".approach_clearance", 0.0, 10.0);
+        if (!s.approach_path || c.obs.guide)
+          in.fail(f + ".approach_clearance", "the margin of the reward's own path: needs approach: path and no guide");
+      }
       if (s.needs_expert() && c.expert.policy.empty())
         in.fail(f, "imitation needs an expert (top-level `expert: {policy: ..., params: ...}`)");
       const auto sc = st[k]["scenes"];
@@ -294,8 +307,6 @@ TrainConfig load_train_config(const std::string& path) {
       }
       c.stages.push_back(s);
     }
-    if (c.approach_path && !c.obs.guide)
-      in.fail("reward.approach", "path needs the guide (top-level guide: {...})");
   } catch (const YAML::Exception& e) {
     in.fail("", std::string("malformed configuration: ") + e.msg);
   }

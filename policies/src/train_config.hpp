@@ -59,6 +59,15 @@ struct Stage {
   /// a value function fitted to a changed observation or reward before PPO
   /// uses its advantages.
   bool critic_only = false;
+  /// The approaching term's distance in this stage (`approach`; default the
+  /// top-level `reward.approach`): the straight line (the paper's), or the
+  /// shortest path round the static obstacles. With the guide it is the
+  /// guide's path (the distance the goal input shows); without it the
+  /// trainer's own roadmap gives it, keeping each robot's largest radius
+  /// plus `approach_clearance` from the walls, and the observation stays the
+  /// paper's: only the reward knows the way round.
+  bool approach_path = false;
+  double approach_clearance = 0.02;  ///< m, the path's margin without the guide
 };
 
 /// The privileged expert of imitation stages: any registered policy.
@@ -88,9 +97,9 @@ struct TrainConfig {
   /// distance from the robot's surface to the nearest surface its newest
   /// laser frame sees.
   double r_proximity = 0.0, proximity_distance = 0.2;
-  /// Our addition: with `guide`, the approaching term can pay for progress
-  /// along the guide's shortest path round the obstacles (the distance the
-  /// goal input shows) instead of the straight line (the paper's reward).
+  /// Our addition: the approaching term can pay for progress along the
+  /// shortest path round the obstacles instead of the straight line (the
+  /// paper's reward). The stages' default (Stage::approach_path).
   bool approach_path = false;
   ExpertSpec expert;
   /// The learned policies' laser guard in the training loop (LaserGuard;

@@ -169,6 +169,10 @@ nlohmann::json resume_key(const TrainConfig& c, int iteration, const nlohmann::j
       if (g.emphasis > 0.0) j["emphasis"] = g.emphasis;
       if (g.self_guard > 0.0) j["self_guard"] = g.self_guard;
       j["critic_only"] = g.critic_only;
+      // Recorded where it is not the run's default, so that keys written
+      // before stages could choose it still match.
+      if (g.approach_path != c.approach_path) j["approach"] = g.approach_path ? "path" : "straight";
+      if (g.approach_path && !c.obs.guide) j["approach_clearance"] = g.approach_clearance;
       json sc = json::array();
       for (const auto& m : g.scenes) sc.push_back({{"family", m.family}, {"agents", m.agents}, {"weight", m.weight}});
       j["scenes"] = sc;

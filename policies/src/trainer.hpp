@@ -71,6 +71,11 @@ struct Env {
   std::vector<long> seq;  // current sequence of each agent, -1 when none
   std::unique_ptr<Policy> expert;  // labels (imitation stages, bc); null otherwise
   std::uint64_t expert_seed = 0;
+  // The approaching term's distance: along a path round the static
+  // obstacles (the stage's approach: path), else the straight line. Without
+  // the guide the path is this roadmap's (the observation does not show it).
+  bool path = false;
+  PathDistance route;
 };
 
 class Trainer {
@@ -87,9 +92,11 @@ class Trainer {
   };
 
   // The approaching term's distance: the straight line (the paper's), or
-  // along the guide's path (reward.approach: path).
+  // along the shortest path round the static obstacles (approach: path):
+  // the guide's when there is one, else the environment's own roadmap.
   double approach_distance(Env& e, AgentId i) const {
-    return cfg_.approach_path ? e.obs->goal_distance(e.scene, i) : norm(e.scene.goal(i) - e.scene.position(i));
+    if (!e.path) return norm(e.scene.goal(i) - e.scene.position(i));
+    return cfg_.obs.guide ? e.obs->goal_distance(e.scene, i) : e.route(e.scene, i);
   }
 
   void init_from(const std::string& file);

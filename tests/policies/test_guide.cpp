@@ -120,6 +120,39 @@ TEST(Guide, ApproachDistanceIsThePathLength) {
   EXPECT_NEAR(off.goal_distance(s, 0), 6.0, 1e-12);
 }
 
+// Without the guide (a stage's approach: path), the reward's own path: the
+// same mitred path by hand with c = 0.12 + 0.02, the guide's goal distance
+// at the same clearance, and a potential along the way: a robot moved
+// along the first leg is nearer by just the distance moved. No obstacles:
+// the straight line.
+TEST(Guide, RewardPathWithoutTheGuide) {
+  Scene s = square_scene();
+  const std::vector<AgentId> agents = {0, 1};
+  PathDistance path;
+  path.reset(s, agents, 0.02);
+  const double c = 0.14, len = 2.0 * std::hypot(2.0 - c, 1.0 + c) + 2.0 * (1.0 + c);
+  EXPECT_NEAR(path(s, 0), len, 1e-5);
+  EXPECT_NEAR(path(s, 1), 6.0, 1e-9);
+  ObsSpec spec;
+  spec.laser.beams = 32;
+  spec.laser.frames = 1;
+  spec.guide = true;
+  spec.guide_clearance = 0.02;
+  ObservationBuilder guided(spec);
+  guided.reset(s, agents);
+  EXPECT_NEAR(path(s, 0), guided.goal_distance(s, 0), 1e-12);
+  // 0.5 m along the leg toward the corner node (-1 - c, 1 + c) or its mirror
+  // image: either is as short.
+  const Vec2 node{-1.0 - c, 1.0 + c}, from{-3.0, 0.0}, u = (node - from) / norm(node - from);
+  s.set_pose(0, from + 0.5 * u, 0.0);
+  EXPECT_NEAR(path(s, 0), len - 0.5, 1e-5);
+  Scene open;
+  open.add_agent({}, {0, 0}, 1.0, {2, 2});
+  PathDistance none;
+  none.reset(open, std::vector<AgentId>{0}, 0.02);
+  EXPECT_NEAR(none(open, 0), std::hypot(2.0, 2.0), 1e-12);
+}
+
 TEST(Guide, WithoutObstaclesItIsTheStraightLine) {
   Scene s;
   s.add_agent({}, {0, 0}, 1.0, {2, 2});
@@ -142,6 +175,17 @@ TEST(Guide, TrainingConfigurationTurnsItOn) {
   EXPECT_TRUE(c.obs.guide);
   EXPECT_EQ(c.obs.guide_clearance, 0.1);
   EXPECT_EQ(load("guide: {clearance: 0.3}\n" + st).obs.guide_clearance, 0.3);
+  // The reward's path: per stage, the top-level reward.approach its default.
+  const TrainConfig p = load("reward: {approach: path}\nstages: [{iterations: 1, scenes: [{family: free}]},\n"
+                             "  {iterations: 1, approach: straight, scenes: [{family: free}]},\n"
+                             "  {iterations: 1, approach_clearance: 0.05, scenes: [{family: free}]}]\n");
+  EXPECT_FALSE(p.obs.guide);
+  EXPECT_TRUE(p.stages[0].approach_path);
+  EXPECT_FALSE(p.stages[1].approach_path);
+  EXPECT_TRUE(p.stages[2].approach_path);
+  EXPECT_EQ(p.stages[0].approach_clearance, 0.02);
+  EXPECT_EQ(p.stages[2].approach_clearance, 0.05);
+  EXPECT_FALSE(load(st).stages[0].approach_path);  // the paper's straight line by default
   fs::remove_all(d);
 }
 

@@ -178,7 +178,17 @@ TEST(Training, BadConfigurationsNameTheField) {
   EXPECT_EQ(field_of("guide: {clearance: -1}\n" + st), "guide.clearance");
   EXPECT_EQ(field_of("guide: {kind: potential}\n" + st), "guide.kind");
   EXPECT_EQ(field_of("guide: roadmap\n" + st), "guide");
-  EXPECT_EQ(field_of("reward: {approach: path}\n" + st), "reward.approach");  // path needs the guide
+  EXPECT_EQ(field_of("stages: [{iterations: 1, approach: diagonal, scenes: [{family: free, agents: 2}]}]\n"),
+            "stages[0].approach");
+  // The reward path's margin: only for a path the trainer draws itself.
+  EXPECT_EQ(field_of("stages: [{iterations: 1, approach_clearance: 0.1, scenes: [{family: free, agents: 2}]}]\n"),
+            "stages[0].approach_clearance");
+  EXPECT_EQ(field_of("guide: {}\nstages: [{iterations: 1, approach: path, approach_clearance: 0.1, "
+                     "scenes: [{family: free, agents: 2}]}]\n"),
+            "stages[0].approach_clearance");
+  EXPECT_EQ(field_of("stages: [{iterations: 1, approach: path, approach_clearance: -1, "
+                     "scenes: [{family: free, agents: 2}]}]\n"),
+            "stages[0].approach_clearance");
   EXPECT_EQ(field_of("reward: {approach: diagonal}\nguide: {}\n" + st), "reward.approach");
   EXPECT_EQ(field_of("stages: [{iterations: 1, critic_only: yes, scenes: [{family: free, agents: 2}]}]\n"),
             "stages[0].critic_only");
@@ -527,6 +537,7 @@ TEST(Training, ResumeRefusesAChangedConfiguration) {
   EXPECT_EQ(field_of("scenes: [{family: passage, agents: 2}]", "scenes: [{family: passage, agents: 3}]"),
             "stages[1].scenes[0].agents");
   EXPECT_EQ(field_of("stages:", "reward: {proximity: -0.1}\nstages:"), "reward.proximity");
+  EXPECT_EQ(field_of("{name: b, iterations: ", "{name: b, approach: path, iterations: "), "stages[1].approach");
   // Allowed: the recipe lengthened (5 iterations instead of 3), and the checkpoint interval.
   EXPECT_EQ(field_of("", ""), "");
   fs::remove_all(d);
