@@ -1,6 +1,7 @@
 #include "mnav/core/plugin_loader.hpp"
 
 #include <dlfcn.h>
+#include <elf.h>
 
 #include <algorithm>
 #include <cmath>
@@ -58,6 +59,43 @@ bool registered_from(const Registries& r, const std::string& canon) {
   return from(r.policies, canon) || from(r.maps, canon) || from(r.sensors, canon);
 }
 
+// The dynamic loader maps an ELF file's segments as its program headers
+// describe them; a segment that reaches past the end of a truncated file
+// is mapped all the same, and the first read of it raises SIGBUS. So the
+// headers are checked against the file's size before dlopen. Files that
+// are not ELF are left to dlopen, which refuses them with a message.
+void check_elf_extent(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(path, "", "cannot read the plugin file");
+  in.seekg(0, std::ios::end);
+  const auto size = static_cast<std::uint64_t>(in.tellg());
+  in.seekg(0);
+  unsigned char ident[EI_NIDENT] = {0};
+  if (size < EI_NIDENT || !in.read(reinterpret_cast<char*>(ident), EI_NIDENT)) return;
+  if (std::memcmp(ident, ELFMAG, SELFMAG) != 0) return;
+  auto bad = [&](const std::string& what) {
+    return Error(path, "", "not a loadable plugin: a damaged or truncated ELF file (" + what + ", file of " +
+                               std::to_string(size) + " bytes)");
+  };
+  if (ident[EI_CLASS] != ELFCLASS64 || sizeof(void*) != 8)
+    throw Error(path, "", "not a loadable plugin: not a 64-bit ELF file");
+  Elf64_Ehdr eh;
+  in.seekg(0);
+  if (size < sizeof eh || !in.read(reinterpret_cast<char*>(&eh), sizeof eh)) throw bad("no complete ELF header");
+  if (eh.e_phnum == 0) throw bad("no program headers");
+  if (eh.e_phentsize != sizeof(Elf64_Phdr)) throw bad("program header size " + std::to_string(eh.e_phentsize));
+  const std::uint64_t table = static_cast<std::uint64_t>(eh.e_phnum) * sizeof(Elf64_Phdr);
+  if (eh.e_phoff > size || table > size - eh.e_phoff) throw bad("the program headers end past the file");
+  in.seekg(static_cast<std::streamoff>(eh.e_phoff));
+  for (unsigned k = 0; k < eh.e_phnum; ++k) {
+    Elf64_Phdr ph;
+    if (!in.read(reinterpret_cast<char*>(&ph), sizeof ph)) throw bad("cannot read program header " + std::to_string(k));
+    if (ph.p_filesz == 0) continue;  // nothing of it is read from the file
+    if (ph.p_offset > size || ph.p_filesz > size - ph.p_offset)
+      throw bad("segment " + std::to_string(k) + " ends at byte " + std::to_string(ph.p_offset + ph.p_filesz));
+  }
+}
+
 }  // namespace
 
 void load_plugin(const std::string& path, Registries& registries) {
@@ -74,6 +112,7 @@ void load_plugin(const std::string& path, Registries& registries) {
   std::lock_guard<std::mutex> lk(m);
   if (registered_from(registries, canon)) return;
 
+  check_elf_extent(path);
   dlerror();
   void* h = nullptr;
   // glibc declares dlopen nothrow, but it runs the plugin's static

@@ -92,6 +92,15 @@ expect_bad seed "--seed: expected an integer" -- "$MNAV" run good.yaml --seed x
 expect_bad option "--polcy: unknown option" -- "$MNAV" run good.yaml --polcy straight
 expect_bad wrongabi "fixture_wrong_abi.so: plugin ABI version 999" -- "$MNAV" --plugin "$FIX/fixture_wrong_abi.so" run good.yaml
 expect_bad fakeso "fake.so: not a loadable plugin" -- "$MNAV" --plugin fake.so run good.yaml
+# A plugin cut short: its segments would be mapped past the end of the file
+# (SIGBUS on first touch), so the headers are checked against its size; cut
+# within the headers or within the segments alike.
+for n in 64 1000 4096 5000 8368 12000; do
+  head -c $n "$FIX/fixture_wrong_abi.so" >cut$n.so
+  expect_bad cut$n "cut$n.so: not a loadable plugin" -- "$MNAV" --plugin cut$n.so run good.yaml
+done
+mkdir -p cutdir && cp cut5000.so cutdir/
+expect_bad cutpath "cut5000.so: not a loadable plugin" -- env MNAV_PLUGIN_PATH="$T/cutdir" "$MNAV" run good.yaml
 expect_bad wrongbuild "fixture_wrong_build.so: built with another C++ ABI or compiler: cxx11_abi 0 (this mnav: 1)" -- "$MNAV" --plugin "$FIX/fixture_wrong_build.so" run good.yaml
 expect_bad noentry "fixture_no_entry.so: not an mnav plugin" -- "$MNAV" --plugin "$FIX/fixture_no_entry.so" run good.yaml
 expect_bad throwing "fixture_throwing.so: plugin registration failed: deliberate failure" -- "$MNAV" --plugin "$FIX/fixture_throwing.so" run good.yaml
