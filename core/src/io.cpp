@@ -57,6 +57,32 @@ Registry& registry() {
   return *r;
 }
 
+// Held through an OutputFiles::commit, and taken for good by the signal
+// thread before it cleans up: a set of outputs is renamed into place whole
+// or not at all, never cut between two renames.
+std::mutex& commit_mutex() {
+  static std::mutex* m = new std::mutex;  // never destroyed: may be held at _exit
+  return *m;
+}
+
+// run_now(), and how many temporary files it removed.
+std::size_t clean_up() noexcept {
+  auto& r = registry();
+  std::lock_guard<std::mutex> lock(r.m);
+  for (int pid : r.children) {
+    ::kill(pid, SIGKILL);
+    while (::waitpid(pid, nullptr, 0) < 0 && errno == EINTR) {
+    }
+  }
+  r.children.clear();
+  std::size_t removed = 0;
+  for (const auto& f : r.files) removed += ::unlink(f.c_str()) == 0;
+  r.files.clear();
+  for (auto it = r.dirs.rbegin(); it != r.dirs.rend(); ++it) ::rmdir(it->c_str());  // only if empty
+  r.dirs.clear();
+  return removed;
+}
+
 }  // namespace
 
 namespace cleanup {
@@ -101,20 +127,7 @@ void remove_child(int pid) {
   r.children.erase(pid);
 }
 
-void run_now() noexcept {
-  auto& r = registry();
-  std::lock_guard<std::mutex> lock(r.m);
-  for (int pid : r.children) {
-    ::kill(pid, SIGKILL);
-    while (::waitpid(pid, nullptr, 0) < 0 && errno == EINTR) {
-    }
-  }
-  r.children.clear();
-  for (const auto& f : r.files) ::unlink(f.c_str());
-  r.files.clear();
-  for (auto it = r.dirs.rbegin(); it != r.dirs.rend(); ++it) ::rmdir(it->c_str());  // only if empty
-  r.dirs.clear();
-}
+void run_now() noexcept { clean_up(); }
 
 void handle_termination_signals(const char* program) {
   static const char* name = program;
@@ -128,16 +141,20 @@ void handle_termination_signals(const char* program) {
     int sig = 0;
     while (sigwait(&set, &sig) != 0) {
     }
+    commit_mutex().lock();  // a commit under way finishes first; none starts after
     signal_taken().store(true);
-    run_now();
+    const std::size_t removed = clean_up();
     // What the run printed so far, unless another thread holds stdout (a
     // write blocked on a full pipe must not keep the process from ending).
     if (ftrylockfile(stdout) == 0) {
       fflush_unlocked(stdout);
       funlockfile(stdout);
     }
-    std::fprintf(stderr, "%s: stopped by %s; its temporary files were removed\n", name,
-                 sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "SIGHUP");
+    // Files renamed into place before the signal are complete (a commit is
+    // whole); what was still being written is gone.
+    std::fprintf(stderr, "%s: stopped by %s; %s\n", name,
+                 sig == SIGINT ? "SIGINT" : sig == SIGTERM ? "SIGTERM" : "SIGHUP",
+                 removed > 0 ? "its temporary files were removed" : "no output was left half-written");
     std::fflush(stderr);
     ::_exit(128 + sig);
   }).detach();
@@ -211,6 +228,7 @@ void OutputFiles::adopt(const std::string& path, const std::string& tmp) {
 
 void OutputFiles::commit() {
   namespace fs = std::filesystem;
+  std::lock_guard<std::mutex> whole(commit_mutex());
   std::error_code ec;
   for (const auto& [target, tmp] : staged_)
     if (fs::exists(target, ec) && fs::is_directory(target, ec)) {

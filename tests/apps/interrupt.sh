@@ -43,6 +43,17 @@ for sig in TERM INT; do
   if [ -n "$enc" ] && kill -0 "$enc" 2>/dev/null; then bad "SIG$sig: the encoder ($enc) is still running"; else ok; fi
 done
 
+# A run that writes nothing: nothing was half-written, and the line says so
+# rather than that temporaries were removed.
+"$MNAV" bench --policies orca --families circle --seeds 200 --threads 1 --no-progress >/dev/null 2>sig.err &
+pid=$!
+sleep 1
+kill -TERM $pid
+wait $pid
+rc=$?
+[ $rc -eq 143 ] && ok || bad "bench SIGTERM: exit $rc, want 143 ($(cat sig.err))"
+grep -q "stopped by SIGTERM; no output was left half-written" sig.err && ok || bad "bench SIGTERM: stderr: $(cat sig.err)"
+
 # ---- encoders that exit 0 on a broken file ----------------------------------
 mkdir -p fake
 # $1: what the fake ffmpeg does; it reads every frame first, as ffmpeg does.

@@ -32,6 +32,18 @@
 #             0.5-0.8 m apart, denser than any other family) in place of
 #             half the 60-robot exchanges: in the circles the network
 #             collided with its neighbours abreast as the ring closed in.
+#             Cut after 112 iterations.
+#   ppo-self-guard-passages: the same, with two-gap walls crossed by 16
+#             and 20 robots added (the corridor fell while the crowds
+#             were trained). Cut after 24 iterations for the next stages.
+#   value-path, ppo-self-guard-path: the approaching term pays for progress
+#             along the shortest path round the walls (approach: path; the
+#             trainer's own roadmap, the robot's radius + 2 cm from the
+#             walls) instead of the straight line. The network still sees
+#             the paper's straight-line goal; only the reward knows the way
+#             round. Robots that pressed against a wall toward a goal behind
+#             it, sliding along it slowly, were paid nothing for finding the
+#             gap. Six critic-only iterations fit the value to it first.
 #
 # Training families only (no benchmark family, no scenarios/tight scene), the
 # tight ones (hallway, junction, doorway, passages) weighted up; four scenes
@@ -95,7 +107,7 @@ stages:
       - {family: doorway, agents: 12, weight: 2}
       - {family: clutter, agents: 20, weight: 2}
   - name: ppo-self-guard-groups
-    iterations: 2000
+    iterations: 112
     lr: 5.0e-5
     bc: 1.0
     self_guard: 0.25
@@ -112,3 +124,50 @@ stages:
       - {family: junction, agents: 12, weight: 2}
       - {family: doorway, agents: 12, weight: 2}
       - {family: clutter, agents: 20, weight: 2}
+  - name: ppo-self-guard-passages
+    iterations: 24
+    lr: 5.0e-5
+    bc: 1.0
+    self_guard: 0.25
+    scenes:
+      - {family: swap, agents: 24, weight: 2}
+      - {family: swap, agents: 40}
+      - {family: swap, agents: 60}
+      - {family: groups, agents: 30, weight: 2}
+      - {family: groups, agents: 50}
+      - {family: free, agents: 20}
+      - {family: passage, agents: 10}
+      - {family: passages, agents: 10, weight: 2}
+      - {family: passages, agents: 16}
+      - {family: passages, agents: 20}
+      - {family: hallway, agents: 12, weight: 3}
+      - {family: junction, agents: 12, weight: 2}
+      - {family: doorway, agents: 12, weight: 2}
+      - {family: clutter, agents: 20, weight: 2}
+  - name: value-path
+    iterations: 6
+    lr: 1.0e-4
+    critic_only: true
+    approach: path
+    scenes: &paths
+      - {family: swap, agents: 24, weight: 2}
+      - {family: swap, agents: 40}
+      - {family: swap, agents: 60}
+      - {family: groups, agents: 30, weight: 2}
+      - {family: groups, agents: 50}
+      - {family: free, agents: 20}
+      - {family: passage, agents: 10}
+      - {family: passages, agents: 10, weight: 2}
+      - {family: passages, agents: 16}
+      - {family: passages, agents: 20}
+      - {family: hallway, agents: 12, weight: 3}
+      - {family: junction, agents: 12, weight: 2}
+      - {family: doorway, agents: 12, weight: 2}
+      - {family: clutter, agents: 20, weight: 2}
+  - name: ppo-self-guard-path
+    iterations: 2000
+    lr: 5.0e-5
+    bc: 1.0
+    self_guard: 0.25
+    approach: path
+    scenes: *paths
