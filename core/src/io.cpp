@@ -203,7 +203,13 @@ void OutputFiles::make_dir(const std::string& dir, const std::string& field) {
     if (p == p.parent_path()) break;
   }
   fs::create_directories(dir, ec);
-  if (ec) throw Error(dir, field, "cannot create directory: " + ec.message());
+  if (ec) {
+    // The outer levels may have been made before an inner one failed.
+    std::error_code rm;
+    for (const auto& m : missing)
+      if (fs::is_directory(m, rm) && fs::is_empty(m, rm)) fs::remove(m, rm);
+    throw Error(dir, field, "cannot create directory: " + ec.message());
+  }
   made_dirs_.insert(made_dirs_.end(), missing.rbegin(), missing.rend());
   for (auto it = missing.rbegin(); it != missing.rend(); ++it) cleanup::add_dir(*it);
 }

@@ -86,6 +86,10 @@ expect_bad benchscen "nosuch.yaml: cannot open" -- "$MNAV" bench --scenarios nos
 expect_bad seedplus "--seed: expected an integer, got '+5'" -- "$MNAV" run good.yaml --seed +5
 expect_bad paramform "--param: expected NAME=VALUE" -- "$MNAV" run good.yaml --param speed
 expect_bad paramtwice "--param: 'speed' given twice" -- "$MNAV" run good.yaml --param speed=1 --param speed=0.5
+# A run directory that cannot be made (its name too long): the levels made
+# before it are removed too.
+z=$(printf '0%.0s' $(seq 300))
+expect_bad longlabel "cannot create directory: File name too long" -- "$MNAV" bench --policies "straight:speed=0.5$z" --families circle --agents 4 --seeds 1 --threads 1 --no-progress
 # A bad policy among good ones: refused before any runs, nothing written.
 expect_bad comparewarp "--policies: unknown" -- "$MNAV" compare good.yaml --policies straight,warp
 expect_bad seed "--seed: expected an integer" -- "$MNAV" run good.yaml --seed x
