@@ -423,18 +423,39 @@ void check_yaml_text(const std::string& y, const std::string& source) {
   // "- ", "? ", ": ", after a flow indicator).
   int depth = 0;
   char quote = 0;
+  bool quote_at_token = false;  // the open quote began where a token may (not inside a flow scalar)
   std::size_t line = 1, block_indent = std::string::npos;
   std::size_t k = 0;
   const std::size_t n = y.size();
   auto space = [](char c) { return c == ' ' || c == '\t' || c == '\r'; };
   // YAML is printable text: no control bytes but tab, LF and CR (a NUL
   // made yaml-cpp stop reading and loop).
+  // And UTF-8 (YAML's encoding here, and the JSON outputs'): no stray
+  // continuation byte, no overlong form, no surrogate, nothing past U+10FFFF.
   for (std::size_t j = 0, l = 1; j < n; ++j) {
     const auto c = static_cast<unsigned char>(y[j]);
     if (c == '\n') ++l;
     else if ((c < 0x20 && c != '\t' && c != '\r') || c == 0x7F)
       throw Error(source, "", "YAML syntax error at line " + std::to_string(l) + ": control character " +
                                   one_line(std::string(1, static_cast<char>(c))) + " (YAML is printable text)");
+    if (c < 0x80) continue;
+    std::size_t more = 0;
+    unsigned char lo = 0x80, hi = 0xBF;  // the second byte's range
+    if (c >= 0xC2 && c <= 0xDF) more = 1;
+    else if (c >= 0xE0 && c <= 0xEF) more = 2, lo = c == 0xE0 ? 0xA0 : 0x80, hi = c == 0xED ? 0x9F : 0xBF;
+    else if (c >= 0xF0 && c <= 0xF4) more = 3, lo = c == 0xF0 ? 0x90 : 0x80, hi = c == 0xF4 ? 0x8F : 0xBF;
+    bool ok = more > 0 && j + more < n;
+    for (std::size_t m = 1; ok && m <= more; ++m) {
+      const auto b = static_cast<unsigned char>(y[j + m]);
+      ok = m == 1 ? (b >= lo && b <= hi) : (b >= 0x80 && b <= 0xBF);
+    }
+    if (!ok) {
+      char hex[8];
+      std::snprintf(hex, sizeof hex, "0x%02X", static_cast<unsigned>(c));
+      throw Error(source, "", "not UTF-8 text: an invalid byte sequence at line " + std::to_string(l) +
+                                  " (starting with byte " + hex + ")");
+    }
+    j += more;
   }
   while (k < n) {
     const std::size_t start = k;
@@ -502,6 +523,7 @@ void check_yaml_text(const std::string& y, const std::string& source) {
                                     ": ',' outside a flow collection ([...] or {...})");
       if ((c == '\'' || c == '"') && (was_token || depth > 0)) {
         quote = c;
+        quote_at_token = was_token;
       } else if ((c == '[' || c == '{') && (was_token || depth > 0)) {
         ++depth;
         token = true;
@@ -529,6 +551,9 @@ void check_yaml_text(const std::string& y, const std::string& source) {
     }
     ++k, ++line;
   }
+  if (quote && quote_at_token)
+    throw Error(source, "", std::string("YAML syntax error: the file ends inside a quoted scalar (") + quote +
+                                " without its closing " + quote + ")");
 }
 
 Scenario parse_scenario(const std::string& yaml, const std::string& source, const ScenarioLimits& lim) {
@@ -570,6 +595,11 @@ Scenario parse_scenario(const std::string& yaml, const std::string& source, cons
 Scenario load_scenario(const std::string& path, const ScenarioLimits& lim) {
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw Error(path, "", "cannot read scenario: it is a directory");
+  // Not a pipe or a device (/dev/stdin, <(...), a FIFO, which would block):
+  // the results' provenance hashes the file and their rerun line names it.
+  if (std::filesystem::exists(path, ec) && !std::filesystem::is_regular_file(path, ec))
+    throw Error(path, "", "not a regular file (a pipe or a device); a scenario is read from a file, whose hash "
+                          "and name the results record");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(path, "", "cannot open scenario file");
   in.seekg(0, std::ios::end);
@@ -579,7 +609,7 @@ Scenario load_scenario(const std::string& path, const ScenarioLimits& lim) {
   in.seekg(0);
   std::string text(size, '\0');
   in.read(text.data(), static_cast<std::streamsize>(size));
-  if (!in) throw Error(path, "", "cannot read scenario file (is it a directory?)");
+  if (!in) throw Error(path, "", "cannot read scenario file");
   return parse_scenario(text, path, lim);
 }
 

@@ -86,6 +86,13 @@ expect_bad benchscen "nosuch.yaml: cannot open" -- "$MNAV" bench --scenarios nos
 expect_bad seedplus "--seed: expected an integer, got '+5'" -- "$MNAV" run good.yaml --seed +5
 expect_bad paramform "--param: expected NAME=VALUE" -- "$MNAV" run good.yaml --param speed
 expect_bad paramtwice "--param: 'speed' given twice" -- "$MNAV" run good.yaml --param speed=1 --param speed=0.5
+# A pipe or a FIFO (which would block with no writer) is not a scenario
+# file: refused at once, by name. Text that is not UTF-8, by line.
+mkfifo fifo.yaml
+expect_bad fifo "fifo.yaml: not a regular file" -- timeout 20 "$MNAV" run fifo.yaml
+expect_bad stdin "/dev/stdin: not a regular file" -- "$MNAV" run /dev/stdin
+printf 'name: \xff\n%s\n' "$A" >latin1.yaml
+expect_bad latin1 "latin1.yaml: not UTF-8 text: an invalid byte sequence at line 1" -- "$MNAV" run latin1.yaml
 # A run directory that cannot be made (its name too long): the levels made
 # before it are removed too.
 z=$(printf '0%.0s' $(seq 300))

@@ -133,6 +133,29 @@ TEST(Scenario, BadInputNamesTheField) {
     EXPECT_EQ(error_field(hang), "") << hang;
   EXPECT_EQ(error_field(std::string("\0,%YAML 1.2'", 12)), "");  // control bytes: not YAML
   EXPECT_EQ(error_field(with_agents(ok, "name: a\x01b\n")), "");
+  // Not UTF-8: a stray byte, an overlong '/', a surrogate, past U+10FFFF, a
+  // sequence cut by the file's end; the file and the line named. Text in
+  // UTF-8 (2, 3 and 4 bytes) loads.
+  auto message = [](const std::string& yaml) {
+    try {
+      parse_scenario(yaml, "bad.yaml");
+    } catch (const Error& e) {
+      return std::string(e.what());
+    }
+    return std::string("<no error>");
+  };
+  for (const char* bad : {"\xff\xfe", "a\xc0\xaf", "a\xed\xa0\x80", "\xf4\x90\x80\x80", "\xe2\x82", "\x80"}) {
+    EXPECT_EQ(error_field(with_agents(ok, std::string("name: ") + bad + "\n")), "") << bad;
+    EXPECT_NE(message(with_agents(ok, std::string("name: ") + bad + "\n")).find("not UTF-8 text"), std::string::npos);
+  }
+  EXPECT_NE(message("agents:\n" + ok + "name: a\xff\n").find("at line 3"), std::string::npos);
+  EXPECT_EQ(error_field(with_agents(ok, "name: \"caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x98\x80\"\n")), "<no error>");
+  // A file that ends inside a quoted scalar (yaml-cpp took it as an empty
+  // name); a quote inside a flow scalar opens nothing.
+  EXPECT_NE(message("agents:\n" + ok + "name: '").find("ends inside a quoted scalar"), std::string::npos);
+  EXPECT_NE(message("agents:\n" + ok + "name: \"abc").find("ends inside a quoted scalar"), std::string::npos);
+  EXPECT_EQ(error_field(with_agents(ok, "name: [b'c, d]\n")), "name");
+  EXPECT_EQ(error_field(with_agents(ok, "name: it's\n")), "<no error>");
   // ... while commas where YAML allows them still load.
   EXPECT_EQ(error_field(with_agents(ok, "name: 'a, b'\ndescription: |\n  ,starts with a comma\n  x, y\n")), "<no error>");
   EXPECT_EQ(error_field(with_agents(ok, "name: a ,b # c, d\nobstacles: [[[5, 5],\n  [6, 5], [6, 6]]]\n")), "<no error>");
