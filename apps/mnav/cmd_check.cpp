@@ -2,11 +2,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <set>
+#include <string>
 
 #include "cli.hpp"
 #include "mnav/core/check.hpp"
 #include "mnav/core/error.hpp"
 #include "mnav/core/io.hpp"
+#include "mnav/core/policy.hpp"
 #include "mnav/core/scenario.hpp"
 #include "mnav/core/simulation.hpp"
 
@@ -47,6 +51,28 @@ Trajectory paths_as_trajectory(const std::vector<std::vector<Vec2>>& paths) {
   return tr;
 }
 
+// The policies the file names, built as a run builds them (each distinct
+// type and parameters once): an unknown policy, a bad parameter or weights
+// that do not load are the file's errors too.
+void check_policies(const Scenario& s, const std::string& path) {
+  std::set<std::pair<std::string, std::map<std::string, std::string>>> seen;
+  auto build = [&](const PolicySpec& spec, const std::string& field) {
+    if (!seen.insert({spec.type, spec.params}).second) return;
+    try {
+      registries().policies.create(spec.type, spec.params, field);
+    } catch (const Error& e) {
+      throw e.in_file(path);
+    } catch (const std::bad_alloc&) {
+      throw;
+    } catch (const std::exception& e) {
+      throw Error(path, field, "policy '" + spec.type + "' could not be created: " + e.what());
+    }
+  };
+  for (std::size_t i = 0; i < s.agents.size(); ++i)
+    if (s.agents[i].policy) build(*s.agents[i].policy, "agents[" + std::to_string(i) + "].policy");
+    else build(s.policy, "policy");
+}
+
 }  // namespace
 
 int cmd_check(const std::vector<std::string>& argv) {
@@ -59,6 +85,7 @@ int cmd_check(const std::vector<std::string>& argv) {
   if (out && !svg && !png) throw Error("", "--out", "a .png or .svg file, got '" + *out + "'");
   if (out) renderer();  // before the work: a missing renderer costs nothing
   const Scenario s = load_scenario(path);  // the file's errors: one line, exit 2
+  check_policies(s, path);
   const auto warnings = check_scenario(s);
   std::printf("%s: %zu robots, %zu obstacles: valid\n", path.c_str(), s.agents.size(), s.obstacles.size());
   for (const auto& w : warnings) std::printf("warning: %s: %s: %s\n", path.c_str(), w.field.c_str(), w.message.c_str());

@@ -164,6 +164,13 @@ expect_bad obsmap "--map: unknown map encoder 'street-map'" -- "$MNAV" observe g
 expect_bad obsextra "--extra: unknown extra channels" -- "$MNAV" observe good.yaml --agent 0 --extra colour
 expect_bad_noout outisfile "afile: --out: exists and is not a directory" -- "$MNAV" run good.yaml --out afile
 expect_bad_noout command "frobnicate: unknown command" -- "$MNAV" frobnicate
+# check refuses what run refuses: the file's policies are built as a run builds them.
+printf 'policy: nosuch\n%s\n' "$A" >unknownpolicy.yaml
+printf 'policy: {type: orca, params: {time_horizon: .nan}}\n%s\n' "$A" >nanparam.yaml
+printf 'agents:\n  - {start: [0, 0, 0], goal: [2, 0], policy: {type: orca, params: {bogus: 1}}}\n' >agentparam.yaml
+expect_bad_noout checkpolicy "unknownpolicy.yaml: policy: unknown policy 'nosuch'" -- "$MNAV" check unknownpolicy.yaml
+expect_bad_noout checknan "nanparam.yaml: policy.params.time_horizon: expected a finite decimal number" -- "$MNAV" check nanparam.yaml
+expect_bad_noout checkagent "agentparam.yaml: agents[0].policy.params.bogus: unknown parameter" -- "$MNAV" check agentparam.yaml
 expect_bad_noout family "unknown scenario family 'maze'" -- "$MNAV" scenario maze --agents 3
 expect_bad_noout agents0 "--agents: must be in" -- "$MNAV" scenario circle --agents 0
 expect_bad_noout corridorbig "--agents: corridor supports" -- "$MNAV" scenario corridor --agents 500
