@@ -4,6 +4,7 @@
 #include "cli.hpp"
 #include "mnav/core/error.hpp"
 #include "mnav/core/limits.hpp"
+#include "mnav/core/params.hpp"
 #include "mnav/core/scenario.hpp"
 
 namespace mnav::app {
@@ -19,8 +20,11 @@ int cmd_scenario(const std::vector<std::string>& argv) {
   const auto seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, (1LL << 62)));
   Scenario s = generate_scenario(family, n, seed);
   if (auto p = a.get("--policy")) {
-    registries().policies.at(*p, "--policy");
+    // Checked as a run would check them: the file written is one it takes.
+    Params::resolve(registries().policies.at(*p, "--policy").params, a.params(), "--param.");
     s.policy = PolicySpec{*p, a.params()};
+  } else if (!a.params().empty()) {
+    throw Error("", "--param", "needs --policy (the parameters are the policy's)");
   }
   // Beyond 100 000 agents the agent list would pass the file-size limit
   // of a scenario: the compact form (the generator and its parameters).

@@ -164,6 +164,10 @@ expect_bad obsmap "--map: unknown map encoder 'street-map'" -- "$MNAV" observe g
 expect_bad obsextra "--extra: unknown extra channels" -- "$MNAV" observe good.yaml --agent 0 --extra colour
 expect_bad_noout outisfile "afile: --out: exists and is not a directory" -- "$MNAV" run good.yaml --out afile
 expect_bad_noout command "frobnicate: unknown command" -- "$MNAV" frobnicate
+# mnav scenario writes only what a run takes: its --param are the policy's.
+expect_bad_noout scenparam "--param.time_horizon: expected a finite decimal number" -- "$MNAV" scenario circle --agents 3 --policy orca --param time_horizon=nan
+expect_bad_noout scenbogus "--param.bogus: unknown parameter" -- "$MNAV" scenario circle --agents 3 --policy orca --param bogus=1
+expect_bad_noout scennopolicy "--param: needs --policy" -- "$MNAV" scenario circle --agents 3 --param time_horizon=3
 # check refuses what run refuses: the file's policies are built as a run builds them.
 printf 'policy: nosuch\n%s\n' "$A" >unknownpolicy.yaml
 printf 'policy: {type: orca, params: {time_horizon: .nan}}\n%s\n' "$A" >nanparam.yaml
