@@ -160,19 +160,25 @@ struct Simulation::Impl {
   double wall = 0.0;   // s spent in step(), a measurement (not a result)
 
   // A new group for `spec` (its policy built, its seed drawn; not reset).
+  // A policy given on the command line (SimOptions::policy) is not the
+  // file's: its errors name the flag (field "--policy"), not the scenario.
   std::size_t make_group(const PolicySpec& spec, const std::string& field) {
     Group g;
     g.spec = spec;
+    const bool flag = field == "--policy";
+    const std::string file = flag ? std::string() : source;
     try {
       g.policy = registries->policies.create(spec.type, spec.params, field);
     } catch (const Error& e) {
-      throw e.in_file(source);
+      if (!flag) throw e.in_file(source);
+      if (!e.file().empty() || e.field().rfind(field, 0) == 0) throw;
+      throw Error("", e.field().empty() ? field : field + "." + e.field(), e.message());
     } catch (const std::bad_alloc&) {
       throw;
     } catch (const std::exception& e) {
-      throw Error(source, field, "policy '" + spec.type + "' could not be created: " + e.what());
+      throw Error(file, field, "policy '" + spec.type + "' could not be created: " + e.what());
     } catch (...) {
-      throw Error(source, field,
+      throw Error(file, field,
                   "policy '" + spec.type + "' could not be created: it threw an exception of a non-standard type");
     }
     // Each group's randomness is its own stream of the episode seed.
@@ -321,7 +327,9 @@ Simulation::Simulation(const Scenario& sc, const Registries& reg, const RunOptio
     auto it = impl_->index.find(std::make_pair(spec.type, spec.params));
     const std::size_t gi = it != impl_->index.end()
                                ? it->second
-                               : impl_->make_group(spec, own ? "agents[" + std::to_string(i) + "].policy" : "policy");
+                               : impl_->make_group(spec, own ? "agents[" + std::to_string(i) + "].policy"
+                                                             : opt.policy && *opt.policy != sc.policy.type ? "--policy"
+                                                                                                          : "policy");
     impl_->groups[gi].agents.push_back(static_cast<AgentId>(i));
     impl_->group_of[i] = gi;
   }

@@ -168,6 +168,8 @@ expect_bad_noout command "frobnicate: unknown command" -- "$MNAV" frobnicate
 expect_bad_noout scenparam "--param.time_horizon: expected a finite decimal number" -- "$MNAV" scenario circle --agents 3 --policy orca --param time_horizon=nan
 expect_bad_noout scenbogus "--param.bogus: unknown parameter" -- "$MNAV" scenario circle --agents 3 --policy orca --param bogus=1
 expect_bad_noout scennopolicy "--param: needs --policy" -- "$MNAV" scenario circle --agents 3 --param time_horizon=3
+# A policy from the command line that fails to build names the flag, not the file.
+expect_bad clipolicy "mnav: error: --policy.params.laser.sensor: unknown sensor 'nosuch'" -- "$MNAV" run good.yaml --policy local-drl:laser=nosuch
 # check refuses what run refuses: the file's policies are built as a run builds them.
 printf 'policy: nosuch\n%s\n' "$A" >unknownpolicy.yaml
 printf 'policy: {type: orca, params: {time_horizon: .nan}}\n%s\n' "$A" >nanparam.yaml
