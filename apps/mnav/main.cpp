@@ -174,7 +174,7 @@ int run_main(int argc, char** argv) {
       std::fputs(mnav::app::usage_text(), stdout);
       return 0;
     }
-    throw mnav::Error("", cmd, "unknown command (run, compare, bench, scenario, observe, saliency, train, plugins)");
+    throw mnav::Error("", cmd, "unknown command (run, compare, bench, scenario, check, observe, saliency, train, plugins)");
   } catch (const mnav::app::dist::Stopped&) {
     mnav::cleanup::yield_to_signal();
     return 2;
