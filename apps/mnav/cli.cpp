@@ -89,10 +89,14 @@ long long Args::get_int(const std::string& opt, long long def, long long lo, lon
 std::vector<std::string> Args::list(const std::string& opt) const {
   std::vector<std::string> out;
   for (const auto& v : all(opt)) {
+    // Every item named: an empty list or an empty item (a stray comma) is a
+    // typo, not a request for the default.
     std::size_t pos = 0;
     while (pos <= v.size()) {
       const std::size_t end = std::min(v.find(',', pos), v.size());
-      if (end > pos) out.push_back(v.substr(pos, end - pos));
+      if (end == pos)
+        throw Error("", opt, v.empty() ? "an empty list" : "an empty item in '" + v + "' (a stray comma?)");
+      out.push_back(v.substr(pos, end - pos));
       pos = end + 1;
     }
   }

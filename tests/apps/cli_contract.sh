@@ -170,6 +170,9 @@ expect_bad_noout scenbogus "--param.bogus: unknown parameter" -- "$MNAV" scenari
 expect_bad_noout scennopolicy "--param: needs --policy" -- "$MNAV" scenario circle --agents 3 --param time_horizon=3
 # A policy from the command line that fails to build names the flag, not the file.
 expect_bad clipolicy "mnav: error: --policy.params.laser.sensor: unknown sensor 'nosuch'" -- "$MNAV" run good.yaml --policy local-drl:laser=nosuch
+# An empty list or a stray comma is a typo, not the default.
+expect_bad emptyfamilies "--families: an empty list" -- "$MNAV" bench --families '' --seeds 1
+expect_bad straycomma "--policy: an empty item in 'orca,'" -- "$MNAV" run good.yaml --policy 'orca,'
 # check refuses what run refuses: the file's policies are built as a run builds them.
 printf 'policy: nosuch\n%s\n' "$A" >unknownpolicy.yaml
 printf 'policy: {type: orca, params: {time_horizon: .nan}}\n%s\n' "$A" >nanparam.yaml
