@@ -154,6 +154,13 @@ class Reader {
     return n.Scalar();
   }
 
+  // A seed: at most 2^62, as the command line's --seed and --first-seed,
+  // so that seed + k for a run's k-th episode never wraps.
+  std::uint64_t seed(const YAML::Node& n, const std::string& field) const {
+    const std::uint64_t v = unsigned_int(n, field);
+    if (v > (std::uint64_t{1} << 62)) fail(field, "at most 2^62 = 4611686018427387904 (as --seed), got " + n.Scalar());
+    return v;
+  }
   std::uint64_t unsigned_int(const YAML::Node& n, const std::string& field) const {
     if (!n.IsScalar()) fail(field, std::string("expected an integer, got ") + node_kind(n));
     const std::string& t = n.Scalar();
@@ -257,7 +264,7 @@ Scenario read_scenario(const Reader& r, const YAML::Node& root, const ScenarioLi
     const std::uint64_t n = r.unsigned_int(g["agents"], "generate.agents");
     if (n < 1 || n > lim.max_agents)
       r.fail("generate.agents", std::to_string(n) + " agents: expected 1 to " + std::to_string(lim.max_agents));
-    const std::uint64_t seed = g["seed"] ? r.unsigned_int(g["seed"], "generate.seed") : 0;
+    const std::uint64_t seed = g["seed"] ? r.seed(g["seed"], "generate.seed") : 0;
     try {
       s = generate_scenario(family, static_cast<int>(n), seed);
     } catch (const Error& e) {
@@ -279,7 +286,7 @@ Scenario read_scenario(const Reader& r, const YAML::Node& root, const ScenarioLi
     if (v < 0.0 || v > 1000.0) r.fail("collision_tolerance", "must be in [0, 1000] m");
     s.config.collision_tolerance = v;
   }
-  if (root["seed"]) s.seed = r.unsigned_int(root["seed"], "seed");
+  if (root["seed"]) s.seed = r.seed(root["seed"], "seed");
   if (root["robot"]) {
     const YAML::Node& rb = root["robot"];
     r.expect_map(rb, "robot");

@@ -126,6 +126,10 @@ TEST(Scenario, BadInputNamesTheField) {
   for (const char* lax : {"0x10", "+5", "\" 2\"", "\"2\"", "'2'", "!!str 2", "1e", "0.1.2", "1,5", "INF", "0b1"})
     EXPECT_EQ(error_field(with_agents(ok, std::string("time_limit: ") + lax + "\n")), "time_limit") << lax;
   EXPECT_EQ(error_field(with_agents(ok, "seed: +5\n")), "seed");
+  // Seeds stop where --seed does (2^62), so that a run's seed + k never wraps.
+  EXPECT_EQ(error_field(with_agents(ok, "seed: 18446744073709551615\n")), "seed");
+  EXPECT_EQ(error_field(with_agents(ok, "seed: 4611686018427387905\n")), "seed");
+  EXPECT_EQ(error_field(with_agents(ok, "seed: 4611686018427387904\n")), "<no error>");
   EXPECT_EQ(error_field(with_agents(ok, "seed: \"5\"\n")), "seed");
   EXPECT_EQ(error_field(with_agents(ok, "time_limit: !!float 30\nseed: !!int 4\ndt: .05\n")), "<no error>");
   // Inputs yaml-cpp 0.7 loops on forever (found by fuzz_scenario): refused.
