@@ -23,7 +23,9 @@ Trainer::Trainer(TrainConfig cfg, std::string out, bool quiet, const Registries*
   quiet_ = quiet_ || rank_ != 0;
   bool labels = false;
   for (const auto& st : cfg_.stages) labels = labels || st.needs_expert();
-  if (labels) {
+  // An expert the recipe names is checked even if no stage asks for it:
+  // a typo there is still a typo.
+  if (labels || !cfg_.expert.policy.empty()) {
     if (!reg_) throw Error(cfg_.source, "expert", "imitation needs a policy registry (run it through mnav train)");
     try {
       reg_->policies.create(cfg_.expert.policy, cfg_.expert.params, "expert");  // checked now, not hours later

@@ -270,6 +270,7 @@ LoadedWeights load_weights(const std::string& pt, const std::string& expect) {
     bad(sc, "obs.map", "map configuration does not match the network");
   const json& on = j.contains("obs_norm") ? j["obs_norm"] : json();
   w.meta.norm.count = get<double>(on, "count", sc, "obs_norm.");
+  if (!(w.meta.norm.count >= 0) || !std::isfinite(w.meta.norm.count)) bad(sc, "obs_norm.count", "must be finite and >= 0");
   w.meta.norm.mean = get<std::vector<double>>(on, "mean", sc, "obs_norm.");
   w.meta.norm.var = get<std::vector<double>>(on, "var", sc, "obs_norm.");
   if (w.meta.norm.mean.size() != w.meta.obs.vec_size() || w.meta.norm.var.size() != w.meta.obs.vec_size())

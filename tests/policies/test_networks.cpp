@@ -220,6 +220,10 @@ TEST(Weights, BadFilesAreClearErrors) {
   j["obs_norm"]["var"][0] = -1.0;
   write(js, j.dump());
   expect_error("obs_norm.var");
+  j = nlohmann::json::parse(good_js);
+  j["obs_norm"]["count"] = -1.0;
+  write(js, j.dump());
+  expect_error("obs_norm.count");
   // Absurd shapes are refused before anything is allocated.
   j = nlohmann::json::parse(good_js);
   j["net"]["map_cells"] = 1000000000;

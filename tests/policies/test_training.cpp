@@ -208,10 +208,10 @@ TEST(Training, UnknownExpertIsRefusedBeforeTraining) {
   const fs::path d = temp_dir("expert");
   Registries reg;
   baselines::register_baselines(reg);
-  auto field_of = [&](const std::string& expert) {
+  auto field_of = [&](const std::string& expert, const std::string& stage = "imitation: {beta: 1}, ") {
     const std::string p = (d / "c.yaml").string();
-    std::ofstream(p) << "expert: " << expert
-                     << "\nstages: [{iterations: 1, imitation: {beta: 1}, scenes: [{family: free, agents: 2}]}]\n";
+    std::ofstream(p) << "expert: " << expert << "\nstages: [{iterations: 1, " << stage
+                     << "scenes: [{family: free, agents: 2}]}]\n";
     try {
       TrainOptions o{p, (d / "out").string(), false, 1, true};
       o.registries = &reg;
@@ -224,6 +224,7 @@ TEST(Training, UnknownExpertIsRefusedBeforeTraining) {
   const std::string p = (d / "c.yaml").string();
   EXPECT_EQ(field_of("{policy: warp}"), p + "|expert");
   EXPECT_EQ(field_of("{policy: nh-orca, params: {roadmap: sometimes}}"), p + "|expert.params.roadmap");
+  EXPECT_EQ(field_of("{policy: warp}", ""), p + "|expert");  // named, though no stage uses it
   EXPECT_FALSE(fs::exists(d / "out" / "model.pt"));
   fs::remove_all(d);
 }
