@@ -125,12 +125,19 @@ def summarize(rows: Iterable[Dict[str, Any]]) -> List[Dict[str, Any]]:
     left out; NaN when none is left).
     """
     groups: Dict[Tuple[str, int, str], List[Dict[str, Any]]] = {}
-    for r in rows:
+    metrics = ("success_rate", "collision_rate", "stuck_rate", "extra_time", "average_speed")
+    need = ("family", "agents", "policy") + metrics
+    for k, r in enumerate(rows):
+        if not isinstance(r, dict):
+            raise ValueError(f"summarize: row {k} is a {type(r).__name__}, not a dict of bench()'s")
+        missing = [f for f in need if f not in r]
+        if missing:
+            raise ValueError(f"summarize: row {k} lacks {', '.join(missing)} (rows are bench()'s)")
         groups.setdefault((r["family"], r["agents"], r["policy"]), []).append(r)
     out = []
     for (fam, n, pol), rs in groups.items():
         d = {"family": fam, "agents": n, "policy": pol, "episodes": len(rs)}
-        for k in ("success_rate", "collision_rate", "stuck_rate", "extra_time", "average_speed"):
+        for k in metrics:
             vals = [r[k] for r in rs if r[k] is not None and not math.isnan(r[k])]
             d[k] = sum(vals) / len(vals) if vals else math.nan
         out.append(d)

@@ -226,9 +226,14 @@ void bind_scenario(py::module_& m) {
       .def("to_yaml", [](const Scenario& s) { return to_yaml(s); },
            "The scenario as YAML text that parse_scenario reads back to the same\n"
            "scenario (docs/scenario-format.md).")
-      .def("save", [](const Scenario& s, const std::string& path) { write_file_atomic(path, to_yaml(s)); },
-           py::arg("path"), "Writes to_yaml() to the file ``path`` (atomically: a reader never sees\n"
-                            "half a file).")
+      .def("save",
+           [](const Scenario& s, const std::string& path) {
+             validate_scenario(s);  // a file the loader would refuse is not written
+             write_file_atomic(path, to_yaml(s));
+           },
+           py::arg("path"), "Checks it (validate()) and writes to_yaml() to the file ``path``\n"
+                            "(atomically: a reader never sees half a file). ValueError naming the\n"
+                            "field, and nothing written, for a scenario the loader would refuse.")
       .def("__repr__", [](const Scenario& s) {
         return "Scenario('" + s.name + "', " + std::to_string(s.agents.size()) + " agents, " +
                std::to_string(s.obstacles.size()) + " obstacles, policy " + s.policy.type + ", seed " +

@@ -35,6 +35,12 @@ def test_scenario_built_in_code(tmp_path):
     sc.save(str(path))
     back = mnav.load_scenario(str(path))
     assert back.to_yaml() == sc.to_yaml()
+    # A scenario the loader would refuse is not saved: ValueError, no file.
+    bad = mnav.Scenario("far")
+    bad.add_agent((0.0, 0.0), (1e7, 0.0))
+    with pytest.raises(ValueError, match="goal"):
+        bad.save(str(tmp_path / "far.yaml"))
+    assert not (tmp_path / "far.yaml").exists()
     # Clockwise input is normalised to counter-clockwise.
     sc.add_obstacle([(-0.2, 1), (-0.2, 3), (0.2, 3), (0.2, 1)])
     poly = sc.obstacles[-1]
@@ -245,6 +251,11 @@ def test_bench_equals_the_command_lines(tmp_path):
         (p, f, 2) for p in ("orca", "straight") for f in ("circle", "room")}
     with pytest.raises(ValueError, match="no parameter"):
         mnav.bench(policies=["orca:bogus=1"], families=["circle"], agents=[6])
+    # Rows that are not bench()'s: a ValueError naming the row, not a KeyError.
+    with pytest.raises(ValueError, match="row 0 lacks family"):
+        mnav.summarize([{"a": 1}])
+    with pytest.raises(ValueError, match="row 1 is a int"):
+        mnav.summarize([rows[0], 3])
 
 
 def test_invalid_scenarios_built_in_code_are_refused_not_run():
