@@ -98,11 +98,16 @@ class PyPolicy final : public Policy {
     guarded("act()", [&] {
       py::object out = call_(obs);
       py::array_t<double, py::array::c_style | py::array::forcecast> a;
+      // Numbers only: an object array (None, strings) would be cast to NaN
+      // or fail later, far from the policy that returned it.
+      bool numeric = false;
       try {
-        a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(out);
+        const char kind = py::array::ensure(out).dtype().kind();
+        numeric = kind == 'b' || kind == 'i' || kind == 'u' || kind == 'f';
+        if (numeric) a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(out);
       } catch (const py::error_already_set&) {
       }
-      if (!a || a.ndim() != 2 || static_cast<std::size_t>(a.shape(0)) != n || a.shape(1) != 2)
+      if (!numeric || !a || a.ndim() != 2 || static_cast<std::size_t>(a.shape(0)) != n || a.shape(1) != 2)
         throw Error("", "policy '" + name_ + "'",
                     "act() must return one (v, w) or (vx, vy) pair per agent, an array of shape (" +
                         std::to_string(n) + ", 2); got " + py::str(py::repr(out)).cast<std::string>().substr(0, 80));

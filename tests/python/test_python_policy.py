@@ -108,6 +108,10 @@ def test_errors_name_the_policy():
     mnav.register_policy("py-shape", lambda obs: np.zeros(3))
     with pytest.raises(ValueError, match=r"policy 'py-shape'.*shape \(1, 2\)"):
         mnav.run_episode(sc, policy="py-shape")
+    # Numbers only: an array of None is not cast to NaN and accepted.
+    mnav.register_policy("py-none", lambda obs: np.array([[None, None]], dtype=object))
+    with pytest.raises(ValueError, match=r"policy 'py-none'.*shape \(1, 2\)"):
+        mnav.run_episode(sc, policy="py-none")
 
     def boom(obs):
         raise RuntimeError("kaboom")
