@@ -106,7 +106,9 @@ int run_main(int argc, char** argv) {
         std::printf("mnav %s (commit %s)\n", mnav::version(), mnav::git_commit());
         return 0;
       }
-      if (args[i] == "--plugin" && i + 1 < args.size()) {
+      if (args[i] == "--plugin" && i + 1 == args.size()) {
+        throw mnav::Error("", "--plugin", "needs a FILE (a plugin module)");
+      } else if (args[i] == "--plugin" && i + 1 < args.size()) {
         plugins.push_back(args[i + 1]);
         i += 2;
       } else if (args[i].rfind("--plugin=", 0) == 0) {
@@ -121,6 +123,8 @@ int run_main(int argc, char** argv) {
     std::vector<std::string> rest(args.begin() + static_cast<std::ptrdiff_t>(i) + 1, args.end());
     // --plugin may also follow the command.
     for (std::size_t k = 0; k < rest.size();) {
+      if (rest[k] == "--plugin" && k + 1 == rest.size())
+        throw mnav::Error("", "--plugin", "needs a FILE (a plugin module)");
       if (rest[k] == "--plugin" && k + 1 < rest.size()) {
         plugins.push_back(rest[k + 1]);
         rest.erase(rest.begin() + static_cast<std::ptrdiff_t>(k), rest.begin() + static_cast<std::ptrdiff_t>(k) + 2);

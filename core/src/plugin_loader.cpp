@@ -215,8 +215,13 @@ std::vector<std::string> load_plugin_path(const std::string& list, Registries& r
     if (!fs::is_directory(dir, ec))
       throw Error("", "MNAV_PLUGIN_PATH", "'" + dir + "' is not a directory");
     std::vector<std::string> files;
-    for (const auto& e : fs::directory_iterator(dir, ec))
-      if (e.is_regular_file() && e.path().extension() == ".so") files.push_back(e.path().string());
+    for (const auto& e : fs::directory_iterator(dir, ec)) {
+      if (e.path().extension() != ".so") continue;
+      std::error_code fec;  // a dangling link or a loop of links: named, not a filesystem_error
+      const bool regular = e.is_regular_file(fec);
+      if (fec) throw Error(e.path().string(), "MNAV_PLUGIN_PATH", "cannot be read: " + fec.message());
+      if (regular) files.push_back(e.path().string());
+    }
     std::sort(files.begin(), files.end());
     for (const auto& f : files) {
       std::error_code mec;

@@ -110,6 +110,9 @@ for n in 64 1000 4096 5000 8368 12000; do
   head -c $n "$FIX/fixture_wrong_abi.so" >cut$n.so
   expect_bad cut$n "cut$n.so: not a loadable plugin" -- "$MNAV" --plugin cut$n.so run good.yaml
 done
+mkdir -p loopdir && ln -s b.so loopdir/a.so && ln -s a.so loopdir/b.so
+expect_bad pluginloop "loopdir/a.so: MNAV_PLUGIN_PATH: cannot be read: Too many levels of symbolic links" -- env MNAV_PLUGIN_PATH="$T/loopdir" "$MNAV" run good.yaml
+expect_bad_noout pluginnofile "--plugin: needs a FILE" -- "$MNAV" --plugin
 mkdir -p cutdir && cp cut5000.so cutdir/
 expect_bad cutpath "cut5000.so: not a loadable plugin" -- env MNAV_PLUGIN_PATH="$T/cutdir" "$MNAV" run good.yaml
 expect_bad wrongbuild "fixture_wrong_build.so: built with another C++ ABI or compiler: cxx11_abi 0 (this mnav: 1)" -- "$MNAV" --plugin "$FIX/fixture_wrong_build.so" run good.yaml
