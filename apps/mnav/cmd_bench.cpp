@@ -128,6 +128,8 @@ using Reference = std::map<std::tuple<std::string, int, std::string>, Cell>;
 Reference load_reference(const std::string& path, std::vector<std::string>& methods) {
   static const std::string kHeader =
       "method,family,agents,success_rate,stuck_rate,collision_rate,extra_time,average_speed";
+  std::error_code dec;
+  if (std::filesystem::is_directory(path, dec)) throw Error(path, "--reference", "is a directory, not a CSV file");
   std::ifstream in(path);
   if (!in) throw Error(path, "--reference", "cannot open");
   Reference ref;
@@ -136,6 +138,7 @@ Reference load_reference(const std::string& path, std::vector<std::string>& meth
   bool header = false;
   while (std::getline(in, line)) {
     ++lineno;
+    if (!line.empty() && line.back() == '\r') line.pop_back();  // CRLF line ends
     if (line.empty() || line[0] == '#') continue;
     std::vector<std::string> f;
     std::stringstream ss(line);
@@ -147,6 +150,14 @@ Reference load_reference(const std::string& path, std::vector<std::string>& meth
       continue;
     }
     if (f.size() != 8) throw Error(path, where, "expected 8 comma-separated fields");
+    if (line.find('"') != std::string::npos)
+      throw Error(path, where, "a quote: fields are plain text, without quotes or commas");
+    if (f[0].empty()) throw Error(path, where + ".method", "empty");
+    try {
+      paper_agent_counts(f[1]);
+    } catch (const Error& e) {
+      throw Error(path, where + ".family", e.message());
+    }
     auto num = [&](const std::string& t, const char* field) {
       if (t == "-") return static_cast<double>(NAN);
       double v = 0;
@@ -155,8 +166,21 @@ Reference load_reference(const std::string& path, std::vector<std::string>& meth
     };
     const double n = num(f[2], "agents");
     if (!(n >= 1 && n <= 100000 && n == std::floor(n))) throw Error(path, where + ".agents", "bad agent count");
-    const Cell c{num(f[3], "success_rate"), num(f[5], "collision_rate"), num(f[4], "stuck_rate"),
-                 num(f[6], "extra_time"),   num(f[7], "average_speed"),  NAN, NAN};
+    // Rates in [0, 1], times and speeds >= 0 (or "-").
+    auto rate = [&](const std::string& t, const char* field) {
+      const double v = num(t, field);
+      if (!std::isnan(v) && !(v >= 0.0 && v <= 1.0))
+        throw Error(path, where + "." + field, "a rate in [0, 1], got " + t);
+      return v;
+    };
+    auto positive = [&](const std::string& t, const char* field) {
+      const double v = num(t, field);
+      if (!std::isnan(v) && !(v >= 0.0 && std::isfinite(v)))
+        throw Error(path, where + "." + field, "finite and >= 0, got " + t);
+      return v;
+    };
+    const Cell c{rate(f[3], "success_rate"), rate(f[5], "collision_rate"), rate(f[4], "stuck_rate"),
+                 positive(f[6], "extra_time"), positive(f[7], "average_speed"), NAN, NAN};
     if (!ref.emplace(std::make_tuple(f[1], static_cast<int>(n), f[0]), c).second)
       throw Error(path, where, "duplicate row for " + f[0] + " " + f[1] + "-" + f[2]);
     if (std::find(methods.begin(), methods.end(), f[0]) == methods.end()) methods.push_back(f[0]);

@@ -192,6 +192,14 @@ expect_bad_noout refhead "refhead.csv: line 1: expected the header" -- "$MNAV" b
 printf 'method,family,agents,success_rate,stuck_rate,collision_rate,extra_time,average_speed\nm,circle,30,x,0,0,1,1\n' >refnum.csv
 expect_bad_noout refnum "refnum.csv: line 2.success_rate: not a number: 'x'" -- "$MNAV" bench --families circle --agents 3 --reference refnum.csv
 expect_bad_noout refmissing "nothere.csv: --reference: cannot open" -- "$MNAV" bench --families circle --agents 3 --reference nothere.csv
+RH='method,family,agents,success_rate,stuck_rate,collision_rate,extra_time,average_speed'
+printf '%s\nm,circle,30,5,0,0,1,1\n' "$RH" >refrate.csv
+expect_bad_noout refrate "refrate.csv: line 2.success_rate: a rate in [0, 1], got 5" -- "$MNAV" bench --families circle --agents 3 --reference refrate.csv
+printf '%s\nm,moon,30,1,0,0,1,1\n' "$RH" >reffamily.csv
+expect_bad_noout reffamily "reffamily.csv: line 2.family: unknown scenario family 'moon'" -- "$MNAV" bench --families circle --agents 3 --reference reffamily.csv
+printf '%s\n"m,circle,30,1,0,0,1,1\n' "$RH" >refquote.csv
+expect_bad_noout refquote "refquote.csv: line 2: a quote" -- "$MNAV" bench --families circle --agents 3 --reference refquote.csv
+expect_bad_noout refdir ": --reference: is a directory" -- "$MNAV" bench --families circle --agents 3 --reference plugdir
 
 # ---- good input -----------------------------------------------------------
 for fam in circle corridor room random evacuation; do
