@@ -104,7 +104,8 @@ bool run_resume(Context& c, const std::string& in) {
 // entries name directories of the scratch directory (no '/': a fuzzer must
 // not dlopen the system's libraries), each holding a mix of files a user
 // may have lying about: a good plugin, one with the wrong ABI, text named
-// .so, an empty .so.
+// .so, an empty .so, plugins cut short (a copy interrupted: its segments
+// would be mapped past the file's end), a loop of links.
 void setup_plugin_path(Context& c) {
   scratch(c, "plugins");
   const fs::path d(c.dir);
@@ -116,6 +117,14 @@ void setup_plugin_path(Context& c) {
   fs::copy_file(MNAV_FUZZ_GOOD_PLUGIN, d / "mixed" / "a_good.so");
   write(d / "mixed" / "b_text.so", "\x7f" "ELF garbage");
   write(d / "mixed" / "notes.txt", "ignored: not .so\n");
+  fs::create_directories(d / "cut");
+  std::ifstream good(MNAV_FUZZ_WRONG_ABI_PLUGIN, std::ios::binary);
+  const std::string bytes((std::istreambuf_iterator<char>(good)), std::istreambuf_iterator<char>());
+  for (std::size_t n : {std::size_t{64}, std::size_t{1000}, std::size_t{5000}, bytes.size() * 3 / 4})
+    write(d / "cut" / ("cut" + std::to_string(n) + ".so"), bytes.substr(0, std::min(n, bytes.size())));
+  fs::create_directories(d / "loop");
+  fs::create_symlink("b.so", d / "loop" / "a.so");
+  fs::create_symlink("a.so", d / "loop" / "b.so");
 }
 
 bool run_plugin_path(Context& c, const std::string& in) {
