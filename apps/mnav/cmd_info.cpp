@@ -5,6 +5,7 @@
 #include "mnav/core/error.hpp"
 #include "mnav/core/limits.hpp"
 #include "mnav/core/params.hpp"
+#include "mnav/core/policy.hpp"
 #include "mnav/core/scenario.hpp"
 
 namespace mnav::app {
@@ -20,8 +21,9 @@ int cmd_scenario(const std::vector<std::string>& argv) {
   const auto seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, (1LL << 62)));
   Scenario s = generate_scenario(family, n, seed);
   if (auto p = a.get("--policy")) {
-    // Checked as a run would check them: the file written is one it takes.
+    // Built as a run builds it: the file written is one it takes.
     Params::resolve(registries().policies.at(*p, "--policy").params, a.params(), "--param.");
+    registries().policies.create(*p, a.params(), "--param");
     s.policy = PolicySpec{*p, a.params()};
   } else if (!a.params().empty()) {
     throw Error("", "--param", "needs --policy (the parameters are the policy's)");

@@ -141,8 +141,8 @@ void handle_termination_signals(const char* program) {
     int sig = 0;
     while (sigwait(&set, &sig) != 0) {
     }
-    commit_mutex().lock();  // a commit under way finishes first; none starts after
-    signal_taken().store(true);
+    signal_taken().store(true);  // first: an error the signal causes yields to it
+    commit_mutex().lock();       // a commit under way finishes first; none starts after
     const std::size_t removed = clean_up();
     // What the run printed so far, unless another thread holds stdout (a
     // write blocked on a full pipe must not keep the process from ending).
@@ -167,6 +167,9 @@ void yield_to_signal() noexcept {
 
 void abort_run(const std::string& line, int status) noexcept {
   yield_to_signal();
+  // As the signal thread: a commit under way finishes first (a thread that
+  // aborts while committing holds no commit: commit() calls nothing that aborts).
+  commit_mutex().lock();
   std::fprintf(stderr, "%s\n", line.c_str());
   std::fflush(stderr);
   std::fflush(stdout);

@@ -4,6 +4,7 @@
 #include <elf.h>
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -79,6 +80,8 @@ void check_elf_extent(const std::string& path) {
   };
   if (ident[EI_CLASS] != ELFCLASS64 || sizeof(void*) != 8)
     throw Error(path, "", "not a loadable plugin: not a 64-bit ELF file");
+  const unsigned char mine = std::endian::native == std::endian::little ? ELFDATA2LSB : ELFDATA2MSB;
+  if (ident[EI_DATA] != mine) throw Error(path, "", "not a loadable plugin: an ELF file of the other byte order");
   Elf64_Ehdr eh;
   in.seekg(0);
   if (size < sizeof eh || !in.read(reinterpret_cast<char*>(&eh), sizeof eh)) throw bad("no complete ELF header");
@@ -214,15 +217,16 @@ std::vector<std::string> load_plugin_path(const std::string& list, Registries& r
     if (dir.empty()) continue;
     if (!fs::is_directory(dir, ec))
       throw Error("", "MNAV_PLUGIN_PATH", "'" + dir + "' is not a directory");
-    std::vector<std::string> files;
-    for (const auto& e : fs::directory_iterator(dir, ec)) {
-      if (e.path().extension() != ".so") continue;
+    std::vector<std::string> named, files;
+    for (const auto& e : fs::directory_iterator(dir, ec))
+      if (e.path().extension() == ".so") named.push_back(e.path().string());
+    std::sort(named.begin(), named.end());  // the directory's order is the file system's
+    for (const auto& f : named) {
       std::error_code fec;  // a dangling link or a loop of links: named, not a filesystem_error
-      const bool regular = e.is_regular_file(fec);
-      if (fec) throw Error(e.path().string(), "MNAV_PLUGIN_PATH", "cannot be read: " + fec.message());
-      if (regular) files.push_back(e.path().string());
+      const bool regular = fs::is_regular_file(f, fec);
+      if (fec) throw Error(f, "MNAV_PLUGIN_PATH", "cannot be read: " + fec.message());
+      if (regular) files.push_back(f);
     }
-    std::sort(files.begin(), files.end());
     for (const auto& f : files) {
       std::error_code mec;
       if (fs::is_regular_file(manifest_path(f), mec))

@@ -431,6 +431,11 @@ void check_yaml_text(const std::string& y, const std::string& source) {
   int depth = 0;
   char quote = 0;
   bool quote_at_token = false;  // the open quote began where a token may (not inside a flow scalar)
+  // A plain scalar may go on over the next, more indented lines (in flow
+  // context over any line): a quote that begins such a line is text, not
+  // the start of a quoted scalar.
+  bool carry = false;
+  std::size_t carry_indent = 0;
   std::size_t line = 1, block_indent = std::string::npos;
   std::size_t k = 0;
   const std::size_t n = y.size();
@@ -468,8 +473,9 @@ void check_yaml_text(const std::string& y, const std::string& source) {
     const std::size_t start = k;
     while (k < n && y[k] == ' ') ++k;
     const std::size_t indent = k - start;
+    const bool blank = k == n || y[k] == '\n' || (y[k] == '\r' && (k + 1 == n || y[k + 1] == '\n'));
     if (block_indent != std::string::npos) {
-      if (k < n && y[k] != '\n' && indent <= block_indent) {
+      if (!blank && indent <= block_indent) {
         block_indent = std::string::npos;
       } else {
         while (k < n && y[k] != '\n') ++k;
@@ -477,6 +483,8 @@ void check_yaml_text(const std::string& y, const std::string& source) {
         continue;
       }
     }
+    const bool continues = quote == 0 && carry && (depth > 0 || indent > carry_indent);
+    bool comment = false;
     bool token = quote == 0;  // may a token begin here?
     bool plain = false;       // inside a plain scalar (where ',' is text in block context)
     bool scalar_done = false; // a quoted scalar ended here: no plain scalar until the next token
@@ -509,6 +517,7 @@ void check_yaml_text(const std::string& y, const std::string& source) {
         continue;
       }
       if (c == '#' && (k == start + indent || space(y[k - 1]))) {
+        comment = true;
         while (k + 1 < n && y[k + 1] != '\n') ++k;
         continue;
       }
@@ -530,7 +539,7 @@ void check_yaml_text(const std::string& y, const std::string& source) {
                                     ": ',' outside a flow collection ([...] or {...})");
       if ((c == '\'' || c == '"') && (was_token || depth > 0)) {
         quote = c;
-        quote_at_token = was_token;
+        quote_at_token = was_token && !(continues && k == start + indent);
       } else if ((c == '[' || c == '{') && (was_token || depth > 0)) {
         ++depth;
         token = true;
@@ -555,6 +564,10 @@ void check_yaml_text(const std::string& y, const std::string& source) {
       if (depth == 0 && !quote && !scalar_done && c != ']' && c != '}' && c != '[' && c != '{' && c != '|' && c != '>' &&
           !((c == '-' || c == '?') && was_token) && c != ':')
         plain = true;
+    }
+    if (!blank) {
+      if (!continues) carry_indent = indent;  // the line the scalar began on
+      carry = quote == 0 && !comment && (depth > 0 ? !token && !scalar_done : plain);
     }
     ++k, ++line;
   }

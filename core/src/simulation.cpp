@@ -160,17 +160,16 @@ struct Simulation::Impl {
   double wall = 0.0;   // s spent in step(), a measurement (not a result)
 
   // A new group for `spec` (its policy built, its seed drawn; not reset).
-  // A policy given on the command line (SimOptions::policy) is not the
-  // file's: its errors name the flag (field "--policy"), not the scenario.
-  std::size_t make_group(const PolicySpec& spec, const std::string& field) {
+  // A policy the caller gave (RunOptions::policy: a flag, a keyword) is
+  // not the file's: its errors name the field "policy", not the scenario.
+  std::size_t make_group(const PolicySpec& spec, const std::string& field, bool given = false) {
     Group g;
     g.spec = spec;
-    const bool flag = field == "--policy";
-    const std::string file = flag ? std::string() : source;
+    const std::string file = given ? std::string() : source;
     try {
       g.policy = registries->policies.create(spec.type, spec.params, field);
     } catch (const Error& e) {
-      if (!flag) throw e.in_file(source);
+      if (!given) throw e.in_file(source);
       if (!e.file().empty() || e.field().rfind(field, 0) == 0) throw;
       throw Error("", e.field().empty() ? field : field + "." + e.field(), e.message());
     } catch (const std::bad_alloc&) {
@@ -327,9 +326,8 @@ Simulation::Simulation(const Scenario& sc, const Registries& reg, const RunOptio
     auto it = impl_->index.find(std::make_pair(spec.type, spec.params));
     const std::size_t gi = it != impl_->index.end()
                                ? it->second
-                               : impl_->make_group(spec, own ? "agents[" + std::to_string(i) + "].policy"
-                                                             : opt.policy && *opt.policy != sc.policy.type ? "--policy"
-                                                                                                          : "policy");
+                               : impl_->make_group(spec, own ? "agents[" + std::to_string(i) + "].policy" : "policy",
+                                                   !own && opt.policy && *opt.policy != sc.policy.type);
     impl_->groups[gi].agents.push_back(static_cast<AgentId>(i));
     impl_->group_of[i] = gi;
   }

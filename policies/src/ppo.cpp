@@ -26,7 +26,9 @@ Trainer::Trainer(TrainConfig cfg, std::string out, bool quiet, const Registries*
   // An expert the recipe names is checked even if no stage asks for it:
   // a typo there is still a typo.
   if (labels || !cfg_.expert.policy.empty()) {
-    if (!reg_) throw Error(cfg_.source, "expert", "imitation needs a policy registry (run it through mnav train)");
+    if (!reg_)
+      throw Error(cfg_.source, "expert", "an expert is built from a policy registry, and none was given (run it "
+                                         "through mnav train)");
     try {
       reg_->policies.create(cfg_.expert.policy, cfg_.expert.params, "expert");  // checked now, not hours later
     } catch (const Error& e) {

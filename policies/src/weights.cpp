@@ -291,6 +291,8 @@ LoadedWeights load_weights(const std::string& pt, const std::string& expect) {
     std::string msg = e.what_without_backtrace();
     if (auto nl = msg.find('\n'); nl != std::string::npos) msg.resize(nl);
     bad(pt, "", "cannot load weights (corrupt, or another network shape): " + msg);
+  } catch (const std::bad_alloc&) {
+    throw;
   } catch (const std::exception& e) {
     // The archive reader's own checks stop at libtorch's errors; a damaged
     // pickle can also fail in the standard library (an index out of range).

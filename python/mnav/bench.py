@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
 from typing import Any, Dict, Iterable, List, Optional, Tuple, Union
 
@@ -128,8 +129,8 @@ def summarize(rows: Iterable[Dict[str, Any]]) -> List[Dict[str, Any]]:
     metrics = ("success_rate", "collision_rate", "stuck_rate", "extra_time", "average_speed")
     need = ("family", "agents", "policy") + metrics
     for k, r in enumerate(rows):
-        if not isinstance(r, dict):
-            raise ValueError(f"summarize: row {k} is a {type(r).__name__}, not a dict of bench()'s")
+        if not isinstance(r, Mapping):
+            raise ValueError(f"summarize: row {k} is a {type(r).__name__}, not a mapping like bench()'s rows")
         missing = [f for f in need if f not in r]
         if missing:
             raise ValueError(f"summarize: row {k} lacks {', '.join(missing)} (rows are bench()'s)")

@@ -102,7 +102,10 @@ class PyPolicy final : public Policy {
       // or fail later, far from the policy that returned it.
       bool numeric = false;
       try {
-        const char kind = py::array::ensure(out).dtype().kind();
+        // ensure() gives a null array (its error cleared) for what numpy
+        // cannot convert, a ragged list for one.
+        const py::array arr = py::array::ensure(out);
+        const char kind = arr ? arr.dtype().kind() : 'O';
         numeric = kind == 'b' || kind == 'i' || kind == 'u' || kind == 'f';
         if (numeric) a = py::array_t<double, py::array::c_style | py::array::forcecast>::ensure(out);
       } catch (const py::error_already_set&) {

@@ -229,6 +229,9 @@ void bind_scenario(py::module_& m) {
       .def("save",
            [](const Scenario& s, const std::string& path) {
              validate_scenario(s);  // a file the loader would refuse is not written
+             if (s.seed > (std::uint64_t{1} << 62))
+               throw Error(s.source, "seed", "a file's seed is at most 2^62 = 4611686018427387904 (as --seed); "
+                                             "run larger seeds from Python");
              write_file_atomic(path, to_yaml(s));
            },
            py::arg("path"), "Checks it (validate()) and writes to_yaml() to the file ``path``\n"

@@ -106,15 +106,31 @@ expect_bad fakeso "fake.so: not a loadable plugin" -- "$MNAV" --plugin fake.so r
 # A plugin cut short: its segments would be mapped past the end of the file
 # (SIGBUS on first touch), so the headers are checked against its size; cut
 # within the headers or within the segments alike.
-for n in 64 1000 4096 5000 8368 12000; do
+# The cut points from the file's own program headers: within the ELF
+# header, within the header table, and one byte short of each segment.
+cuts=$(python3 - "$FIX/fixture_wrong_abi.so" <<'PY'
+import struct, sys
+b = open(sys.argv[1], "rb").read()
+phoff, = struct.unpack_from("<Q", b, 32)
+phentsize, phnum = struct.unpack_from("<HH", b, 54)
+cuts = {32, phoff + phentsize * phnum - 1}
+for k in range(phnum):
+    _, _, off, _, _, filesz = struct.unpack_from("<IIQQQQ", b, phoff + k * phentsize)
+    if filesz:
+        cuts.add(off + filesz - 1)
+print(" ".join(str(c) for c in sorted(cuts)))
+PY
+)
+for n in $cuts; do
   head -c $n "$FIX/fixture_wrong_abi.so" >cut$n.so
   expect_bad cut$n "cut$n.so: not a loadable plugin" -- "$MNAV" --plugin cut$n.so run good.yaml
 done
 mkdir -p loopdir && ln -s b.so loopdir/a.so && ln -s a.so loopdir/b.so
 expect_bad pluginloop "loopdir/a.so: MNAV_PLUGIN_PATH: cannot be read: Too many levels of symbolic links" -- env MNAV_PLUGIN_PATH="$T/loopdir" "$MNAV" run good.yaml
 expect_bad_noout pluginnofile "--plugin: needs a FILE" -- "$MNAV" --plugin
-mkdir -p cutdir && cp cut5000.so cutdir/
-expect_bad cutpath "cut5000.so: not a loadable plugin" -- env MNAV_PLUGIN_PATH="$T/cutdir" "$MNAV" run good.yaml
+mkdir -p cutdir && cp "cut${cuts##* }.so" cutdir/
+last=${cuts##* }
+expect_bad cutpath "cut$last.so: not a loadable plugin" -- env MNAV_PLUGIN_PATH="$T/cutdir" "$MNAV" run good.yaml
 expect_bad wrongbuild "fixture_wrong_build.so: built with another C++ ABI or compiler: cxx11_abi 0 (this mnav: 1)" -- "$MNAV" --plugin "$FIX/fixture_wrong_build.so" run good.yaml
 expect_bad noentry "fixture_no_entry.so: not an mnav plugin" -- "$MNAV" --plugin "$FIX/fixture_no_entry.so" run good.yaml
 expect_bad throwing "fixture_throwing.so: plugin registration failed: deliberate failure" -- "$MNAV" --plugin "$FIX/fixture_throwing.so" run good.yaml
@@ -172,7 +188,7 @@ expect_bad_noout scenparam "--param.time_horizon: expected a finite decimal numb
 expect_bad_noout scenbogus "--param.bogus: unknown parameter" -- "$MNAV" scenario circle --agents 3 --policy orca --param bogus=1
 expect_bad_noout scennopolicy "--param: needs --policy" -- "$MNAV" scenario circle --agents 3 --param time_horizon=3
 # A policy from the command line that fails to build names the flag, not the file.
-expect_bad clipolicy "mnav: error: --policy.params.laser.sensor: unknown sensor 'nosuch'" -- "$MNAV" run good.yaml --policy local-drl:laser=nosuch
+expect_bad clipolicy "mnav: error: policy.params.laser.sensor: unknown sensor 'nosuch'" -- "$MNAV" run good.yaml --policy local-drl:laser=nosuch
 # An empty list or a stray comma is a typo, not the default.
 expect_bad emptyfamilies "--families: an empty list" -- "$MNAV" bench --families '' --seeds 1
 expect_bad straycomma "--policy: an empty item in 'orca,'" -- "$MNAV" run good.yaml --policy 'orca,'

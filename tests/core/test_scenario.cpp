@@ -160,6 +160,15 @@ TEST(Scenario, BadInputNamesTheField) {
   EXPECT_NE(message("agents:\n" + ok + "name: \"abc").find("ends inside a quoted scalar"), std::string::npos);
   EXPECT_EQ(error_field(with_agents(ok, "name: [b'c, d]\n")), "name");
   EXPECT_EQ(error_field(with_agents(ok, "name: it's\n")), "<no error>");
+  // A quote that begins a plain scalar's next line (block or flow) is text;
+  // so is one in a CRLF block scalar after a blank line.
+  EXPECT_EQ(error_field(with_agents(ok, "description: The robot\n  \"fast one\nseed: 3\n")), "<no error>");
+  EXPECT_EQ(error_field(with_agents(ok, "description: The robot\n  and\n\n  'its twin\nseed: 3\n")), "<no error>");
+  EXPECT_EQ(error_field(with_agents(ok, "obstacles: []\ndescription: [first\n  'second]\n")), "<no error>");
+  EXPECT_EQ(error_field(with_agents(ok, "description: |\r\n  first\r\n\r\n  \"second\r\nseed: 3\r\n")), "<no error>");
+  // ... while one that opens a value still counts: yaml-cpp took the rest
+  // of the file as the name and dropped the seed.
+  EXPECT_NE(message("agents:\n" + ok + "name: '\nseed: 3\n").find("ends inside a quoted scalar"), std::string::npos);
   // ... while commas where YAML allows them still load.
   EXPECT_EQ(error_field(with_agents(ok, "name: 'a, b'\ndescription: |\n  ,starts with a comma\n  x, y\n")), "<no error>");
   EXPECT_EQ(error_field(with_agents(ok, "name: a ,b # c, d\nobstacles: [[[5, 5],\n  [6, 5], [6, 6]]]\n")), "<no error>");

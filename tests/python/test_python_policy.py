@@ -112,6 +112,10 @@ def test_errors_name_the_policy():
     mnav.register_policy("py-none", lambda obs: np.array([[None, None]], dtype=object))
     with pytest.raises(ValueError, match=r"policy 'py-none'.*shape \(1, 2\)"):
         mnav.run_episode(sc, policy="py-none")
+    # What numpy cannot make an array of (a ragged list): the same error, not a crash.
+    mnav.register_policy("py-ragged", lambda obs: [[0.1, 0.2], [0.3]])
+    with pytest.raises(ValueError, match=r"policy 'py-ragged'.*shape \(1, 2\)"):
+        mnav.run_episode(sc, policy="py-ragged")
 
     def boom(obs):
         raise RuntimeError("kaboom")
