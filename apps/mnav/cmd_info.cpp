@@ -23,7 +23,14 @@ int cmd_scenario(const std::vector<std::string>& argv) {
   if (auto p = a.get("--policy")) {
     // Built as a run builds it: the file written is one it takes.
     Params::resolve(registries().policies.at(*p, "--policy").params, a.params(), "--param.");
-    registries().policies.create(*p, a.params(), "--param");
+    try {
+      registries().policies.create(*p, a.params(), "--param");
+    } catch (const Error& e) {
+      // A factory's own fields are its parameters' ("params.laser.sensor").
+      const std::string f = e.field();
+      if (!e.file().empty() || f.rfind("--", 0) == 0) throw;
+      throw Error("", "--param." + (f.rfind("params.", 0) == 0 ? f.substr(7) : f), e.message());
+    }
     s.policy = PolicySpec{*p, a.params()};
   } else if (!a.params().empty()) {
     throw Error("", "--param", "needs --policy (the parameters are the policy's)");
