@@ -529,8 +529,9 @@ class Scenario:
         """
     def save(self, path: str) -> None:
         """
-        Writes to_yaml() to the file ``path`` (atomically: a reader never sees
-        half a file).
+        Checks it (validate()) and writes to_yaml() to the file ``path``
+        (atomically: a reader never sees half a file). ValueError naming the
+        field, and nothing written, for a scenario the loader would refuse.
         """
     def to_yaml(self) -> str:
         """

@@ -103,10 +103,22 @@ TEST(Runner, UnknownPolicyAndBadParamsNameTheField) {
     Simulation sim(s, reg(), RunOptions{.policy = std::string("warp")});
     FAIL();
   } catch (const Error& e) {
-    EXPECT_EQ(e.file(), "c.yaml");
+    // The policy came from the options, not from the file: the file is not named.
+    EXPECT_EQ(e.file(), "");
+    EXPECT_EQ(e.field(), "policy");
     const std::string w = e.what();
     EXPECT_NE(w.find("unknown policy 'warp' (available: "), std::string::npos) << w;
     EXPECT_NE(w.find("straight"), std::string::npos) << w;
+  }
+  // The file's own policy, unknown: the file is named.
+  Scenario f = s;
+  f.policy = PolicySpec{"warp", {}};
+  try {
+    Simulation sim(f, reg(), RunOptions{});
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.file(), "c.yaml");
+    EXPECT_EQ(e.field(), "policy");
   }
   EXPECT_THROW(Simulation(s, reg(), RunOptions{.params = {{"speed", "2"}}}), Error);
   EXPECT_THROW(Simulation(s, reg(), RunOptions{.params = {{"sped", "1"}}}), Error);
