@@ -128,12 +128,12 @@ def summarize(rows: Iterable[Dict[str, Any]]) -> List[Dict[str, Any]]:
     groups: Dict[Tuple[str, int, str], List[Dict[str, Any]]] = {}
     metrics = ("success_rate", "collision_rate", "stuck_rate", "extra_time", "average_speed")
     need = ("family", "agents", "policy") + metrics
-    for k, r in enumerate(rows):
+    for row, r in enumerate(rows):
         if not isinstance(r, Mapping):
-            raise ValueError(f"summarize: row {k} is a {type(r).__name__}, not a mapping like bench()'s rows")
+            raise ValueError(f"summarize: row {row} is a {type(r).__name__}, not a mapping like bench()'s rows")
         missing = [f for f in need if f not in r]
         if missing:
-            raise ValueError(f"summarize: row {k} lacks {', '.join(missing)} (rows are bench()'s)")
+            raise ValueError(f"summarize: row {row} lacks {', '.join(missing)} (rows are bench()'s)")
         groups.setdefault((r["family"], r["agents"], r["policy"]), []).append(r)
     out = []
     for (fam, n, pol), rs in groups.items():
