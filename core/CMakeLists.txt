@@ -21,6 +21,7 @@ add_library(mnav_core SHARED
   src/provenance.cpp
   src/roadmap.cpp
   src/scenario_shape.cpp
+  src/scenario_text.cpp
   src/scenario_write.cpp
   src/scenario_yaml.cpp
   src/scene.cpp
