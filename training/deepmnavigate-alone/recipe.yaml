@@ -35,15 +35,11 @@
 #             Cut after 112 iterations.
 #   ppo-self-guard-passages: the same, with two-gap walls crossed by 16
 #             and 20 robots added (the corridor fell while the crowds
-#             were trained). Cut after 24 iterations for the next stages.
-#   value-path, ppo-self-guard-path: the approaching term pays for progress
-#             along the shortest path round the walls (approach: path; the
-#             trainer's own roadmap, the robot's radius + 2 cm from the
-#             walls) instead of the straight line. The network still sees
-#             the paper's straight-line goal; only the reward knows the way
-#             round. Robots that pressed against a wall toward a goal behind
-#             it, sliding along it slowly, were paid nothing for finding the
-#             gap. Six critic-only iterations fit the value to it first.
+#             were trained). Cut after 24 iterations.
+#   ppo-light-guard: the same with the guard's labels weighted 0.3, not
+#             1.0: robots facing a wall toward a goal behind it stood
+#             still or crept along it at 0.02-0.06 m/s, the command the
+#             guard's labels ask for there.
 #
 # Training families only (no benchmark family, no scenarios/tight scene), the
 # tight ones (hallway, junction, doorway, passages) weighted up; four scenes
@@ -144,12 +140,12 @@ stages:
       - {family: junction, agents: 12, weight: 2}
       - {family: doorway, agents: 12, weight: 2}
       - {family: clutter, agents: 20, weight: 2}
-  - name: value-path
-    iterations: 6
-    lr: 1.0e-4
-    critic_only: true
-    approach: path
-    scenes: &paths
+  - name: ppo-light-guard
+    iterations: 2000
+    lr: 5.0e-5
+    bc: 0.3
+    self_guard: 0.25
+    scenes:
       - {family: swap, agents: 24, weight: 2}
       - {family: swap, agents: 40}
       - {family: swap, agents: 60}
@@ -164,10 +160,3 @@ stages:
       - {family: junction, agents: 12, weight: 2}
       - {family: doorway, agents: 12, weight: 2}
       - {family: clutter, agents: 20, weight: 2}
-  - name: ppo-self-guard-path
-    iterations: 2000
-    lr: 5.0e-5
-    bc: 1.0
-    self_guard: 0.25
-    approach: path
-    scenes: *paths
