@@ -22,11 +22,9 @@ TEST(Sha256, PublishedExamples) {
 }
 
 TEST(Sha256, FilesAgreeWithSha256sum) {
-  // The oracle is coreutils' sha256sum; the published vectors above run
-  // everywhere, this comparison only where the tool is installed.
-  // Skipped, not failed, without coreutils' sha256sum: it is the independent
-  // oracle this test compares against, and nothing else here can stand in.
-  if (std::system("command -v sha256sum >/dev/null 2>&1") != 0) GTEST_SKIP() << "no sha256sum on this machine";  // skip reason: the independent oracle (sha256sum) is absent
+  // The oracle is coreutils' sha256sum. coreutils is an essential package
+  // on Debian, so it is always there: its absence fails the test.
+  ASSERT_EQ(std::system("command -v sha256sum >/dev/null 2>&1"), 0) << "coreutils' sha256sum (the oracle) is missing";
   namespace fs = std::filesystem;
   const fs::path f = fs::temp_directory_path() / ("mnav-sha-" + std::to_string(::getpid()));
   mnav::Rng rng(5, 0);

@@ -287,13 +287,13 @@ TEST(Parallel, RunWithDeadline) {
 // The loader asks the registries whether a file registered into them, not a
 // record keyed by their address: a new Registries where an old one lived
 // gets the plugin's entries.
+// The template plugin is built with the command-line tests (tests/apps); a
+// build without the tool (MNAV_BUILD_APPS=OFF) has no plugin to load, and
+// compiles this test out (MNAV_HAVE_TEMPLATE_PLUGIN, tests/core/CMakeLists.txt).
+#ifdef MNAV_HAVE_TEMPLATE_PLUGIN
 TEST(PluginLoader, NewRegistriesAtAReusedAddressGetEntries) {
   const std::string plugin = std::string(MNAV_BINARY_DIR) + "/tests/apps/good/mnav_template_seek.so";
-  // The template plugin is built with the command-line tests (tests/apps);
-  // a build without the tool (MNAV_BUILD_APPS=OFF) has no plugin to load.
-  // Skipped, not failed, when the build has the apps tests off: the plugin
-  // this test loads is built only with them, so there is nothing to load.
-  if (!std::filesystem::exists(plugin)) GTEST_SKIP() << plugin << " not built (apps tests off)";  // skip reason: the plugin is built only with the apps tests
+  ASSERT_TRUE(std::filesystem::exists(plugin)) << plugin << " not built";
   alignas(mnav::Registries) unsigned char storage[sizeof(mnav::Registries)];
   auto* a = new (storage) mnav::Registries;
   mnav::load_plugin(plugin, *a);
@@ -307,6 +307,7 @@ TEST(PluginLoader, NewRegistriesAtAReusedAddressGetEntries) {
   EXPECT_TRUE(b->policies.contains("template-seek"));
   b->~Registries();
 }
+#endif
 
 // A video frame of a recorded run shows each robot where the trajectory
 // puts it, coloured by its status then: one robot driving from
