@@ -20,8 +20,9 @@
 #include "mnav/core/error.hpp"
 #include "mnav/core/hash.hpp"
 #include "mnav/core/io.hpp"
-#include "mnav/core/provenance.hpp"
+#include "mnav/core/limits.hpp"
 #include "mnav/core/parallel.hpp"
+#include "mnav/core/provenance.hpp"
 #include "mnav/core/simulation.hpp"
 #include "replay.hpp"
 
@@ -231,7 +232,7 @@ int cmd_bench(const std::vector<std::string>& argv) {
     counts.push_back(static_cast<int>(v));
   }
   const int seeds = static_cast<int>(a.get_int("--seeds", 5, 1, 100000));
-  const auto first = static_cast<std::uint64_t>(a.get_int("--first-seed", 0, 0, 1LL << 62));
+  const auto first = static_cast<std::uint64_t>(a.get_int("--first-seed", 0, 0, static_cast<long long>(limits::kMaxSeed)));
   const auto threads = static_cast<std::size_t>(
       a.get_int("--threads", std::max(1u, std::thread::hardware_concurrency()), 1, 256));
   const auto out = a.get("--out");

@@ -18,7 +18,7 @@ int cmd_scenario(const std::vector<std::string>& argv) {
   paper_agent_counts(family);  // unknown family -> error listing them
   if (!a.has("--agents")) throw Error("", "--agents", "missing (number of agents)");
   const int n = static_cast<int>(a.get_int("--agents", 0, 1, static_cast<long long>(limits::kMaxAgents)));
-  const auto seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, (1LL << 62)));
+  const auto seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, static_cast<long long>(limits::kMaxSeed)));
   Scenario s = generate_scenario(family, n, seed);
   if (auto p = a.get("--policy")) {
     // Built as a run builds it: the file written is one it takes.

@@ -15,6 +15,7 @@
 #include "mnav/core/error.hpp"
 #include "mnav/core/hash.hpp"
 #include "mnav/core/io.hpp"
+#include "mnav/core/limits.hpp"
 #include "mnav/core/provenance.hpp"
 #include "mnav/core/simulation.hpp"
 #include "replay.hpp"
@@ -114,7 +115,7 @@ int cmd_run(const std::vector<std::string>& argv) {
   Scenario sc = load_or_default(a);
   RunOptions opt;
   apply_policy_flags(a, sc, opt, "--policy");
-  if (a.has("--seed")) opt.seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, (1LL << 62)));
+  if (a.has("--seed")) opt.seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, static_cast<long long>(limits::kMaxSeed)));
   opt.threads = static_cast<std::size_t>(a.get_int("--threads", 1, 1, 256));
   opt.step_timeout = step_timeout_option(a);
   const auto out = a.get("--out");
@@ -191,7 +192,7 @@ int cmd_compare(const std::vector<std::string>& argv) {
   check_common_params(common, declared, variants);
   RunOptions base;
   const std::uint64_t first =
-      a.has("--seed") ? static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, (1LL << 62))) : sc.seed;
+      a.has("--seed") ? static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, static_cast<long long>(limits::kMaxSeed))) : sc.seed;
   const int seeds = static_cast<int>(a.get_int("--seeds", 1, 1, 100000));
   if (a.has("--seed") || seeds > 1) base.seed = first;
   base.threads = static_cast<std::size_t>(a.get_int("--threads", 1, 1, 256));

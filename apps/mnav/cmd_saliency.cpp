@@ -12,6 +12,7 @@
 #include "cli.hpp"
 #include "mnav/core/error.hpp"
 #include "mnav/core/io.hpp"
+#include "mnav/core/limits.hpp"
 #include "mnav/core/simulation.hpp"
 #if MNAV_HAVE_POLICIES
 #include "mnav/policies/observer.hpp"
@@ -100,7 +101,7 @@ int cmd_saliency(const std::vector<std::string>& argv) {
   auto learned = [](const std::string& t) { return t == "local-drl" || t == "deepmnavigate"; };
   RunOptions opt;
   const auto common = a.params();
-  if (a.has("--seed")) opt.seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, (1LL << 62)));
+  if (a.has("--seed")) opt.seed = static_cast<std::uint64_t>(a.get_int("--seed", 0, 0, static_cast<long long>(limits::kMaxSeed)));
   std::string replaced;  // the scenario's policy that deepmnavigate replaces
   std::vector<std::string> items;
   if (a.has("--policy")) {

@@ -154,11 +154,10 @@ class Reader {
     return n.Scalar();
   }
 
-  // A seed: at most 2^62, as the command line's --seed and --first-seed,
-  // so that seed + k for a run's k-th episode never wraps.
+  // A seed: at most limits::kMaxSeed, as --seed and --first-seed.
   std::uint64_t seed(const YAML::Node& n, const std::string& field) const {
     const std::uint64_t v = unsigned_int(n, field);
-    if (v > (std::uint64_t{1} << 62)) fail(field, "at most 2^62 = 4611686018427387904 (as --seed), got " + n.Scalar());
+    if (v > limits::kMaxSeed) fail(field, "at most 2^62 = 4611686018427387904 (as --seed), got " + n.Scalar());
     return v;
   }
   std::uint64_t unsigned_int(const YAML::Node& n, const std::string& field) const {

@@ -13,6 +13,7 @@
 #include "mnav/core/error.hpp"
 #include "mnav/core/geometry.hpp"
 #include "mnav/core/io.hpp"
+#include "mnav/core/limits.hpp"
 #include "mnav/core/scenario.hpp"
 #include "mnav/core/simulation.hpp"
 #include "mnav/render/render.hpp"
@@ -229,7 +230,7 @@ void bind_scenario(py::module_& m) {
       .def("save",
            [](const Scenario& s, const std::string& path) {
              validate_scenario(s);  // a file the loader would refuse is not written
-             if (s.seed > (std::uint64_t{1} << 62))
+             if (s.seed > limits::kMaxSeed)
                throw Error(s.source, "seed", "a file's seed is at most 2^62 = 4611686018427387904 (as --seed); "
                                              "run larger seeds from Python");
              write_file_atomic(path, to_yaml(s));

@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <string>
 
 #include "mnav/core/export.hpp"
@@ -37,6 +38,9 @@ inline constexpr double kMinSpeed = 1e-3, kMaxSpeed = 1000.0;
 inline constexpr double kMinAngular = 1e-3, kMaxAngular = 1000.0;
 /// time_limit / dt.
 inline constexpr double kMaxSteps = 1.0e8;
+/// An episode seed given by a user (a file's `seed`, --seed, --first-seed):
+/// 2^62, so that a run's seed + k for its k-th episode never wraps.
+inline constexpr std::uint64_t kMaxSeed = std::uint64_t{1} << 62;
 /// Bytes of a scenario or configuration file.
 inline constexpr std::size_t kMaxFileBytes = std::size_t{64} << 20;
 
