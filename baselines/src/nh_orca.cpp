@@ -29,6 +29,7 @@ namespace mnav::baselines {
 namespace {
 
 constexpr double kPi = 3.14159265358979323846;
+constexpr std::size_t kGrain = 64;  // agents per range of the act phase
 
 // v / V for the error-minimising arc: (phi/2) cot(phi/2), 1 at phi = 0.
 double arc_speed_ratio(double phi) {
@@ -245,7 +246,9 @@ void NhOrcaPolicy::act(const StepContext& ctx, std::span<const AgentId> agents, 
   im.engine.prepare(s, agents);
   const double eps = im.opt.tracking_error;
   const double T = im.T();
-  ctx.pool.parallel_for(agents.size(), [&](std::size_t b, std::size_t e) {
+  // Ranges of kGrain agents to whichever thread is free; each command
+  // depends on the state alone, never on the thread.
+  ctx.pool.parallel_for(agents.size(), kGrain, [&](std::size_t b, std::size_t e) {
     detail::OrcaEngine::Scratch w;
     std::vector<OrcaLine> hard;
     for (std::size_t k = b; k < e; ++k) {

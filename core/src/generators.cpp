@@ -362,6 +362,37 @@ Scenario swap(int n, std::uint64_t seed) {
   return s;
 }
 
+// The n points of a hexagonal lattice of spacing a nearest its centre, ties
+// broken by position so the order never depends on rounding.
+std::vector<Vec2> hex_lattice(int n, double a) {
+  const int span = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(n)))) + 2;
+  std::vector<Vec2> lattice;
+  for (int j = -span; j <= span; ++j)
+    for (int i = -span; i <= span; ++i) lattice.push_back({a * (i + 0.5 * j), a * (std::sqrt(3.0) / 2.0) * j});
+  std::stable_sort(lattice.begin(), lattice.end(), [](Vec2 p, Vec2 q) {
+    const double dp = p.x * p.x + p.y * p.y, dq = q.x * q.x + q.y * q.y;
+    if (std::abs(dp - dq) > 1e-9) return dp < dq;
+    return p.y != q.y ? p.y < q.y : p.x < q.x;
+  });
+  lattice.resize(static_cast<std::size_t>(n));
+  return lattice;
+}
+
+// A formation of m robots: the first m lattice points turned by a random
+// angle, each jittered by up to `jitter` per axis. Grows rho to the
+// formation's radius, jitter included.
+std::vector<Vec2> formation(Rng& rng, const std::vector<Vec2>& lattice, int m, double jitter, double& rho) {
+  const double turn = rng.uniform(-kPi, kPi), c = std::cos(turn), sn = std::sin(turn);
+  std::vector<Vec2> out;
+  for (int q = 0; q < m; ++q) {
+    const Vec2 p = lattice[static_cast<std::size_t>(q)];
+    const Vec2 o{c * p.x - sn * p.y + rng.uniform(-jitter, jitter), sn * p.x + c * p.y + rng.uniform(-jitter, jitter)};
+    out.push_back(o);
+    rho = std::max(rho, norm(o));
+  }
+  return out;
+}
+
 // Packed groups crossing: 2-4 groups, each a hexagonal lattice of robots
 // 0.5-0.8 m apart (centre to centre, jittered by up to 6 cm per axis), set
 // round the origin at distance D and sent, formation kept, to the point
@@ -376,29 +407,10 @@ Scenario groups(int n, std::uint64_t seed) {
   Rng rng(seed, 14);
   const int k = std::min(n, 2 + static_cast<int>(rng.below(3)));
   const double a = rng.uniform(0.5, 0.8), jitter = 0.06;
-  // The lattice points nearest the group's centre, ties broken by position
-  // so the order never depends on rounding.
-  const int largest = (n + k - 1) / k, span = static_cast<int>(std::ceil(std::sqrt(static_cast<double>(largest)))) + 2;
-  std::vector<Vec2> lattice;
-  for (int j = -span; j <= span; ++j)
-    for (int i = -span; i <= span; ++i) lattice.push_back({a * (i + 0.5 * j), a * (std::sqrt(3.0) / 2.0) * j});
-  std::stable_sort(lattice.begin(), lattice.end(), [](Vec2 p, Vec2 q) {
-    const double dp = p.x * p.x + p.y * p.y, dq = q.x * q.x + q.y * q.y;
-    if (std::abs(dp - dq) > 1e-9) return dp < dq;
-    return p.y != q.y ? p.y < q.y : p.x < q.x;
-  });
-  std::vector<std::vector<Vec2>> offsets(static_cast<std::size_t>(k));
+  const std::vector<Vec2> lattice = hex_lattice((n + k - 1) / k, a);
+  std::vector<std::vector<Vec2>> offsets;
   double rho = 0.0;  // the largest group's radius, jitter included
-  for (int g = 0; g < k; ++g) {
-    const int m = n / k + (g < n % k ? 1 : 0);
-    const double turn = rng.uniform(-kPi, kPi), c = std::cos(turn), sn = std::sin(turn);
-    for (int q = 0; q < m; ++q) {
-      const Vec2 p = lattice[static_cast<std::size_t>(q)];
-      const Vec2 o{c * p.x - sn * p.y + rng.uniform(-jitter, jitter), sn * p.x + c * p.y + rng.uniform(-jitter, jitter)};
-      offsets[static_cast<std::size_t>(g)].push_back(o);
-      rho = std::max(rho, norm(o));
-    }
-  }
+  for (int g = 0; g < k; ++g) offsets.push_back(formation(rng, lattice, n / k + (g < n % k ? 1 : 0), jitter, rho));
   // Centres 2 pi / k apart, each turned by up to 0.2 rad: neighbouring
   // groups keep 0.6 m between their discs at any turn.
   const double spread = 0.2;
@@ -421,11 +433,55 @@ Scenario groups(int n, std::uint64_t seed) {
   return s;
 }
 
+// Training: two packed groups meet at a wall. The hall of `passages`, its
+// wall 0.5-2 m thick with 1-3 gaps 0.5-1 m wide (centres 2 m apart or
+// more); one formation (as in `groups`, 0.5-0.7 m apart) on each side, each
+// sent, formation kept, to a random place on the other side. Both flows
+// arrive at the gaps at once, as whole groups, so a robot must find the
+// gap the other group leaves it, or pass its robots in one, rather than
+// meet robots one at a time as in `passages`.
+Scenario bottleneck(int n, std::uint64_t seed) {
+  check_count("bottleneck", n, 2, 40);
+  Scenario s = base("bottleneck", n, seed);
+  Rng rng(seed, 15);
+  const double t = rng.uniform(0.5, 2.0);
+  const int k = 1 + static_cast<int>(rng.below(3));
+  // Centres uniform over the placements in [-3, 3] that keep 2 m between
+  // neighbours: k sorted draws from a range shortened by 2 (k - 1), each
+  // moved up by 2 m per gap below it.
+  std::vector<double> ys;
+  for (int g = 0; g < k; ++g) ys.push_back(rng.uniform(-3.0, 3.0 - 2.0 * (k - 1)));
+  std::sort(ys.begin(), ys.end());
+  std::vector<std::pair<double, double>> gaps;
+  for (int g = 0; g < k; ++g) gaps.emplace_back(ys[static_cast<std::size_t>(g)] + 2.0 * g, rng.uniform(0.5, 1.0));
+  hall_with_wall(s, t, gaps);
+  const double a = rng.uniform(0.5, 0.7), jitter = 0.06;
+  const std::vector<Vec2> lattice = hex_lattice((n + 1) / 2, a);
+  double rho = 0.0;
+  const std::vector<Vec2> group[2] = {formation(rng, lattice, (n + 1) / 2, jitter, rho),
+                                      formation(rng, lattice, n / 2, jitter, rho)};
+  // A formation's centre on one side: its discs 0.6 m clear of the wall and
+  // 0.06 m clear of the hall's walls.
+  const double edge = s.robot.radius + 0.06;
+  const double near = t / 2 + rho + s.robot.radius + 0.6, far = 6.0 - edge - rho, high = 4.0 - edge - rho;
+  auto place = [&](double side) { return Vec2{side * rng.uniform(near, far), rng.uniform(-high, high)}; };
+  for (int g = 0; g < 2; ++g) {
+    const double side = g == 0 ? -1.0 : 1.0;
+    const Vec2 centre = place(side), target = place(-side);
+    for (const Vec2& o : group[g]) {
+      const Vec2 d = target - centre;
+      add_agent(s, centre + o, std::atan2(d.y, d.x) + rng.uniform(-0.3, 0.3), target + o);
+    }
+  }
+  s.config.time_limit = std::ceil(40.0 + 4.0 * n / k);
+  return s;
+}
+
 }  // namespace
 
 const std::vector<std::string>& training_families() {
-  static const std::vector<std::string> f{"free",    "passage",  "passages", "swap",   "hallway",
-                                          "junction", "doorway", "clutter",  "groups"};
+  static const std::vector<std::string> f{"free",    "passage", "passages", "swap",   "hallway",
+                                          "junction", "doorway", "clutter",  "groups", "bottleneck"};
   return f;
 }
 
@@ -449,10 +505,11 @@ std::vector<int> paper_agent_counts(const std::string& family) {
   if (family == "doorway") return {12};
   if (family == "clutter") return {20};
   if (family == "groups") return {30};
+  if (family == "bottleneck") return {20};
   throw Error("", "family", "unknown scenario family '" + family +
                                 "' (available: circle, corridor, room, random, evacuation; "
                                 "training: free, passage, passages, swap, hallway, junction, "
-                                "doorway, clutter, groups)");
+                                "doorway, clutter, groups, bottleneck)");
 }
 
 Scenario generate_scenario(const std::string& family, int agents, std::uint64_t seed) {
@@ -466,6 +523,7 @@ Scenario generate_scenario(const std::string& family, int agents, std::uint64_t 
   else if (family == "passage") s = passage(agents, seed);
   else if (family == "swap") s = swap(agents, seed);
   else if (family == "groups") s = groups(agents, seed);
+  else if (family == "bottleneck") s = bottleneck(agents, seed);
   else if (family == "passages") s = passages(agents, seed);
   else if (gen::training_scene(family, agents, seed, s)) {}
   else paper_agent_counts(family);  // throws the unknown-family error

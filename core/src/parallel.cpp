@@ -12,8 +12,11 @@
 
 namespace mnav {
 
-// Workers wait for a generation counter; each generation hands every worker
-// one fixed contiguous chunk, so the partition depends only on (n, size()).
+// Workers wait for a generation counter. A call without a grain hands every
+// worker one fixed contiguous chunk, so the partition depends only on
+// (n, size()); a call with a grain hands out ranges fixed by (n, grain) to
+// whichever thread asks, and returns as soon as they are done, without
+// waiting for a worker the machine has not yet woken (Impl::join).
 //
 // A simulation step calls parallel_for a few times, each for tens of
 // microseconds of work, and waking a thread blocked on a condition variable
@@ -53,46 +56,91 @@ bool spin_until(Done&& done) {
 }  // namespace
 
 struct ThreadPool::Impl {
+  // The state of the current call, published in one word so that a worker
+  // decides from one load whether it may touch the call's parameters:
+  // bits 63..32 the call's generation (its low 32 bits), bit 31 "the caller
+  // closed it", bit 30 "every worker must run its fixed chunk" (no grain),
+  // bits 29..0 how many workers are inside a call with a grain.
+  static constexpr std::uint64_t kClosed = 1ull << 31, kFixed = 1ull << 30, kInside = kFixed - 1;
+  static std::uint64_t gen_bits(std::uint64_t gen) { return (gen & 0xffffffffull) << 32; }
+
   std::vector<std::thread> workers;
   std::mutex m;
   std::condition_variable cv_start, cv_done;
   std::atomic<std::uint64_t> generation{0};
-  std::atomic<std::size_t> pending{0};
+  std::atomic<std::uint64_t> entry{0};
+  std::atomic<std::size_t> pending{0};   // fixed chunks: the workers not yet done
   std::atomic<bool> stop{false};
-  // Written by the caller before it bumps `generation` (release), read by
-  // the workers after they see it (acquire).
+  // Written by the caller before it publishes `entry` (release), read by the
+  // workers only after they were let in by it (acquire).
   const std::function<void(std::size_t, std::size_t)>* fn = nullptr;
   std::size_t n = 0;
-  std::size_t grain = 0;                  // 0: one fixed chunk per thread
-  std::atomic<std::size_t> next_range{0};  // with a grain: the next range to hand out
+  std::size_t grain = 0;                    // 0: one fixed chunk per thread
+  std::size_t ranges = 0;                   // with a grain: how many
+  std::atomic<std::size_t> next_range{0};   // the next range to hand out
+  std::atomic<std::size_t> done_ranges{0};  // ranges finished (or skipped after an error)
+  std::atomic<bool> failed{false};
   std::exception_ptr error;  // guarded by m
 
-  void run_chunk(std::size_t worker) {
-    if (grain > 0) {
-      // Ranges of `grain` items to whoever asks first; after an exception
-      // nobody takes another.
-      for (;;) {
-        const std::size_t k = next_range.fetch_add(1, std::memory_order_relaxed);
-        if (k >= (n + grain - 1) / grain) return;
+  void keep_error() {
+    failed.store(true, std::memory_order_relaxed);
+    std::lock_guard<std::mutex> lk(m);
+    if (!error) error = std::current_exception();
+  }
+
+  // Takes ranges until none is left; after an exception the rest are
+  // counted without being run, so the caller still sees them all done.
+  void run_ranges() {
+    for (;;) {
+      const std::size_t k = next_range.fetch_add(1, std::memory_order_relaxed);
+      if (k >= ranges) return;
+      if (!failed.load(std::memory_order_relaxed)) {
         try {
           (*fn)(k * grain, std::min(n, (k + 1) * grain));
         } catch (...) {
-          next_range.store(n, std::memory_order_relaxed);
-          std::lock_guard<std::mutex> lk(m);
-          if (!error) error = std::current_exception();
-          return;
+          keep_error();
         }
       }
+      done_ranges.fetch_add(1, std::memory_order_acq_rel);
     }
+  }
+
+  void run_fixed(std::size_t worker) {
     const std::size_t t = workers.size() + 1;
     const std::size_t begin = n * worker / t, end = n * (worker + 1) / t;
     if (begin >= end) return;
     try {
       (*fn)(begin, end);
     } catch (...) {
-      std::lock_guard<std::mutex> lk(m);
-      if (!error) error = std::current_exception();
+      keep_error();
     }
+  }
+
+  void signal_done() {
+    // Under the lock, so a caller between its check and its wait cannot
+    // miss it.
+    std::lock_guard<std::mutex> lk(m);
+    cv_done.notify_one();
+  }
+
+  // A worker that saw generation `seen`. A call with a grain does not wait
+  // for workers that have not come in: once its ranges are done the caller
+  // closes it, and a worker that arrives later finds it closed and leaves
+  // its parameters (by then perhaps the next call's) alone.
+  void join(std::uint64_t seen, std::size_t k) {
+    std::uint64_t e = entry.load(std::memory_order_acquire);
+    for (;;) {
+      if ((e & ~(kClosed | kFixed | kInside)) != gen_bits(seen)) return;  // a later call: the loop sees it
+      if (e & kFixed) {
+        run_fixed(k);
+        if (pending.fetch_sub(1, std::memory_order_acq_rel) == 1) signal_done();
+        return;
+      }
+      if (e & kClosed) return;
+      if (entry.compare_exchange_weak(e, e + 1, std::memory_order_acq_rel, std::memory_order_acquire)) break;
+    }
+    run_ranges();
+    if ((entry.fetch_sub(1, std::memory_order_acq_rel) & kInside) == 1) signal_done();
   }
 
   void work(std::size_t k) {
@@ -107,13 +155,28 @@ struct ThreadPool::Impl {
       }
       if (stop.load(std::memory_order_acquire)) return;
       seen = generation.load(std::memory_order_acquire);
-      run_chunk(k);
-      if (pending.fetch_sub(1, std::memory_order_acq_rel) == 1) {
-        // Under the lock, so a caller between its check and its wait
-        // cannot miss it.
-        std::lock_guard<std::mutex> lk(m);
-        cv_done.notify_one();
-      }
+      join(seen, k);
+    }
+  }
+
+  // Publishes a call and wakes the workers.
+  void start(std::uint64_t flags) {
+    const std::uint64_t gen = generation.load(std::memory_order_relaxed) + 1;
+    entry.store(gen_bits(gen) | flags, std::memory_order_release);
+    {
+      // Under the lock, so a worker between its check and its wait cannot
+      // miss it.
+      std::lock_guard<std::mutex> lk(m);
+      generation.store(gen, std::memory_order_release);
+    }
+    cv_start.notify_all();
+  }
+
+  template <class Done>
+  void wait_for(Done&& done) {
+    if (!spin_until(done)) {
+      std::unique_lock<std::mutex> lk(m);
+      cv_done.wait(lk, done);
     }
   }
 };
@@ -150,24 +213,36 @@ void ThreadPool::parallel_for(std::size_t n, std::size_t grain,
     }
     return;
   }
+  // No worker is inside a call now: the last one was closed (or all its
+  // fixed chunks were done) before it returned.
   p.fn = &fn;
   p.n = n;
   p.grain = grain;
-  p.next_range.store(0, std::memory_order_relaxed);
-  p.error = nullptr;  // no worker runs now: the last generation is done
-  p.pending.store(p.workers.size(), std::memory_order_relaxed);
-  {
-    // Under the lock, so a worker between its check and its wait cannot
-    // miss it.
-    std::lock_guard<std::mutex> lk(p.m);
-    p.generation.fetch_add(1, std::memory_order_release);
-  }
-  p.cv_start.notify_all();
-  p.run_chunk(0);
-  const auto done = [&] { return p.pending.load(std::memory_order_acquire) == 0; };
-  if (!spin_until(done)) {
-    std::unique_lock<std::mutex> lk(p.m);
-    p.cv_done.wait(lk, done);
+  p.error = nullptr;
+  p.failed.store(false, std::memory_order_relaxed);
+  if (grain == 0) {
+    p.pending.store(p.workers.size(), std::memory_order_relaxed);
+    p.start(Impl::kFixed);
+    p.run_fixed(0);
+    p.wait_for([&] { return p.pending.load(std::memory_order_acquire) == 0; });
+  } else {
+    p.ranges = (n + grain - 1) / grain;
+    p.next_range.store(0, std::memory_order_relaxed);
+    p.done_ranges.store(0, std::memory_order_relaxed);
+    p.start(0);
+    p.run_ranges();
+    // Every range done and no worker inside: close the call, so that a
+    // worker still on its way cannot come in.
+    for (;;) {
+      p.wait_for([&] {
+        return p.done_ranges.load(std::memory_order_acquire) == p.ranges &&
+               (p.entry.load(std::memory_order_acquire) & Impl::kInside) == 0;
+      });
+      std::uint64_t e = p.entry.load(std::memory_order_acquire);
+      if ((e & Impl::kInside) == 0 &&
+          p.entry.compare_exchange_strong(e, e | Impl::kClosed, std::memory_order_acq_rel))
+        break;
+    }
   }
   if (p.error) std::rethrow_exception(std::exchange(p.error, nullptr));
 }

@@ -243,9 +243,9 @@ class LearnedPolicy final : public Policy {
       for (std::size_t c = 0; c < chunks; ++c) run(c);
       return;
     }
-    pool.parallel_for(chunks, [&](std::size_t lo, std::size_t hi) {
-      for (std::size_t c = lo; c < hi; ++c) run(c);
-    });
+    // One chunk at a time to whichever thread is free: a thread the
+    // machine slows down takes fewer.
+    pool.parallel_for(chunks, 1, [&](std::size_t lo, std::size_t) { run(lo); });
   }
 
   static constexpr std::size_t kFinishGrain = 64;  // agents per range of the additions

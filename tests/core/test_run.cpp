@@ -245,6 +245,43 @@ TEST(ThreadPool, SpinsThenBlocksWithoutLosingCalls) {
   }
 }
 
+// A call with a grain returns once its ranges are done, without waiting
+// for a worker that has not come in; that worker must then neither run a
+// range of the finished call nor touch the next call's. Thousands of tiny
+// calls in a row (where the caller often finishes alone), mixed with fixed
+// chunks, exceptions and pauses past the spin, must each cover every index
+// exactly once, with the calls' parameters (n, grain, output) all changing.
+TEST(ThreadPool, GrainCallsDoNotWaitForLateWorkersAndLoseNothing) {
+  for (std::size_t threads : {2u, 3u}) {
+    ThreadPool pool(threads);
+    std::vector<int> out[2] = {std::vector<int>(300, 0), std::vector<int>(301, 0)};
+    std::vector<int> expect[2] = {std::vector<int>(300, 0), std::vector<int>(301, 0)};
+    for (int round = 0; round < 6000; ++round) {
+      if (round % 1000 == 999) std::this_thread::sleep_for(std::chrono::milliseconds(1));  // past the spin
+      std::vector<int>& o = out[round % 2];
+      const std::size_t n = o.size() - static_cast<std::size_t>(round % 7);
+      auto add = [&o](std::size_t lo, std::size_t hi) {
+        for (std::size_t k = lo; k < hi; ++k) ++o[k];
+      };
+      if (round % 5 == 3) {
+        EXPECT_THROW(pool.parallel_for(n, 16,
+                                       [](std::size_t lo, std::size_t) {
+                                         if (lo == 32) throw std::runtime_error("range 2");
+                                       }),
+                     std::runtime_error);
+        continue;
+      }
+      if (round % 3 == 0)
+        pool.parallel_for(n, add);  // fixed chunks
+      else
+        pool.parallel_for(n, 1 + static_cast<std::size_t>(round % 4) * 40, add);
+      for (std::size_t k = 0; k < n; ++k) ++expect[round % 2][k];
+    }
+    EXPECT_EQ(out[0], expect[0]) << threads;
+    EXPECT_EQ(out[1], expect[1]) << threads;
+  }
+}
+
 // Golden determinism test (Box2D habit): the same episode with 1 and 2
 // worker threads, and twice, gives the same final state hash.
 TEST(Determinism, SameHashAtAnyThreadCount) {

@@ -233,7 +233,7 @@ TEST_P(Families, PaperCountsAreValidAndReproducible) {
 
 INSTANTIATE_TEST_SUITE_P(All, Families,
                          ::testing::Values("circle", "corridor", "room", "random", "evacuation", "free", "passage", "passages", "swap",
-                                           "hallway", "junction", "doorway", "clutter", "groups"));
+                                           "hallway", "junction", "doorway", "clutter", "groups", "bottleneck"));
 
 TEST(Families, CircleRadiusFollowsThePaper) {
   const Scenario c70 = generate_scenario("circle", 70, 0);

@@ -247,3 +247,88 @@ TEST(TrainingFamilies, GroupsKeepTheirDistance) {
   }
   EXPECT_GT(widened, 0);
 }
+
+// bottleneck: read back from the file by brute force. The wall across
+// x = 0 is the pieces with |x| < 6; the gaps are what lies between them,
+// 0.5-1 m wide, centres in [-3, 3] and 2 m apart, 1 to 3 of them over the
+// seeds. Two groups, each with one displacement (the formation kept), on
+// opposite sides, crossing to the other side; their robots 0.5 m apart less
+// the jitter, starts and goals, and 0.6 m clear of the wall; every goal
+// reachable from its start inside the closed hall.
+TEST(TrainingFamilies, BottleneckSendsTwoFormationsThroughTheGaps) {
+  const double min_gap = 0.5 - 2.0 * std::sqrt(2.0) * 0.06;
+  std::set<std::size_t> gap_counts;
+  for (int n : {2, 3, 5, 12, 20, 31, 40}) {
+    for (std::uint64_t seed = 0; seed < 16; ++seed) {
+      SCOPED_TRACE("N=" + std::to_string(n) + " seed " + std::to_string(seed));
+      Scenario a;
+      ASSERT_NO_THROW(a = generate_scenario("bottleneck", n, seed));
+      ASSERT_EQ(a.agents.size(), static_cast<std::size_t>(n));
+      EXPECT_NO_THROW(validate_scenario(a));
+      EXPECT_EQ(to_yaml(a), to_yaml(generate_scenario("bottleneck", n, seed)));
+      EXPECT_LE(a.config.time_limit, 400.0);
+      // The wall's pieces, bottom to top.
+      std::vector<std::pair<double, double>> pieces;  // (y0, y1)
+      double half = 0.0;
+      for (const auto& o : a.obstacles) {
+        double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+        for (const auto& v : o) x0 = std::min(x0, v.x), x1 = std::max(x1, v.x), y0 = std::min(y0, v.y), y1 = std::max(y1, v.y);
+        if (x0 > -5.9 && x1 < 5.9) pieces.emplace_back(y0, y1), half = x1;
+      }
+      std::sort(pieces.begin(), pieces.end());
+      ASSERT_GE(pieces.size(), 2u);
+      EXPECT_GE(half, 0.25 - 1e-9);
+      EXPECT_LE(half, 1.0 + 1e-9);
+      EXPECT_DOUBLE_EQ(pieces.front().first, -4.0);
+      EXPECT_DOUBLE_EQ(pieces.back().second, 4.0);
+      double last_centre = -1e300;
+      for (std::size_t k = 0; k + 1 < pieces.size(); ++k) {
+        const double w = pieces[k + 1].first - pieces[k].second, c = 0.5 * (pieces[k + 1].first + pieces[k].second);
+        EXPECT_GE(w, 0.5 - 1e-9);
+        EXPECT_LE(w, 1.0 + 1e-9);
+        EXPECT_GE(c, -3.0 - 1e-9);
+        EXPECT_LE(c, 3.0 + 1e-9);
+        EXPECT_GE(c - last_centre, 2.0 - 1e-9);
+        last_centre = c;
+      }
+      gap_counts.insert(pieces.size() - 1);
+      // Groups by displacement.
+      std::vector<Vec2> shifts;
+      std::vector<std::size_t> group(a.agents.size());
+      for (std::size_t i = 0; i < a.agents.size(); ++i) {
+        const Vec2 d = a.agents[i].goal - a.agents[i].start;
+        std::size_t g = 0;
+        while (g < shifts.size() && norm(shifts[g] - d) > 1e-9) ++g;
+        if (g == shifts.size()) shifts.push_back(d);
+        group[i] = g;
+      }
+      ASSERT_EQ(shifts.size(), 2u);
+      double side_of[2] = {0.0, 0.0};
+      const double r = a.robot.radius;
+      for (std::size_t i = 0; i < a.agents.size(); ++i) {
+        const auto& ag = a.agents[i];
+        const double side = ag.start.x < 0 ? -1.0 : 1.0;
+        if (side_of[group[i]] == 0.0) side_of[group[i]] = side;
+        EXPECT_EQ(side_of[group[i]], side);  // a group on one side
+        EXPECT_LT(side * ag.goal.x, 0.0);
+        EXPECT_GE(std::abs(ag.start.x) - r, half + 0.6 - 1e-9);
+        EXPECT_GE(std::abs(ag.goal.x) - r, half + 0.6 - 1e-9);
+        for (std::size_t j = i + 1; j < a.agents.size(); ++j) {
+          EXPECT_GE(norm(ag.start - a.agents[j].start), min_gap);
+          EXPECT_GE(norm(ag.goal - a.agents[j].goal), min_gap);
+        }
+      }
+      EXPECT_EQ(side_of[0], -side_of[1]);  // the two on opposite sides
+      const Grid g(a);
+      for (const auto& ag : a.agents) {
+        bool out = false;
+        const auto seen = g.flood(g.cell(ag.start), out);
+        EXPECT_TRUE(seen[g.cell(ag.goal)]);
+        EXPECT_FALSE(out);
+      }
+    }
+  }
+  EXPECT_EQ(gap_counts, (std::set<std::size_t>{1, 2, 3}));
+  EXPECT_THROW(generate_scenario("bottleneck", 1, 0), Error);
+  EXPECT_THROW(generate_scenario("bottleneck", 41, 0), Error);
+}
