@@ -27,6 +27,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -34,6 +35,7 @@
 #include <memory>
 #include <sstream>
 #include <string>
+#include <thread>
 #include <type_traits>
 #include <vector>
 
@@ -158,8 +160,38 @@ constexpr int kTurn = 10;
 
 double median(std::vector<double> v);
 
+// The host's own speed-up, measured in the same turns: a fixed piece of
+// arithmetic (an xorshift chain, no memory traffic, no synchronisation but
+// the start and the join of its threads) done once on t threads after each
+// round of turns. On a shared machine that lends the second core to
+// someone else for seconds at a time, it falls when the rows do; a row's
+// speed-up is read against this ceiling of the same moments.
+double yardstick_ms(std::size_t threads) {
+  constexpr std::uint64_t kWork = std::uint64_t{1} << 22;  // about 4 ms on one thread
+  auto chain = [](std::uint64_t n, std::uint64_t x, std::uint64_t* out) {
+    for (std::uint64_t i = 0; i < n; ++i) {
+      x ^= x << 13;
+      x ^= x >> 7;
+      x ^= x << 17;
+    }
+    *out = x;
+  };
+  std::vector<std::uint64_t> out(threads);
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<std::thread> others;
+  for (std::size_t k = 1; k < threads; ++k) others.emplace_back(chain, kWork / threads, 0x9e3779b97f4a7c15ull + k, &out[k]);
+  chain(kWork / threads, 0x9e3779b97f4a7c15ull, &out[0]);
+  for (auto& t : others) t.join();
+  const double ms = 1e3 * std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  // Used, so that the chains are not optimised away.
+  static volatile std::uint64_t sink;
+  for (const auto v : out) sink = sink ^ v;
+  return ms;
+}
+
 struct Interleaved {
   double speedup_sum[4] = {NAN, NAN, NAN, NAN}, speedup_turns[4] = {NAN, NAN, NAN, NAN};
+  double host_speedup[4] = {NAN, NAN, NAN, NAN};  // the yardstick's, median of rounds
   double ms_per_step[4] = {NAN, NAN, NAN, NAN};
   int steps = 0;
   bool identical = false, ok = false;
@@ -172,6 +204,7 @@ Interleaved run_interleaved(const Row& row, const std::vector<std::size_t>& thre
   for (const std::size_t t : threads) sims.push_back(std::make_unique<mnav::Simulation>(sc, registries(), options(row, t)));
   const std::size_t nt = sims.size();
   std::vector<std::vector<double>> turns(nt);  // each turn's counted milliseconds
+  std::vector<std::vector<double>> host(nt);   // the yardstick after each round
   Interleaved res;
   double counted_steps = 0;  // the timed steps of one simulation
   while (res.steps < steps && !sims[0]->scene().done()) {
@@ -189,7 +222,10 @@ Interleaved run_interleaved(const Row& row, const std::vector<std::size_t>& thre
       if (q == 0) len = ran;
       if (len > 1) turns[q].push_back(counted);
     }
-    if (len > 1) counted_steps += len - 1;
+    if (len > 1) {
+      counted_steps += len - 1;
+      for (std::size_t q = 0; q < nt; ++q) host[q].push_back(yardstick_ms(threads[q]));
+    }
     res.steps += len;
   }
   if (turns[0].empty()) return res;
@@ -203,11 +239,13 @@ Interleaved run_interleaved(const Row& row, const std::vector<std::size_t>& thre
   for (std::size_t k = 0; k < turns[0].size(); ++k) sum0 += turns[0][k];
   for (std::size_t q = 0; q < nt && q < 4; ++q) {
     double sum = 0;
-    std::vector<double> ratio;
+    std::vector<double> ratio, host_ratio;
     for (std::size_t k = 0; k < turns[q].size(); ++k) {
       sum += turns[q][k];
       ratio.push_back(turns[0][k] / turns[q][k]);
+      host_ratio.push_back(host[0][k] / host[q][k]);
     }
+    res.host_speedup[q] = median(host_ratio);
     res.ms_per_step[q] = sum / counted_steps;
     res.speedup_sum[q] = sum0 / sum;
     res.speedup_turns[q] = median(ratio);
@@ -358,11 +396,11 @@ int main(int argc, char** argv) {
     // The speed-up of steps taken side by side (run_interleaved); each
     // repeat a child process of its own, the medians over the repeats.
     std::printf("| scene | policy | threads | ms/step | speed-up (summed steps) | speed-up (median of turns) | "
-                "same state |\n");
-    std::printf("|---|---|---|---|---|---|---|\n");
+                "host's speed-up (same turns) | same state |\n");
+    std::printf("|---|---|---|---|---|---|---|---|\n");
     for (const auto& row : rows) {
       const std::size_t nt = threads.size();
-      std::vector<std::vector<double>> ms(nt), sum(nt), turns_of(nt);
+      std::vector<std::vector<double>> ms(nt), sum(nt), turns_of(nt), host_of(nt);
       bool identical = true, any = false;
       int steps_run = 0;
       for (int k = 0; k < repeats; ++k) {
@@ -375,13 +413,15 @@ int main(int argc, char** argv) {
           ms[q].push_back(r.ms_per_step[q]);
           sum[q].push_back(r.speedup_sum[q]);
           if (std::isfinite(r.speedup_turns[q])) turns_of[q].push_back(r.speedup_turns[q]);
+          if (std::isfinite(r.host_speedup[q])) host_of[q].push_back(r.host_speedup[q]);
         }
       }
       for (std::size_t q = 0; q < nt; ++q) {
-        std::printf("| circle %d%s, %d steps | %s%s | %zu | %s | %s | %s | %s |\n", row.agents,
+        std::printf("| circle %d%s, %d steps | %s%s | %zu | %s | %s | %s | %s | %s |\n", row.agents,
                     row.policy == "orca" ? ", holonomic" : "", steps_run, row.policy.c_str(), label_params.c_str(),
                     threads[q], any ? fmt(median(ms[q]), 2).c_str() : "failed", q ? spread(sum[q]).c_str() : "-",
-                    q ? spread(turns_of[q]).c_str() : "-", q && any ? (identical ? "yes" : "NO") : "-");
+                    q ? spread(turns_of[q]).c_str() : "-", q ? spread(host_of[q]).c_str() : "-",
+                    q && any ? (identical ? "yes" : "NO") : "-");
         std::fflush(stdout);
       }
     }

@@ -192,6 +192,22 @@ void Scene::ensure_collision_world() const {
   if (!collision_) collision_ = std::make_unique<CollisionWorld>(*this);
 }
 
+namespace {
+// Below this many agents the integration and the collision check run on
+// the calling thread (a parallel_for costs more than it saves; at 1 000
+// ORCA agents the whole step is 0.2-0.4 ms).
+constexpr std::size_t kParallelStep = 1000;
+// The contacts are searched in fixed blocks of this many agents (against
+// the obstacles) and of this many leaves of the neighbour index (agent
+// pairs), one result list each, joined in order; the blocks go to
+// whichever thread is free. Small enough that 1 000 agents (64 leaves of
+// at most 16) make four blocks: with one, the search ran on one thread.
+constexpr std::size_t kContactBlock = 256;
+constexpr std::size_t kContactLeaves = 16;
+// Agents per range of the integration.
+constexpr std::size_t kIntegrateGrain = 256;
+}  // namespace
+
 Scene::Contacts Scene::contacts() const { return find_contacts(0.0); }
 
 Scene::Contacts Scene::find_contacts(double depth_tolerance, ThreadPool* pool) const {
@@ -236,7 +252,7 @@ Scene::Contacts Scene::find_contacts(double depth_tolerance, ThreadPool* pool) c
       }
     }
   };
-  if (pool && n >= kParallelStep) pool->parallel_for(blocks, search);
+  if (pool && n >= kParallelStep) pool->parallel_for(blocks, 1, search);
   else search(0, blocks);
   std::size_t naa = 0, nao = 0;
   for (const auto& p : part) {
@@ -346,7 +362,7 @@ StepReport Scene::step_on(std::span<const Action> actions, ThreadPool* pool) {
     path_length_[i] += dist;
   }
   };
-  if (pool && n >= kParallelStep) pool->parallel_for(n, integrate);
+  if (pool && n >= kParallelStep) pool->parallel_for(n, kIntegrateGrain, integrate);
   else integrate(0, n);
   ++steps_;
   touch();

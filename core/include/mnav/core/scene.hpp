@@ -235,15 +235,6 @@ class MNAV_CORE_API Scene {
   std::uint64_t state_hash() const;
 
  private:
-  // Below this many agents the integration and the collision check run on
-  // the calling thread (a parallel_for costs more than it saves; at 1 000
-  // ORCA agents the step is 0.3 ms, and two threads make it 1.9x faster).
-  static constexpr std::size_t kParallelStep = 1000;
-  // The contacts are searched in fixed blocks of this many agents (against
-  // the obstacles) and of this many leaves of the neighbour index (agent
-  // pairs), one result list each, joined in order.
-  static constexpr std::size_t kContactBlock = 1024;
-  static constexpr std::size_t kContactLeaves = 64;
   StepReport step_on(std::span<const Action> actions, ThreadPool* pool);
   void touch();  // a new revision
   void ensure_collision_world() const;
