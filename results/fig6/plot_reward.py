@@ -4,13 +4,15 @@ alone), deepmnavigate beside local-drl. That stage is every PPO stage of
 the recipe: "ppo", then "ppo-self-guard" (the same PPO with the guard's own
 labels), then deepmnavigate's "ppo-self-guard-crowd",
 "ppo-self-guard-groups" and "ppo-self-guard-passages" (the same with crowds
-and two-gap walls added to the scenes) and "ppo-light-guard" (the guard's
-labels weighted 0.3); a dotted line marks where one gives way to the next.
+and two-gap walls added to the scenes), "ppo-light-guard" (the guard's
+labels weighted 0.3) and "ppo-self-guard-bottleneck" (the labels at 1.0
+again, formations meeting at gaps added); a dotted line marks where one
+gives way to the next.
 
     python3 results/fig6/plot_reward.py            # from the repository root
 
 reads training/deepmnavigate-alone/log.csv and training/local-drl-alone/log.csv
-(the rows of the stages in `--stage`, those six by default) and writes results/fig6/reward.png and
+(the rows of the stages in `--stage`, those seven by default) and writes results/fig6/reward.png and
 results/fig6/reward.csv (per run: iteration in the stage, agent-steps in the
 stage, the iteration's mean return and its moving average over `--window`
 iterations). Both are written to a temporary file and renamed.
@@ -64,7 +66,7 @@ def moving_average(xs, window):
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--stage", default="ppo,ppo-self-guard,ppo-self-guard-crowd,ppo-self-guard-groups,"
-                    "ppo-self-guard-passages,ppo-light-guard",
+                    "ppo-self-guard-passages,ppo-light-guard,ppo-self-guard-bottleneck",
                     help="stages, comma-separated")
     ap.add_argument("--window", type=int, default=20)
     ap.add_argument("--out", default="results/fig6")

@@ -86,7 +86,8 @@ INSTANTIATE_TEST_SUITE_P(Models, Shipped,
                          ::testing::Values(Model{"local-drl", "local-drl", true},
                                            Model{"deepmnavigate", "deepmnavigate", true},
                                            Model{"deepmnavigate-paper", "deepmnavigate", false},
-                                           Model{"local-drl-alone", "local-drl", false}),
+                                           Model{"local-drl-alone", "local-drl", false},
+                                           Model{"deepmnavigate-alone", "deepmnavigate", false}),
                          [](const ::testing::TestParamInfo<Model>& i) {
                            std::string n = i.param.dir;
                            for (char& c : n)
