@@ -40,7 +40,7 @@
 #             1.0: robots facing a wall toward a goal behind it stood
 #             still or crept along it at 0.02-0.06 m/s, the command the
 #             guard's labels ask for there. Cut after 42 iterations:
-#             more robots collided (corridor collisions 0.24-0.52 over
+#             more robots collided (corridor collisions 0.24-0.53 over
 #             1 160-1 180, 0.44-0.65 at 1 200).
 #   ppo-self-guard-bottleneck: from 1 186, the guard's labels at 1.0 again,
 #             with two formations meeting at a wall of 1-3 gaps added
