@@ -39,7 +39,14 @@
 #   ppo-light-guard: the same with the guard's labels weighted 0.3, not
 #             1.0: robots facing a wall toward a goal behind it stood
 #             still or crept along it at 0.02-0.06 m/s, the command the
-#             guard's labels ask for there.
+#             guard's labels ask for there. Cut after 42 iterations:
+#             more robots collided (corridor collisions 0.24-0.53 over
+#             1 160-1 180, 0.44-0.65 at 1 200).
+#   ppo-self-guard-bottleneck: from 1 186, the guard's labels at 1.0 again,
+#             with two formations meeting at a wall of 1-3 gaps added
+#             (`bottleneck`): the network alone stood or collided where
+#             whole groups met at gaps, which `passages` (robots from
+#             random places) rarely shows.
 #
 # Training families only (no benchmark family, no scenarios/tight scene), the
 # tight ones (hallway, junction, doorway, passages) weighted up; four scenes
@@ -141,7 +148,7 @@ stages:
       - {family: doorway, agents: 12, weight: 2}
       - {family: clutter, agents: 20, weight: 2}
   - name: ppo-light-guard
-    iterations: 2000
+    iterations: 42
     lr: 5.0e-5
     bc: 0.3
     self_guard: 0.25
@@ -160,3 +167,26 @@ stages:
       - {family: junction, agents: 12, weight: 2}
       - {family: doorway, agents: 12, weight: 2}
       - {family: clutter, agents: 20, weight: 2}
+  - name: ppo-self-guard-bottleneck
+    iterations: 2000
+    lr: 5.0e-5
+    bc: 1.0
+    self_guard: 0.25
+    scenes:
+      - {family: swap, agents: 24, weight: 2}
+      - {family: swap, agents: 40}
+      - {family: swap, agents: 60}
+      - {family: groups, agents: 30, weight: 2}
+      - {family: groups, agents: 50}
+      - {family: free, agents: 20}
+      - {family: passage, agents: 10}
+      - {family: passages, agents: 10, weight: 2}
+      - {family: passages, agents: 16}
+      - {family: passages, agents: 20}
+      - {family: hallway, agents: 12, weight: 3}
+      - {family: junction, agents: 12, weight: 2}
+      - {family: doorway, agents: 12, weight: 2}
+      - {family: clutter, agents: 20, weight: 2}
+      - {family: bottleneck, agents: 12, weight: 2}
+      - {family: bottleneck, agents: 20, weight: 2}
+      - {family: bottleneck, agents: 30}
