@@ -89,6 +89,22 @@ struct Grid {
   }
 };
 
+// The scene's groups, by displacement (every robot of a formation crosses
+// by the same vector): each agent's group index, and one displacement per
+// group in order of first appearance.
+std::vector<std::size_t> groups_by_displacement(const Scenario& a, std::vector<Vec2>& shifts) {
+  shifts.clear();
+  std::vector<std::size_t> group(a.agents.size());
+  for (std::size_t i = 0; i < a.agents.size(); ++i) {
+    const Vec2 d = a.agents[i].goal - a.agents[i].start;
+    std::size_t g = 0;
+    while (g < shifts.size() && norm(shifts[g] - d) > 1e-9) ++g;
+    if (g == shifts.size()) shifts.push_back(d);
+    group[i] = g;
+  }
+  return group;
+}
+
 }  // namespace
 
 TEST(TrainingFamilies, ListedAndDistinctFromTheBenchmarks) {
@@ -177,16 +193,12 @@ TEST(TrainingFamilies, GroupsArePackedFormationsCrossing) {
       EXPECT_GT(a.config.time_limit, 0.0);
       EXPECT_LE(a.config.time_limit, 400.0);
       std::vector<Vec2> shifts;  // one per group
-      std::vector<std::size_t> group(a.agents.size());
+      const std::vector<std::size_t> group = groups_by_displacement(a, shifts);
       for (std::size_t i = 0; i < a.agents.size(); ++i) {
         const Vec2 d = a.agents[i].goal - a.agents[i].start;
         EXPECT_GE(norm(d), 5.0);
         const double heading = std::atan2(d.y, d.x);
         EXPECT_LE(std::abs(wrap_angle(a.agents[i].theta - heading)), 0.3 + 1e-9);
-        std::size_t g = 0;
-        while (g < shifts.size() && norm(shifts[g] - d) > 1e-9) ++g;
-        if (g == shifts.size()) shifts.push_back(d);
-        group[i] = g;
       }
       EXPECT_GE(shifts.size(), 2u);
       EXPECT_LE(shifts.size(), 4u);
@@ -222,14 +234,7 @@ TEST(TrainingFamilies, GroupsKeepTheirDistance) {
     for (std::uint64_t seed = 0; seed < 400; ++seed) {
       const Scenario a = generate_scenario("groups", n, seed);
       std::vector<Vec2> shifts;
-      std::vector<std::size_t> group(a.agents.size());
-      for (std::size_t i = 0; i < a.agents.size(); ++i) {
-        const Vec2 d = a.agents[i].goal - a.agents[i].start;
-        std::size_t g = 0;
-        while (g < shifts.size() && norm(shifts[g] - d) > 1e-9) ++g;
-        if (g == shifts.size()) shifts.push_back(d);
-        group[i] = g;
-      }
+      const std::vector<std::size_t> group = groups_by_displacement(a, shifts);
       std::vector<Vec2> sum(shifts.size());
       std::vector<int> count(shifts.size());
       for (std::size_t i = 0; i < a.agents.size(); ++i) {
@@ -294,14 +299,7 @@ TEST(TrainingFamilies, BottleneckSendsTwoFormationsThroughTheGaps) {
       gap_counts.insert(pieces.size() - 1);
       // Groups by displacement.
       std::vector<Vec2> shifts;
-      std::vector<std::size_t> group(a.agents.size());
-      for (std::size_t i = 0; i < a.agents.size(); ++i) {
-        const Vec2 d = a.agents[i].goal - a.agents[i].start;
-        std::size_t g = 0;
-        while (g < shifts.size() && norm(shifts[g] - d) > 1e-9) ++g;
-        if (g == shifts.size()) shifts.push_back(d);
-        group[i] = g;
-      }
+      const std::vector<std::size_t> group = groups_by_displacement(a, shifts);
       ASSERT_EQ(shifts.size(), 2u);
       double side_of[2] = {0.0, 0.0};
       const double r = a.robot.radius;
